@@ -1,0 +1,36 @@
+# Quick start: `make run` (default scenario), `make test` (whole suite), `make bench`.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+ND := $(VENV)/bin/nd
+PACKAGES := nd_common nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
+STAMP := $(VENV)/.installed
+SCENARIO ?= three_link_linear
+
+.PHONY: setup run test bench lint fixtures clean
+
+$(STAMP): requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py)
+	@test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps $(foreach p,$(PACKAGES),-e src/$(p))
+	@touch $(STAMP)
+
+setup: $(STAMP)
+
+run: setup
+	$(ND) run $(SCENARIO)
+
+test: setup
+	$(PY) -m pytest
+
+bench: setup
+	$(PY) bench/run_all.py
+
+lint: setup
+	$(VENV)/bin/ruff check src test bench
+
+# Regenerate the small MCAP fixtures the replay tests use.
+fixtures: setup
+	$(PY) -m nd_tools.fixtures test/data
+
+clean:
+	rm -rf $(VENV) build install log .pytest_cache

@@ -1,0 +1,74 @@
+"""ROS 2 environment for every process the project starts: loopback-only discovery and a
+per-run ROS domain ID that no concurrent run on this machine holds."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import random
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+DISCOVERY_RANGE_VAR = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+DOMAIN_ID_VAR = "ROS_DOMAIN_ID"
+# Fast DDS maps a domain to UDP ports 7400 + 250*id; ids 0..101 are valid on every OS.
+MIN_DOMAIN_ID = 1
+MAX_DOMAIN_ID = 101
+
+
+class DomainLease:
+    """Holds an exclusive lock on one ROS domain ID for the lifetime of the object.
+
+    Concurrent runs (two test sessions, a test and ``nd run``) each lease a different ID, so
+    their DDS traffic never crosses. The lock is an ``flock`` on a file in the temp dir, so a
+    crashed holder releases it automatically.
+    """
+
+    def __init__(self, preferred: int | None = None, lock_dir: Path | None = None) -> None:
+        self._lock_dir = lock_dir or Path(tempfile.gettempdir()) / "nd_ros_domains"
+        self._lock_dir.mkdir(parents=True, exist_ok=True)
+        self._handle = None
+        candidates = list(range(MIN_DOMAIN_ID, MAX_DOMAIN_ID + 1))
+        random.SystemRandom().shuffle(candidates)
+        if preferred is not None:
+            candidates.insert(0, preferred)
+        for domain_id in candidates:
+            handle = open(self._lock_dir / f"domain_{domain_id}.lock", "w")  # noqa: SIM115
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                handle.close()
+                continue
+            self._handle = handle
+            self.domain_id = domain_id
+            return
+        raise RuntimeError(f"no free ROS domain ID in {MIN_DOMAIN_ID}..{MAX_DOMAIN_ID}")
+
+    def release(self) -> None:
+        if self._handle is not None:
+            fcntl.flock(self._handle, fcntl.LOCK_UN)
+            self._handle.close()
+            self._handle = None
+
+    def __enter__(self) -> DomainLease:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def ros_environment(base: Mapping[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
+    """Environment for a child process: loopback discovery unless the user chose otherwise,
+    and ``domain_id`` unless ``ROS_DOMAIN_ID`` is already set by the user."""
+    env = dict(os.environ if base is None else base)
+    env.setdefault(DISCOVERY_RANGE_VAR, "LOCALHOST")
+    if domain_id is not None:
+        env.setdefault(DOMAIN_ID_VAR, str(domain_id))
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    return env
+
+
+def ensure_loopback_discovery() -> None:
+    """Called by every node entry point before rclpy.init: never leave loopback by default."""
+    os.environ.setdefault(DISCOVERY_RANGE_VAR, "LOCALHOST")

@@ -1,0 +1,142 @@
+"""Base class and process runtime of every nd_* node.
+
+The node classes only wire ROS (parameters, topics, timing); ``run_nodes`` owns
+``rclpy.init``/``shutdown``, the executor and the exit code, for one node (a process of the
+graph) or for several (the composed graph, one executor).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import Counter
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+
+from nd_common.env import ensure_loopback_discovery
+from nd_common.errors import ConfigError, NdError
+from nd_common.params import Param, ParamSnapshot, Schema
+from nd_common.qos import DATA_QOS
+
+#: Parameters every node understands.
+COMMON_PARAMS = (
+    Param("mode", "lockstep", "lockstep: answer every stamp of the bridge; realtime: use the latest inputs",
+          choices=("lockstep", "realtime")),
+    Param("stats_path", "", "if set, a JSON file with message counts and node statistics written at shutdown"),
+)
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_CONFIG = 2
+
+
+class CountedPublisher:
+    """A publisher that counts what it sends (recorded count must equal published count)."""
+
+    def __init__(self, node: NdNode, msg_type: type, topic: str, qos: QoSProfile) -> None:
+        self._publisher = node.create_publisher(msg_type, topic, qos)
+        self._counts = node.published
+        self.topic = self._publisher.topic_name
+
+    def publish(self, msg: Any) -> None:
+        self._publisher.publish(msg)
+        self._counts[self.topic] += 1
+
+    def get_subscription_count(self) -> int:
+        return self._publisher.get_subscription_count()
+
+
+class NdNode(Node):
+    """An rclpy node with a validated parameter snapshot, counted publishers and an exit code."""
+
+    def __init__(self, node_name: str, params: Sequence[Param], **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.schema = Schema(node_name, [*COMMON_PARAMS, *params])
+        self.params: ParamSnapshot = self.schema.declare(self)
+        self.lockstep = self.params["mode"] == "lockstep"
+        self.published: Counter[str] = Counter()
+        self.finished = False
+        self.exit_code = EXIT_OK
+
+    def counted_publisher(self, msg_type: type, topic: str, qos: QoSProfile = DATA_QOS) -> CountedPublisher:
+        return CountedPublisher(self, msg_type, topic, qos)
+
+    def finish(self, exit_code: int = EXIT_OK, reason: str = "") -> None:
+        """Ask the runtime to stop this process after the current callback."""
+        if reason:
+            log = self.get_logger().error if exit_code else self.get_logger().info
+            log(reason)
+        self.finished = True
+        self.exit_code = max(self.exit_code, exit_code)
+
+    def on_shutdown(self) -> None:
+        """Release resources (close files, disconnect the simulator); called once."""
+
+    def statistics(self) -> dict[str, Any]:
+        """Node-specific figures for the stats file; subclasses extend it."""
+        return {}
+
+    def write_stats(self) -> None:
+        path = self.params["stats_path"]
+        if not path:
+            return
+        payload = {"node": self.get_name(), "exit_code": self.exit_code,
+                   "published": dict(self.published), **self.statistics()}
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(payload, indent=2, default=float))
+
+
+def make_executor():
+    """The EventsExecutor: about 6x faster per lock-step hop than SingleThreadedExecutor.
+
+    Its blocking ``spin()`` does not deliver messages from other processes in the Jazzy
+    wheels, so ``run_nodes`` drives it with ``spin_once``.
+    """
+    from rclpy.experimental import EventsExecutor
+
+    return EventsExecutor()
+
+
+def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | None = None) -> int:
+    """Create the nodes, spin them on one executor until one finishes or a signal arrives,
+    write their statistics, and return the process exit code."""
+    ensure_loopback_discovery()
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    nodes: list[NdNode] = []
+    exit_code = EXIT_OK
+    try:
+        for factory in factories:
+            nodes.append(factory())
+        executor = make_executor()
+        for node in nodes:
+            executor.add_node(node)
+        while rclpy.ok() and not any(node.finished for node in nodes):
+            executor.spin_once(timeout_sec=0.05)
+    except NdError as error:
+        name = nodes[-1].get_name() if nodes else "node"
+        print(f"[{name}] error: {error}", file=sys.stderr, flush=True)
+        exit_code = EXIT_CONFIG if isinstance(error, ConfigError) else EXIT_FAILURE
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        for node in nodes:
+            exit_code = max(exit_code, node.exit_code)
+            try:
+                node.on_shutdown()
+            except Exception as error:
+                print(f"[{node.get_name()}] shutdown error: {error}", file=sys.stderr, flush=True)
+                exit_code = max(exit_code, EXIT_FAILURE)
+            node.write_stats()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return exit_code
+
+
+def main_for(node_class: Callable[[], NdNode]) -> None:
+    """Entry point body for a one-node process."""
+    sys.exit(run_nodes([node_class]))

@@ -1,0 +1,74 @@
+"""Typed, ROS-free records of what flows between the nodes.
+
+The node adapters convert messages to these at the boundary (``nd_common.msgs``); the math
+modules only ever see these and numpy arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _vec(values, size: int) -> np.ndarray:
+    array = np.zeros(size) if values is None else np.asarray(values, dtype=float).reshape(size)
+    return array
+
+
+@dataclass
+class TaskSample:
+    """Desired (or measured) state of one named task at one instant.
+
+    ``position`` (m) and ``quaternion_xyzw`` are the task frame's pose in the reference frame;
+    velocities and accelerations are the twist and its derivative expressed in that frame.
+    Tasks that use only part of the pose (a COM, a planar end effector) leave the rest at
+    identity / zero.
+    """
+
+    name: str
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    quaternion_xyzw: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))
+    linear_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    angular_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    linear_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    angular_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def __post_init__(self) -> None:
+        self.position = _vec(self.position, 3)
+        self.quaternion_xyzw = _vec(self.quaternion_xyzw, 4)
+        self.linear_velocity = _vec(self.linear_velocity, 3)
+        self.angular_velocity = _vec(self.angular_velocity, 3)
+        self.linear_acceleration = _vec(self.linear_acceleration, 3)
+        self.angular_acceleration = _vec(self.angular_acceleration, 3)
+
+
+@dataclass
+class TaskReference:
+    """All tasks of a scenario at one stamp, expressed in ``frame_id``."""
+
+    stamp_ns: int
+    frame_id: str
+    tasks: dict[str, TaskSample]
+
+
+@dataclass
+class JointSample:
+    """Positions (rad), velocities (rad/s), efforts (N m) of named joints at one stamp."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+@dataclass
+class JointReference:
+    """Desired joint positions, velocities and accelerations at one stamp."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray

@@ -1,0 +1,1 @@
+"""Joint controllers: neuro-adaptive (two-layer NN, online tuning), PD, computed torque."""

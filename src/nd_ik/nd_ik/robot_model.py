@@ -1,0 +1,188 @@
+"""Robot kinematics and dynamics from a URDF, with Pinocchio (shared by nd_ik and nd_control).
+
+``RobotModel`` owns the Pinocchio model and the order of the actuated joints that every
+vector in the project uses (the URDF joint names). ``Configuration`` runs forward kinematics
+once for a joint configuration and answers every kinematic query of that instant, the way
+pink's ``Configuration`` does.
+
+Floating-base robots (Atlas) get a free-flyer root; task quantities relative to a frame of the
+robot (the support foot) do not depend on the base pose, so their Jacobians over the actuated
+joints are exact with the base at the identity.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from nd_common.errors import NdError
+
+
+class ModelError(NdError):
+    """The URDF, a frame name or a vector does not fit the model."""
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+class RobotModel:
+    """A URDF loaded in Pinocchio, with the actuated joints in a fixed, named order."""
+
+    def __init__(self, urdf_path: str | Path, floating_base: bool = False,
+                 joint_names: Sequence[str] | None = None) -> None:
+        path = Path(urdf_path)
+        if not path.is_file():
+            raise ModelError("URDF not found", path=str(path))
+        try:
+            if floating_base:
+                self.model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            else:
+                self.model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as error:
+            raise ModelError(f"Pinocchio cannot load the URDF: {error}", path=str(path)) from error
+        self.urdf_path = path
+        self.floating_base = floating_base
+        self.data = self.model.createData()
+        actuated = [self.model.names[j] for j in range(1, self.model.njoints)
+                    if self.model.joints[j].nq == 1 and self.model.joints[j].nv == 1]
+        names = tuple(joint_names) if joint_names is not None else tuple(actuated)
+        unknown = [n for n in names if n not in actuated]
+        if unknown:
+            raise ModelError("joints not in the model", unknown=unknown, known=actuated)
+        self.joint_names: tuple[str, ...] = names
+        joint_ids = [self.model.getJointId(n) for n in names]
+        self.q_index = np.array([self.model.joints[j].idx_q for j in joint_ids], dtype=int)
+        self.v_index = np.array([self.model.joints[j].idx_v for j in joint_ids], dtype=int)
+        self.lower = self.model.lowerPositionLimit[self.q_index].copy()
+        self.upper = self.model.upperPositionLimit[self.q_index].copy()
+        self.effort_limit = self.model.effortLimit[self.v_index].copy()
+        self.velocity_limit = self.model.velocityLimit[self.v_index].copy()
+        self._neutral = pin.neutral(self.model)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def total_mass(self) -> float:
+        return float(pin.computeTotalMass(self.model))
+
+    def frame_id(self, name: str) -> int:
+        if not self.model.existFrame(name):
+            known = sorted({f.name for f in self.model.frames})
+            raise ModelError("unknown frame", frame=name, known=known)
+        return self.model.getFrameId(name)
+
+    def full_q(self, q_joints: np.ndarray, base_pose: pin.SE3 | None = None) -> np.ndarray:
+        """Pinocchio configuration vector from the actuated joint positions (and base pose)."""
+        q_joints = np.asarray(q_joints, dtype=float)
+        if q_joints.shape != (self.n_joints,):
+            raise ModelError("joint vector has the wrong length", expected=self.n_joints, got=q_joints.shape)
+        q = self._neutral.copy()
+        q[self.q_index] = q_joints
+        if self.floating_base and base_pose is not None:
+            q[:7] = pin.SE3ToXYZQUAT(base_pose)
+        return q
+
+    def full_v(self, v_joints: np.ndarray | None) -> np.ndarray:
+        v = np.zeros(self.model.nv)
+        if v_joints is not None:
+            v[self.v_index] = np.asarray(v_joints, dtype=float)
+        return v
+
+    def configuration(self, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
+                      base_pose: pin.SE3 | None = None) -> Configuration:
+        return Configuration(self, q_joints, v_joints, base_pose)
+
+    # Joint-space dynamics of a fixed-base robot (the arm): M(q) q'' + C(q, q') q' + g(q) = tau.
+    def mass_matrix(self, q_joints: np.ndarray) -> np.ndarray:
+        q = self.full_q(q_joints)
+        mass = pin.crba(self.model, self.data, q)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        return mass[np.ix_(self.v_index, self.v_index)]
+
+    def bias_forces(self, q_joints: np.ndarray, v_joints: np.ndarray) -> np.ndarray:
+        """C(q, q') q' + g(q), by RNEA with zero acceleration."""
+        tau = pin.nonLinearEffects(self.model, self.data, self.full_q(q_joints), self.full_v(v_joints))
+        return tau[self.v_index].copy()
+
+    def gravity_torques(self, q_joints: np.ndarray) -> np.ndarray:
+        tau = pin.computeGeneralizedGravity(self.model, self.data, self.full_q(q_joints))
+        return tau[self.v_index].copy()
+
+    def inverse_dynamics(self, q_joints: np.ndarray, v_joints: np.ndarray, a_joints: np.ndarray) -> np.ndarray:
+        tau = pin.rnea(self.model, self.data, self.full_q(q_joints), self.full_v(v_joints), self.full_v(a_joints))
+        return tau[self.v_index].copy()
+
+
+class Configuration:
+    """Forward kinematics of one joint configuration, computed once and queried many times."""
+
+    def __init__(self, robot: RobotModel, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
+                 base_pose: pin.SE3 | None = None) -> None:
+        self.robot = robot
+        self.q_joints = np.asarray(q_joints, dtype=float).copy()
+        self.v_joints = None if v_joints is None else np.asarray(v_joints, dtype=float).copy()
+        self.q = robot.full_q(self.q_joints, base_pose)
+        self.v = robot.full_v(self.v_joints)
+        self._data = robot.model.createData()
+        pin.forwardKinematics(robot.model, self._data, self.q, self.v)
+        pin.updateFramePlacements(robot.model, self._data)
+        pin.computeJointJacobians(robot.model, self._data, self.q)
+
+    def frame_pose(self, frame: str) -> pin.SE3:
+        """Pose of ``frame`` in the world (root) frame."""
+        return self._data.oMf[self.robot.frame_id(frame)]
+
+    def frame_jacobian(self, frame: str) -> np.ndarray:
+        """6 x n_joints Jacobian of ``frame`` (linear velocity of its origin; angular velocity),
+        both in world axes (LOCAL_WORLD_ALIGNED), over the actuated joints."""
+        jac = pin.getFrameJacobian(self.robot.model, self._data, self.robot.frame_id(frame),
+                                   pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return jac[:, self.robot.v_index]
+
+    @cached_property
+    def _com(self) -> tuple[np.ndarray, np.ndarray]:
+        jac = pin.jacobianCenterOfMass(self.robot.model, self._data, self.q, False)
+        return self._data.com[0].copy(), jac[:, self.robot.v_index].copy()
+
+    def com(self) -> np.ndarray:
+        """Centre of mass of the whole robot in the world frame."""
+        return self._com[0]
+
+    def com_jacobian(self) -> np.ndarray:
+        return self._com[1]
+
+    def relative_pose(self, frame: str, base_frame: str) -> pin.SE3:
+        """Pose of ``frame`` in ``base_frame``."""
+        return self.frame_pose(base_frame).actInv(self.frame_pose(frame))
+
+    def point_in_base(self, point_world: np.ndarray, base_frame: str) -> np.ndarray:
+        base = self.frame_pose(base_frame)
+        return base.rotation.T @ (np.asarray(point_world) - base.translation)
+
+    def relative_point_jacobian(self, point_world: np.ndarray, point_jacobian: np.ndarray,
+                                base_frame: str) -> np.ndarray:
+        """3 x n Jacobian of a point's coordinates in ``base_frame``.
+
+        d/dt R_b^T (p - p_b) = R_b^T (v_p - v_b + (p - p_b) x w_b).
+        """
+        base = self.frame_pose(base_frame)
+        jac_base = self.frame_jacobian(base_frame)
+        offset = np.asarray(point_world) - base.translation
+        return base.rotation.T @ (point_jacobian - jac_base[:3] + skew(offset) @ jac_base[3:])
+
+    def relative_frame_jacobian(self, frame: str, base_frame: str) -> np.ndarray:
+        """6 x n Jacobian of ``frame`` relative to ``base_frame``, in base axes: rows 0-2 the
+        origin's velocity, rows 3-5 the angular velocity R_b^T (w_f - w_b)."""
+        pose = self.frame_pose(frame)
+        jac = self.frame_jacobian(frame)
+        linear = self.relative_point_jacobian(pose.translation, jac[:3], base_frame)
+        base = self.frame_pose(base_frame)
+        angular = base.rotation.T @ (jac[3:] - self.frame_jacobian(base_frame)[3:])
+        return np.vstack([linear, angular])

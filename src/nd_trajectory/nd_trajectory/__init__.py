@@ -1,0 +1,1 @@
+"""Dynamic neural network trajectory generator: relay-feedback RNN oscillator, shaping FFNNs, intelligent feedback."""

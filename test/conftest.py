@@ -1,0 +1,24 @@
+"""Session-wide test environment: loopback-only DDS and a private ROS domain for this session.
+
+The domain is leased with a file lock (nd_common.env.DomainLease), so concurrent test sessions
+on one machine never share a domain. Set ND_TEST_DOMAIN_ID to force one.
+"""
+
+from __future__ import annotations
+
+import os
+
+from nd_common.env import DOMAIN_ID_VAR, DomainLease
+
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+_forced = os.environ.get("ND_TEST_DOMAIN_ID")
+_LEASE = DomainLease(preferred=int(_forced) if _forced else None)
+os.environ[DOMAIN_ID_VAR] = str(_LEASE.domain_id)
+
+
+def pytest_report_header(config):
+    return f"ROS_DOMAIN_ID={os.environ[DOMAIN_ID_VAR]} (leased for this session), discovery range LOCALHOST"
+
+
+def pytest_unconfigure(config):
+    _LEASE.release()

@@ -1,0 +1,42 @@
+import pytest
+
+from nd_common.errors import ConfigError
+from nd_common.params import Param, Schema, flatten
+
+
+def schema():
+    return Schema("ctrl", [
+        Param("kp", 100.0, "proportional gain", minimum=0.0),
+        Param("controller", "pd", "which controller", choices=("pd", "ct", "nac")),
+        Param("joints", ["a", "b"], "joint order"),
+        Param("gains.kv", [1.0, 2.0], "per joint", length=2),
+        Param("networks.*.hidden", 10, "hidden units", minimum=1),
+    ])
+
+
+def test_defaults_and_coercion():
+    snap = schema().validate({"kp": 5, "networks.leg.hidden": 8})
+    assert snap["kp"] == 5.0 and isinstance(snap["kp"], float)
+    assert snap["controller"] == "pd"
+    assert snap.group("networks") == {"leg": {"hidden": 8}}
+
+
+@pytest.mark.parametrize("values, key", [
+    ({"kpp": 1.0}, "ctrl.kpp"),
+    ({"kp": -1.0}, "ctrl.kp"),
+    ({"kp": "x"}, "ctrl.kp"),
+    ({"controller": "lqr"}, "ctrl.controller"),
+    ({"gains.kv": [1.0]}, "ctrl.gains.kv"),
+    ({"networks.leg.hidden": 0}, "ctrl.networks.leg.hidden"),
+    ({"networks.leg.size": 3}, "ctrl.networks.leg.size"),
+    ({"kp": float("nan")}, "ctrl.kp"),
+])
+def test_bad_values_name_the_key(values, key):
+    with pytest.raises(ConfigError) as info:
+        schema().validate(values)
+    assert info.value.key == key
+    assert key in str(info.value)
+
+
+def test_flatten_nested_yaml():
+    assert flatten({"a": {"b": 1, "c": {"d": [1, 2]}}, "e": "x"}) == {"a.b": 1, "a.c.d": [1, 2], "e": "x"}
