@@ -1,0 +1,304 @@
+"""The PyBullet world of the bridge (ROS-free): one robot, optionally a ground plane.
+
+``SimWorld`` loads a URDF fixed or floating, switches PyBullet's default joint motors off
+(VELOCITY_CONTROL with zero force), applies efforts with TORQUE_CONTROL clamped to the URDF
+effort limits (saturations counted), steps the physics, and reads the state: joint positions,
+velocities and applied efforts, the base pose in the URDF *link* frame (PyBullet reports the
+base's inertial frame), contact forces per link, and an optional harness that holds the base.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from nd_common.errors import NdError
+
+
+class SimError(NdError):
+    """The simulator cannot do what the configuration asks (bad URDF, unknown joint...)."""
+
+
+@dataclass(frozen=True)
+class HarnessSpec:
+    """The DRC simulator's harness: the base is held by a constraint while the controller settles,
+    lowered by ``lower_by_m`` over ``[lower_start_s, lower_start_s + lower_duration_s]``, then
+    released at ``release_time_s``."""
+
+    enabled: bool = False
+    lower_start_s: float = 0.5
+    lower_duration_s: float = 1.0
+    lower_by_m: float = 0.0
+    release_time_s: float = 2.0
+    max_force_n: float = 5000.0
+
+
+@dataclass(frozen=True)
+class FrictionSpec:
+    """Joint friction of the simulated plant only (model uncertainty): tau_f = -b qdot - f_c tanh(qdot/eps)."""
+
+    viscous_n_m_s: float = 0.0
+    coulomb_n_m: float = 0.0
+    smoothing_rad_s: float = 0.01
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    urdf_path: str
+    fixed_base: bool = True
+    time_step_s: float = 0.001
+    gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    base_position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_orientation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    joint_names: tuple[str, ...] = ()
+    initial_positions: Mapping[str, float] = field(default_factory=dict)
+    ground_plane: bool = False
+    ground_friction: float = 1.0
+    solver_iterations: int = 50
+    contact_links: tuple[str, ...] = ()
+    contact_threshold_n: float = 5.0
+    harness: HarnessSpec = field(default_factory=HarnessSpec)
+    friction: FrictionSpec = field(default_factory=FrictionSpec)
+    gui: bool = False
+
+
+@dataclass
+class JointInfo:
+    name: str
+    index: int
+    lower: float
+    upper: float
+    effort_limit: float
+    velocity_limit: float
+
+
+@dataclass
+class ContactState:
+    link: str
+    in_contact: bool
+    normal_force_n: float
+    slip_speed_m_s: float
+
+
+class SimWorld:
+    """One PyBullet client with one robot."""
+
+    def __init__(self, spec: WorldSpec) -> None:
+        self.spec = spec
+        path = Path(spec.urdf_path)
+        if not path.is_file():
+            raise SimError("URDF not found", path=str(path))
+        self.client = p.connect(p.GUI if spec.gui else p.DIRECT)
+        if self.client < 0:
+            raise SimError("cannot connect to PyBullet", gui=spec.gui)
+        self._call(p.resetSimulation)
+        self._call(p.setPhysicsEngineParameter, fixedTimeStep=spec.time_step_s,
+                   numSolverIterations=spec.solver_iterations, deterministicOverlappingPairs=1)
+        self._call(p.setGravity, *spec.gravity_m_s2)
+        self.plane = -1
+        if spec.ground_plane:
+            shape = self._call(p.createCollisionShape, p.GEOM_PLANE)
+            self.plane = self._call(p.createMultiBody, 0, shape)
+            self._call(p.changeDynamics, self.plane, -1, lateralFriction=spec.ground_friction)
+        # (URDF_MAINTAIN_LINK_ORDER crashes PyBullet 3.2.7 on the Atlas URDF; joints are mapped by name.)
+        flags = p.URDF_USE_INERTIA_FROM_FILE
+        try:
+            self.robot = self._call(p.loadURDF, str(path), basePosition=spec.base_position_m,
+                                    baseOrientation=spec.base_orientation_xyzw,
+                                    useFixedBase=spec.fixed_base, flags=flags)
+        except p.error as error:
+            raise SimError(f"PyBullet cannot load the URDF: {error}", path=str(path)) from error
+        self._read_joints()
+        self._link_index = {self._call(p.getJointInfo, self.robot, j)[12].decode(): j
+                            for j in range(self._call(p.getNumJoints, self.robot))}
+        self._link_index[self._call(p.getBodyInfo, self.robot)[0].decode()] = -1
+        for link in range(-1, self._call(p.getNumJoints, self.robot)):
+            # PyBullet damps every link by default (0.04); the URDF's physics has no such term.
+            self._call(p.changeDynamics, self.robot, link, linearDamping=0.0, angularDamping=0.0)
+        ids = [j.index for j in self.joints]
+        self._call(p.setJointMotorControlArray, self.robot, ids, p.VELOCITY_CONTROL, forces=[0.0] * len(ids))
+        self.effort_limit = np.array([j.effort_limit for j in self.joints])
+        self.saturation_counts = np.zeros(len(self.joints), dtype=int)
+        self.applied_effort = np.zeros(len(self.joints))
+        self.time_s = 0.0
+        self.steps = 0
+        self._contact_ids = [self.link_index(name) for name in spec.contact_links]
+        local = self._call(p.getDynamicsInfo, self.robot, -1)
+        self._base_inertial_in_link = (local[3], local[4])
+        self._harness_id: int | None = None
+        self.reset(spec.initial_positions)
+
+    # -- set-up -----------------------------------------------------------------------------
+    def _call(self, function, *args, **kwargs):
+        return function(*args, physicsClientId=self.client, **kwargs)
+
+    def _read_joints(self) -> None:
+        movable: dict[str, JointInfo] = {}
+        for j in range(self._call(p.getNumJoints, self.robot)):
+            info = self._call(p.getJointInfo, self.robot, j)
+            if info[2] in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC):
+                name = info[1].decode()
+                movable[name] = JointInfo(name, j, info[8], info[9], info[10], info[11])
+        names = self.spec.joint_names or tuple(movable)
+        unknown = [n for n in names if n not in movable]
+        if unknown:
+            raise SimError("joints not in the URDF", unknown=unknown, known=list(movable))
+        self.joints = [movable[n] for n in names]
+        self.joint_names = tuple(names)
+
+    def link_index(self, name: str) -> int:
+        if name not in self._link_index:
+            raise SimError("unknown link", link=name, known=sorted(self._link_index))
+        return self._link_index[name]
+
+    def reset(self, positions: Mapping[str, float]) -> None:
+        """Joint positions (rad) by name, zero velocities; the harness engages if configured."""
+        unknown = [n for n in positions if n not in self.joint_names]
+        if unknown:
+            raise SimError("initial positions name unknown joints", unknown=unknown)
+        for joint in self.joints:
+            self._call(p.resetJointState, self.robot, joint.index, float(positions.get(joint.name, 0.0)), 0.0)
+        self._set_base_link_pose(self.spec.base_position_m, self.spec.base_orientation_xyzw)
+        self._call(p.resetBaseVelocity, self.robot, [0, 0, 0], [0, 0, 0])
+        if self.spec.harness.enabled and not self.spec.fixed_base:
+            self._engage_harness()
+
+    def _set_base_link_pose(self, position, orientation) -> None:
+        """Place the base so that its URDF link frame (not its inertial frame) is at the pose."""
+        inertial_pos, inertial_orn = self._call(p.multiplyTransforms, position, orientation,
+                                                *self._base_inertial_in_link)
+        self._call(p.resetBasePositionAndOrientation, self.robot, inertial_pos, inertial_orn)
+
+    # -- harness ------------------------------------------------------------------------------
+    def _engage_harness(self) -> None:
+        position, orientation = self.base_pose()
+        self._harness_start = np.array(position)
+        self._harness_orientation = orientation
+        self._harness_id = self._call(
+            p.createConstraint, self.robot, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0],
+            parentFramePosition=[0, 0, 0], childFramePosition=self._inertial_position(position, orientation),
+            parentFrameOrientation=[0, 0, 0, 1], childFrameOrientation=self._inertial_world_orientation(orientation))
+        self._call(p.changeConstraint, self._harness_id, maxForce=self.spec.harness.max_force_n)
+
+    def _inertial_position(self, position, orientation):
+        return self._call(p.multiplyTransforms, position, orientation, *self._base_inertial_in_link)[0]
+
+    def _inertial_world_orientation(self, orientation):
+        return self._call(p.multiplyTransforms, [0, 0, 0], orientation, *self._base_inertial_in_link)[1]
+
+    @property
+    def harness_engaged(self) -> bool:
+        return self._harness_id is not None
+
+    def _update_harness(self) -> None:
+        if self._harness_id is None:
+            return
+        spec = self.spec.harness
+        if self.time_s >= spec.release_time_s:
+            self._call(p.removeConstraint, self._harness_id)
+            self._harness_id = None
+            return
+        fraction = 0.0
+        if spec.lower_duration_s > 0:
+            fraction = np.clip((self.time_s - spec.lower_start_s) / spec.lower_duration_s, 0.0, 1.0)
+        # smooth lowering (cosine ramp) so the feet meet the ground gently
+        drop = spec.lower_by_m * 0.5 * (1 - np.cos(np.pi * fraction))
+        target = self._harness_start - np.array([0.0, 0.0, drop])
+        self._call(p.changeConstraint, self._harness_id,
+                   jointChildPivot=self._inertial_position(target, self._harness_orientation),
+                   jointChildFrameOrientation=self._inertial_world_orientation(self._harness_orientation),
+                   maxForce=spec.max_force_n)
+
+    # -- stepping -------------------------------------------------------------------------------
+    def apply_efforts(self, efforts: np.ndarray) -> np.ndarray:
+        """Clamp to the URDF effort limits (counting saturations), add the plant's joint friction,
+        and set TORQUE_CONTROL for the next step. Returns the commanded efforts after clamping."""
+        efforts = np.asarray(efforts, dtype=float)
+        if efforts.shape != (len(self.joints),):
+            raise SimError("effort vector has the wrong length", expected=len(self.joints), got=efforts.shape)
+        clamped = np.clip(efforts, -self.effort_limit, self.effort_limit)
+        self.saturation_counts += np.abs(efforts) > self.effort_limit
+        self.applied_effort = clamped
+        total = clamped + self._friction_torques()
+        self._call(p.setJointMotorControlArray, self.robot, [j.index for j in self.joints], p.TORQUE_CONTROL,
+                   forces=total.tolist())
+        return clamped
+
+    def _friction_torques(self) -> np.ndarray:
+        friction = self.spec.friction
+        if friction.viscous_n_m_s == 0.0 and friction.coulomb_n_m == 0.0:
+            return np.zeros(len(self.joints))
+        _, velocity = self.joint_positions_velocities()
+        return -friction.viscous_n_m_s * velocity - friction.coulomb_n_m * np.tanh(velocity / friction.smoothing_rad_s)
+
+    def step(self) -> None:
+        self._update_harness()
+        self._call(p.stepSimulation)
+        self.steps += 1
+        self.time_s = self.steps * self.spec.time_step_s
+
+    # -- state ------------------------------------------------------------------------------------
+    def joint_positions_velocities(self) -> tuple[np.ndarray, np.ndarray]:
+        states = self._call(p.getJointStates, self.robot, [j.index for j in self.joints])
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pose of the URDF base *link* frame in the world: position (m), quaternion (x, y, z, w)."""
+        inertial_pos, inertial_orn = self._call(p.getBasePositionAndOrientation, self.robot)
+        inv_pos, inv_orn = self._call(p.invertTransform, *self._base_inertial_in_link)
+        position, orientation = self._call(p.multiplyTransforms, inertial_pos, inertial_orn, inv_pos, inv_orn)
+        return np.array(position), np.array(orientation)
+
+    def base_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        linear, angular = self._call(p.getBaseVelocity, self.robot)
+        return np.array(linear), np.array(angular)
+
+    def link_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        index = self.link_index(name)
+        if index == -1:
+            return self.base_pose()
+        state = self._call(p.getLinkState, self.robot, index, computeForwardKinematics=True)
+        return np.array(state[4]), np.array(state[5])
+
+    def center_of_mass(self) -> np.ndarray:
+        """Whole-robot COM in the world, from PyBullet's link COM frames and masses."""
+        total, weighted = 0.0, np.zeros(3)
+        for index in range(-1, self._call(p.getNumJoints, self.robot)):
+            mass = self._call(p.getDynamicsInfo, self.robot, index)[0]
+            if index == -1:
+                position = self._call(p.getBasePositionAndOrientation, self.robot)[0]
+            else:
+                position = self._call(p.getLinkState, self.robot, index, computeForwardKinematics=True)[0]
+            total += mass
+            weighted += mass * np.array(position)
+        return weighted / total
+
+    def contacts(self) -> list[ContactState]:
+        """Per configured contact link: total normal force from the ground and slip speed."""
+        states = []
+        for name, index in zip(self.spec.contact_links, self._contact_ids, strict=True):
+            points = self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane, linkIndexA=index) \
+                if self.plane >= 0 else ()
+            force = float(sum(pt[9] for pt in points))
+            slip = 0.0
+            if points:
+                state = self._call(p.getLinkState, self.robot, index, computeLinkVelocity=True)
+                slip = float(np.linalg.norm(np.array(state[6])[:2]))
+            states.append(ContactState(name, force > self.spec.contact_threshold_n, force, slip))
+        return states
+
+    def close(self) -> None:
+        if self.client >= 0:
+            p.disconnect(physicsClientId=self.client)
+            self.client = -1
+
+
+def joint_map(names: Sequence[str], values: Sequence[float], what: str) -> dict[str, float]:
+    """Pair names and values from parallel config lists, naming the config in the error."""
+    if len(names) != len(values):
+        raise SimError(f"{what}: names and values differ in length", names=len(names), values=len(values))
+    return dict(zip(names, (float(v) for v in values), strict=True))
