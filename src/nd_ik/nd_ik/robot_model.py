@@ -96,8 +96,8 @@ class RobotModel:
         return v
 
     def configuration(self, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
-                      base_pose: pin.SE3 | None = None) -> Configuration:
-        return Configuration(self, q_joints, v_joints, base_pose)
+                      base_pose: pin.SE3 | None = None, data: pin.Data | None = None) -> Configuration:
+        return Configuration(self, q_joints, v_joints, base_pose, data)
 
     # Joint-space dynamics of a fixed-base robot (the arm): M(q) q'' + C(q, q') q' + g(q) = tau.
     def mass_matrix(self, q_joints: np.ndarray) -> np.ndarray:
@@ -124,13 +124,17 @@ class Configuration:
     """Forward kinematics of one joint configuration, computed once and queried many times."""
 
     def __init__(self, robot: RobotModel, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
-                 base_pose: pin.SE3 | None = None) -> None:
+                 base_pose: pin.SE3 | None = None, data: pin.Data | None = None) -> None:
+        """``data``: a scratch ``pin.Data`` of ``robot.model`` to compute into (allocating one costs
+        ~0.1 ms for Atlas, 20 times the kinematics); the caller must not use it for another live
+        Configuration."""
         self.robot = robot
         self.q_joints = np.asarray(q_joints, dtype=float).copy()
         self.v_joints = None if v_joints is None else np.asarray(v_joints, dtype=float).copy()
         self.q = robot.full_q(self.q_joints, base_pose)
         self.v = robot.full_v(self.v_joints)
-        self._data = robot.model.createData()
+        self._data = pin.Data(robot.model) if data is None else data
+        self._frame_jacobians: dict[str, np.ndarray] = {}
         pin.forwardKinematics(robot.model, self._data, self.q, self.v)
         pin.updateFramePlacements(robot.model, self._data)
         pin.computeJointJacobians(robot.model, self._data, self.q)
@@ -142,9 +146,13 @@ class Configuration:
     def frame_jacobian(self, frame: str) -> np.ndarray:
         """6 x n_joints Jacobian of ``frame`` (linear velocity of its origin; angular velocity),
         both in world axes (LOCAL_WORLD_ALIGNED), over the actuated joints."""
-        jac = pin.getFrameJacobian(self.robot.model, self._data, self.robot.frame_id(frame),
-                                   pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        return jac[:, self.robot.v_index]
+        if frame not in self._frame_jacobians:
+            jac = pin.getFrameJacobian(self.robot.model, self._data, self.robot.frame_id(frame),
+                                       pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            jac = jac[:, self.robot.v_index]
+            jac.flags.writeable = False  # cached: shared by every query of this configuration
+            self._frame_jacobians[frame] = jac
+        return self._frame_jacobians[frame]
 
     @cached_property
     def _com(self) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,355 @@
+"""ROS-free prototype of the Atlas scenarios (thesis 8.5.1): harness start, standing, COM z sinusoid.
+
+PyBullet at 1 kHz (nd_sim_bridge.world.SimWorld), a plain weighted DLS CLIK on the humanoid task
+vector (nd_ik.humanoid; a stand-in for the M-ZNN), PD + load-shared gravity (nd_control.load_sharing).
+Every metric is measured on the simulated robot (PyBullet link poses and COM), not the IK's state.
+
+    python bench/atlas_prototype.py --scenario atlas_stand
+    python bench/atlas_prototype.py --scenario atlas_com
+    python bench/atlas_prototype.py --scenario atlas_com --com-mean-z 0.745 --com-amplitude-z 0.125  # band probe
+    python bench/atlas_prototype.py --step-benchmark                  # wall time of bare PyBullet stepping
+
+Sign conventions: URDF axes (x forward, y left, z up); the tasks are expressed in the left foot's
+link frame (``l_foot``, at the ankle, 0.081 m above the sole), the left foot being the support foot.
+The right (swing) foot's target is (0, -0.27, 0) with zero relative rotation; the COM target is
+x = 0.043 m, y = -0.135 m (half the foot separation, towards the right foot), z = 0.7 + 0.1 cos(2 pi t / 12) m
+(starting at the top, as in the thesis's figure 8.8). The thesis's y = +0.27 / +0.135 are in its own frame.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from nd_common.records import TaskSample
+from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
+from nd_control.load_sharing import LoadSharedGravity, PdLoadSharedGravityController
+from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture
+from nd_ik.robot_model import RobotModel
+from nd_sim_bridge.robots.atlas import ATLAS_URDF
+from nd_sim_bridge.world import HarnessSpec, SimWorld, WorldSpec
+
+DT_S = 0.001
+FOOT_SEPARATION_M = 0.27
+#: Start posture: knees bent, arms down beside the body; ely/wry (lower limit 0) start inside.
+START_POSTURE = {
+    "l_leg_hpy": -0.35, "r_leg_hpy": -0.35, "l_leg_kny": 0.7, "r_leg_kny": 0.7, "l_leg_aky": -0.35, "r_leg_aky": -0.35,
+    "l_arm_shx": -1.3, "r_arm_shx": 1.3, "l_arm_ely": 0.3, "r_arm_ely": 0.3, "l_arm_elx": 0.5, "r_arm_elx": -0.5,
+    "l_arm_wry": 0.2, "r_arm_wry": 0.2,
+}
+LIMIT_MARGIN_RAD = 0.02
+
+
+@dataclass
+class ComSinusoid:
+    """COM target in the support-foot frame: x, y constant, z = mean + amplitude cos(2 pi t / period)."""
+
+    x_m: float = 0.043
+    y_m: float = -FOOT_SEPARATION_M / 2
+    mean_z_m: float = 0.7
+    amplitude_z_m: float = 0.1
+    period_s: float = 12.0
+
+    def sample(self, t_s: float) -> TaskSample:
+        w = 2 * np.pi / self.period_s
+        z = self.mean_z_m + self.amplitude_z_m * np.cos(w * t_s)
+        return TaskSample("com", [self.x_m, self.y_m, z],
+                          linear_velocity=[0, 0, -self.amplitude_z_m * w * np.sin(w * t_s)],
+                          linear_acceleration=[0, 0, -self.amplitude_z_m * w * w * np.cos(w * t_s)])
+
+
+def constant_targets(com: TaskSample) -> dict[str, TaskSample]:
+    return {"com": com, "torso": TaskSample("torso"), "swing_foot": TaskSample("swing_foot", [0.0, -FOOT_SEPARATION_M, 0.0])}
+
+
+class WeightedDlsClik:
+    """Prototype CLIK: q_d' = W^-1/2 A^# (x_d' + K e) + posture, A = J W^-1/2, A^# = A^T (A A^T + l^2 I)^-1."""
+
+    def __init__(self, robot: RobotModel, tasks: HumanoidTasks, weights: JointWeights, posture: NullSpacePosture,
+                 gain_per_s: float = 20.0, damping: float = 0.01) -> None:
+        self.robot, self.tasks, self.weights, self.posture = robot, tasks, weights, posture
+        self.gain_per_s, self.damping = gain_per_s, damping
+        self.lower = robot.lower + LIMIT_MARGIN_RAD
+        self.upper = robot.upper - LIMIT_MARGIN_RAD
+        self._data = pin.Data(robot.model)
+        self.task_error_norm = 0.0
+        self.condition_number = 0.0
+
+    def rate(self, q: np.ndarray, targets: dict[str, TaskSample]) -> np.ndarray:
+        configuration = self.robot.configuration(q, data=self._data)
+        error = self.tasks.error(configuration, targets)
+        self.task_error_norm = float(np.linalg.norm(error))
+        weighted = self.weights.scale_jacobian(self.tasks.jacobian(configuration))
+        inverse = weighted.T @ np.linalg.inv(weighted @ weighted.T + self.damping**2 * np.eye(weighted.shape[0]))
+        self.condition_number = float(np.linalg.cond(weighted))
+        u = inverse @ (self.tasks.target_rate(targets) + self.gain_per_s * error)
+        return self.weights.joint_rate(u) + self.posture.joint_rate(q, weighted, inverse)
+
+    def solve_static(self, q0: np.ndarray, targets: dict[str, TaskSample], iterations: int = 2000) -> np.ndarray:
+        q = q0.copy()
+        for _ in range(iterations):
+            q = np.clip(q + 0.5 * self.rate(q, targets) / self.gain_per_s, self.lower, self.upper)  # damped Newton
+            if self.task_error_norm < 1e-10:
+                break
+        return q
+
+
+def base_pose_for_left_sole(robot: RobotModel, q: np.ndarray, sole_height_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """World pose of the pelvis link that puts the left sole level at (0, 0, sole_height)."""
+    configuration = robot.configuration(q)
+    base_in_sole = configuration.frame_pose("l_foot_sole").inverse()
+    world = pin.SE3(np.eye(3), np.array([0.0, 0.0, sole_height_m])) * base_in_sole
+    return world.translation.copy(), pin.Quaternion(world.rotation).coeffs().copy()
+
+
+def rotation_angle_deg(rotation: np.ndarray) -> float:
+    return float(np.degrees(np.linalg.norm(pin.log3(rotation))))
+
+
+def pose_matrix(position: np.ndarray, quaternion_xyzw: np.ndarray) -> pin.SE3:
+    return pin.SE3(pin.Quaternion(np.asarray(quaternion_xyzw)).normalized().toRotationMatrix(), np.asarray(position))
+
+
+def run(args: argparse.Namespace) -> dict:
+    robot = RobotModel(ATLAS_URDF, floating_base=True)
+    names = robot.joint_names
+    tasks = HumanoidTasks(robot)
+    weights = JointWeights.from_patterns(names)
+    q_posture = np.clip(np.array([START_POSTURE.get(n, 0.0) for n in names]), robot.lower + LIMIT_MARGIN_RAD,
+                        robot.upper - LIMIT_MARGIN_RAD)
+    posture = NullSpacePosture(q_posture, args.posture_gain, weights)
+    clik = WeightedDlsClik(robot, tasks, weights, posture, gain_per_s=args.clik_gain, damping=args.dls_damping)
+    com_path = ComSinusoid(mean_z_m=args.com_mean_z, amplitude_z_m=args.com_amplitude_z, period_s=args.period)
+    q_start = clik.solve_static(q_posture, constant_targets(com_path.sample(0.0)))
+    start_error = clik.task_error_norm
+
+    inertia = effective_joint_inertia(robot, q_start)
+    kp, kd = capped_pd_gains(names, inertia, DT_S, kp_nominal=args.kp, kd_nominal=args.kd,
+                             kp_frequency_cap=args.kp_cap, kd_ratio_cap=args.kd_cap)
+    for override in args.gain:  # PATTERN:KP:KD, e.g. *_leg_aky:1000:30
+        pattern, kp_value, kd_value = override.split(":")
+        for i, name in enumerate(names):
+            if fnmatch.fnmatchcase(name, pattern):
+                kp[i], kd[i] = float(kp_value), float(kd_value)
+    gravity = LoadSharedGravity(robot)
+    controller = PdLoadSharedGravityController(gravity, kp, kd, robot.effort_limit)
+
+    clearance = args.clearance
+    base_position, base_orientation = base_pose_for_left_sole(robot, q_start, clearance)
+    harness = HarnessSpec(enabled=True, lower_start_s=0.2, lower_duration_s=1.0, lower_by_m=clearance + args.press,
+                          release_time_s=args.release)
+    world = SimWorld(WorldSpec(str(ATLAS_URDF), fixed_base=False, time_step_s=DT_S, base_position_m=tuple(base_position),
+                               base_orientation_xyzw=tuple(base_orientation), joint_names=names,
+                               initial_positions=dict(zip(names, q_start, strict=True)), ground_plane=True,
+                               ground_friction=args.friction, contact_links=("l_foot", "r_foot"), harness=harness))
+    settle_s = args.settle
+    if args.scenario == "atlas_stand":
+        motion_start, end_s = None, args.release + args.stand_duration
+    else:
+        motion_start = args.release + settle_s
+        end_s = motion_start + args.periods * args.period
+    steps = round(end_s / DT_S)
+
+    q_d, qdot_d = q_start.copy(), np.zeros(len(names))
+    # The legs hang in the harness until both feet touch; then the feet take the weight over load_ramp_s
+    # (support fraction 0 -> 1) before the release, so that the release transfers almost no load.
+    touchdown_s: float | None = None
+    controller.support_fraction = 0.0
+    log = {k: [] for k in ("t", "com", "com_d", "torso_deg", "lfoot_tilt_deg", "rfoot_tilt_deg", "lsole", "rsole",
+                           "base_z", "contact_l", "contact_r", "qdot_abs_max", "tau_sat", "joint_error",
+                           "force_l", "force_r", "planned_fz", "kin_com", "kin_swing", "sim_swing")}
+    chatter_sum, chatter_n, qdot_prev = np.zeros(len(names)), 0, np.zeros(len(names))
+    wall_start = time.perf_counter()
+    ik_time = ctrl_time = sim_time = 0.0
+    for k in range(steps):
+        t = k * DT_S
+        q, qdot = world.joint_positions_velocities()
+        if t >= args.release:
+            chatter_sum += (qdot - qdot_prev) ** 2
+            chatter_n += 1
+        qdot_prev = qdot
+        # trajectory + IK
+        t0 = time.perf_counter()
+        if motion_start is not None and t >= motion_start:
+            targets = constant_targets(com_path.sample(t - motion_start))
+            qdot_new = clik.rate(q_d, targets)
+            qddot_d = (qdot_new - qdot_d) / DT_S
+            qdot_d = qdot_new
+            q_d = np.clip(q_d + qdot_d * DT_S, clik.lower, clik.upper)
+        else:
+            targets = constant_targets(com_path.sample(0.0))
+            qddot_d = np.zeros(len(names))
+        t1 = time.perf_counter()
+        if touchdown_s is None and all(c.in_contact for c in world.contacts()):
+            touchdown_s = t
+        if touchdown_s is not None:
+            controller.support_fraction = min(1.0, (t - touchdown_s) / args.load_ramp)
+        tau = controller.compute(t, q, qdot, q_d, qdot_d, qddot_d)
+        t2 = time.perf_counter()
+        world.apply_efforts(tau)
+        world.step()
+        t3 = time.perf_counter()
+        ik_time += t1 - t0
+        ctrl_time += t2 - t1
+        sim_time += t3 - t2
+        if k % args.log_every == 0:
+            lfoot = pose_matrix(*world.link_pose("l_foot"))
+            rfoot = pose_matrix(*world.link_pose("r_foot"))
+            torso = pose_matrix(*world.link_pose("utorso"))
+            com_world = world.center_of_mass()
+            contacts = {c.link: c for c in world.contacts()}
+            log["t"].append(t)
+            log["com"].append(lfoot.actInv(com_world))
+            log["com_d"].append(targets["com"].position.copy())
+            log["torso_deg"].append(rotation_angle_deg(lfoot.rotation.T @ torso.rotation))
+            log["lfoot_tilt_deg"].append(float(np.degrees(np.arccos(np.clip(lfoot.rotation[2, 2], -1, 1)))))
+            log["rfoot_tilt_deg"].append(float(np.degrees(np.arccos(np.clip(rfoot.rotation[2, 2], -1, 1)))))
+            log["lsole"].append(world.link_pose("l_foot_sole")[0])
+            log["rsole"].append(world.link_pose("r_foot_sole")[0])
+            log["base_z"].append(world.base_pose()[0][2])
+            log["contact_l"].append(contacts["l_foot"].in_contact)
+            log["contact_r"].append(contacts["r_foot"].in_contact)
+            log["qdot_abs_max"].append(np.abs(qdot))
+            log["tau_sat"].append(int(np.sum(np.abs(tau) >= robot.effort_limit - 1e-9)))
+            log["joint_error"].append(q_d - q)
+            measured_configuration = robot.configuration(q)
+            log["kin_com"].append(measured_configuration.point_in_base(measured_configuration.com(), "l_foot"))
+            log["kin_swing"].append(measured_configuration.relative_pose("r_foot", "l_foot").translation.copy())
+            log["sim_swing"].append(lfoot.actInv(rfoot.translation))
+            log["force_l"].append(contacts["l_foot"].normal_force_n)
+            log["force_r"].append(contacts["r_foot"].normal_force_n)
+            log["planned_fz"].append([gravity.last_wrenches[s][2] for s in ("left", "right")])
+    wall = time.perf_counter() - wall_start
+    world.close()
+    return summarise(args, log, names, kp, kd, inertia, q_start, start_error, motion_start, wall, end_s,
+                     {"ik_ms_per_step": 1e3 * ik_time / steps, "control_ms_per_step": 1e3 * ctrl_time / steps,
+                      "sim_ms_per_step": 1e3 * sim_time / steps,
+                      "chatter_rms_rad_s": np.sqrt(chatter_sum / max(chatter_n, 1))})
+
+
+def summarise(args, log, names, kp, kd, inertia, q_start, start_error, motion_start, wall, end_s, timing) -> dict:
+    t = np.array(log["t"])
+    com, com_d = np.array(log["com"]), np.array(log["com_d"])
+    after_release = t >= args.release
+    measured = t >= (motion_start if motion_start is not None else args.release + args.settle)
+    ref = np.argmax(measured)
+    lsole, rsole = np.array(log["lsole"]), np.array(log["rsole"])
+    slip_l = np.linalg.norm(lsole[measured, :2] - lsole[ref, :2], axis=1).max()
+    slip_r = np.linalg.norm(rsole[measured, :2] - rsole[ref, :2], axis=1).max()
+    base_z = np.array(log["base_z"])
+    qdot_max = np.array(log["qdot_abs_max"])[after_release].max(axis=0)
+    err = com[measured] - com_d[measured]
+    if args.series:
+        every = max(1, len(t) // args.series)
+        for i in range(0, len(t), every):
+            e = 1e3 * (com[i] - com_d[i])
+            print(f"t {t[i]:6.2f} com_err_mm {e[0]:7.2f} {e[1]:7.2f} {e[2]:7.2f} com_z {com[i, 2]:.4f} "
+                  f"torso_deg {log['torso_deg'][i]:.3f} base_z {base_z[i]:.4f} "
+                  f"contact {int(log['contact_l'][i])}{int(log['contact_r'][i])}", file=sys.stderr)
+    chatter = timing.pop("chatter_rms_rad_s")
+    worst = np.argsort(chatter)[::-1][:4]
+    result = {
+        "scenario": args.scenario,
+        "chatter_worst_rms_rad_s_per_step": {names[i]: round(float(chatter[i]), 5) for i in worst},
+        "start_ik_error": start_error,
+        "fell": bool(base_z[after_release].min() < 0.5),
+        "base_z_at_release_m": float(base_z[np.argmax(after_release)]),
+        "base_z_drift_m": float(np.abs(base_z[measured] - base_z[ref]).max()),
+        "base_z_drift_from_release_m": float(np.abs(base_z[after_release] - base_z[np.argmax(after_release)]).max()),
+        "slip_left_mm": 1e3 * float(slip_l), "slip_right_mm": 1e3 * float(slip_r),
+        "min_contact_fraction": float(min(np.mean(np.array(log["contact_l"])[measured]),
+                                          np.mean(np.array(log["contact_r"])[measured]))),
+        "foot_tilt_max_deg": float(max(np.max(np.array(log["lfoot_tilt_deg"])[measured]),
+                                       np.max(np.array(log["rfoot_tilt_deg"])[measured]))),
+        "torso_error_max_deg": float(np.max(np.array(log["torso_deg"])[measured])),
+        "torso_error_rms_deg": float(np.sqrt(np.mean(np.array(log["torso_deg"])[measured] ** 2))),
+        "com_rms_mm": (1e3 * np.sqrt(np.mean(err**2, axis=0))).round(3).tolist(),
+        "com_max_mm": (1e3 * np.abs(err).max(axis=0)).round(3).tolist(),
+        "com_mean_error_mm": (1e3 * err.mean(axis=0)).round(3).tolist(),
+        "com_z_range_m": [float(com[measured, 2].min()), float(com[measured, 2].max())],
+        "saturated_samples": int(np.sum(np.array(log["tau_sat"]) > 0)),
+        "wall_s_per_sim_s": wall / end_s,
+        **timing,
+        "qdot_max_after_release": dict(zip(names, qdot_max.round(3).tolist(), strict=True)),
+    }
+    if args.verbose:
+        result["gains"] = {n: {"kp": float(a), "kd": float(b), "inertia": float(c)}
+                           for n, a, b, c in zip(names, kp, kd, inertia, strict=True)}
+        result["q_start"] = dict(zip(names, np.round(q_start, 4).tolist(), strict=True))
+        joint_error_mrad = 1e3 * np.array(log["joint_error"])[measured].mean(axis=0)
+        result["mean_joint_error_mrad"] = dict(zip(names, joint_error_mrad.round(3).tolist(), strict=True))
+        result["mean_normal_force_n"] = [float(np.mean(np.array(log[k])[measured])) for k in ("force_l", "force_r")]
+        result["kin_com_minus_sim_com_mm"] = (1e3 * (np.array(log["kin_com"]) - com)[measured].mean(axis=0)).tolist()
+        result["kin_swing_mm"] = (1e3 * np.array(log["kin_swing"])[measured].mean(axis=0)).tolist()
+        result["sim_swing_mm"] = (1e3 * np.array(log["sim_swing"])[measured].mean(axis=0)).tolist()
+        result["mean_planned_fz_n"] = np.array(log["planned_fz"])[measured].mean(axis=0).tolist()
+    return result
+
+
+def step_benchmark(seconds: float = 5.0) -> dict:
+    """Wall time per simulated second of bare PyBullet stepping (Atlas on a plane, 1 kHz, torque
+    control, zero torques, robot lying on the ground after a fall-free drop)."""
+    robot = RobotModel(ATLAS_URDF, floating_base=True)
+    world = SimWorld(WorldSpec(str(ATLAS_URDF), fixed_base=False, time_step_s=DT_S, base_position_m=(0, 0, 0.95),
+                               joint_names=robot.joint_names, ground_plane=True, contact_links=("l_foot", "r_foot")))
+    steps = round(seconds / DT_S)
+    zeros = np.zeros(robot.n_joints)
+    start = time.perf_counter()
+    for _ in range(steps):
+        world.apply_efforts(zeros)
+        world.step()
+    bare = (time.perf_counter() - start) / seconds
+    start = time.perf_counter()
+    for _ in range(steps):
+        world.joint_positions_velocities()
+        world.apply_efforts(zeros)
+        world.step()
+        world.base_pose()
+        world.contacts()
+    with_io = (time.perf_counter() - start) / seconds
+    world.close()
+    return {"bare_step_wall_s_per_sim_s": bare, "step_plus_state_io_wall_s_per_sim_s": with_io}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", choices=("atlas_stand", "atlas_com"), default="atlas_com")
+    parser.add_argument("--release", type=float, default=2.0, help="harness release time (s)")
+    parser.add_argument("--settle", type=float, default=1.0, help="standing time after release before the motion (s)")
+    parser.add_argument("--stand-duration", type=float, default=20.0)
+    parser.add_argument("--periods", type=int, default=2)
+    parser.add_argument("--period", type=float, default=12.0)
+    parser.add_argument("--com-mean-z", type=float, default=0.7)
+    parser.add_argument("--com-amplitude-z", type=float, default=0.1)
+    parser.add_argument("--clearance", type=float, default=0.01, help="sole height above the ground at start (m)")
+    parser.add_argument("--load-ramp", type=float, default=0.3, help="feet take the weight over this time (s)")
+    parser.add_argument("--press", type=float, default=0.003, help="harness lowers this far below touchdown (m)")
+    parser.add_argument("--friction", type=float, default=1.0)
+    parser.add_argument("--kp", type=float, default=1000.0)
+    parser.add_argument("--kd", type=float, default=50.0)
+    parser.add_argument("--kp-cap", type=float, default=0.5, help="cap omega_n dt (Kp <= (cap/dt)^2 I)")
+    parser.add_argument("--kd-cap", type=float, default=0.5, help="cap Kd dt / I")
+    parser.add_argument("--clik-gain", type=float, default=20.0)
+    parser.add_argument("--dls-damping", type=float, default=0.01)
+    parser.add_argument("--posture-gain", type=float, default=1.0)
+    parser.add_argument("--log-every", type=int, default=10)
+    parser.add_argument("--gain", action="append", default=[], help="override PATTERN:KP:KD (repeatable)")
+    parser.add_argument("--verbose", action="store_true", help="also print the gains and the start configuration")
+    parser.add_argument("--series", type=int, default=0, help="print about this many time-series rows to stderr")
+    parser.add_argument("--step-benchmark", action="store_true")
+    args = parser.parse_args(argv)
+    result = step_benchmark() if args.step_benchmark else run(args)
+    json.dump(result, sys.stdout, indent=1)
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

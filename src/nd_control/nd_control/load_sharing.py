@@ -1,0 +1,177 @@
+"""Double-support gravity baseline: joint torques that hold a humanoid's weight with the load shared
+between the feet.
+
+Floating-base statics (Pinocchio's model, M nu' + h = S^T tau + sum_i J_i^T f_i, with nu = nu' = 0):
+
+    g_base   = sum_i J_i,base^T f_i              (6 rows: the weight and its moment, balanced by the feet)
+    tau      = g_joints - sum_i J_i,joints^T f_i  (the joint torques that hold that load)
+
+f_i is the ground's wrench on foot i at its sole frame (force, moment; sole axes; ``J_i`` the LOCAL
+6 x nv frame Jacobian). The six base rows leave six of the twelve wrench components free; we pick
+the contact wrenches of least weighted norm (f^T W f), with heavy weights on the sole moments:
+each foot's centre of pressure stays as close to its sole centre as the balance allows, and the
+vertical load splits between the feet by the COM's position between them.
+
+Plain fixed-base gravity torques (g_joints with f = 0) are not this: they hold every link as if the
+pelvis were bolted down and give a wrong, one-sided load (DESIGN.md section 7).
+
+Frames. Gravity torques depend on the base orientation, which joint states alone do not give. By
+default the ``reference_foot``'s sole is assumed flat on level ground (its axes world-aligned), which
+is what the thesis's support-foot base frame presumes; the base orientation then follows from the
+joint angles. ``gravity_torques(q, base_rotation=R)`` uses a measured base orientation instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from nd_common.errors import NdError
+from nd_ik.robot_model import RobotModel
+
+SIDES = ("left", "right")
+
+
+class LoadSharingError(NdError):
+    """The load-sharing model or controller is misconfigured."""
+
+
+@dataclass(frozen=True)
+class LoadSharingConfig:
+    """Sole frames, the foot assumed flat, and the weights of the wrench distribution.
+
+    Weights of W (per sole wrench, sole axes): forces (N^-2) and moments ((N m)^-2). Moments weigh
+    ``moment_weight / force_weight`` times more than forces: 1e4 keeps the centres of pressure within
+    millimetres of the sole centres whenever the COM lies on the line between them.
+    """
+
+    left_sole_frame: str = "l_foot_sole"
+    right_sole_frame: str = "r_foot_sole"
+    reference_foot: str = "left"
+    force_weight: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    moment_weight: tuple[float, float, float] = (1e4, 1e4, 1e4)
+
+    def sole_frame(self, side: str) -> str:
+        return self.left_sole_frame if side == "left" else self.right_sole_frame
+
+
+class LoadSharedGravity:
+    """Gravity torques with the weight shared between the feet in contact.
+
+    ``gravity_torques(q)`` takes and returns vectors in ``joint_names`` order (default: the robot
+    model's), so it drops into any controller that takes a gravity model (a ``gravity_torques(q)``
+    method), e.g. nd_control's PD controller.
+    """
+
+    def __init__(self, robot: RobotModel, joint_names: Sequence[str] | None = None,
+                 config: LoadSharingConfig | None = None, contacts: Sequence[str] = SIDES) -> None:
+        if not robot.floating_base:
+            raise LoadSharingError("load sharing needs a floating-base model", urdf=str(robot.urdf_path))
+        self.robot = robot
+        self.config = config or LoadSharingConfig()
+        if self.config.reference_foot not in SIDES:
+            raise LoadSharingError("reference_foot must be left or right", got=self.config.reference_foot)
+        weights = np.array([*self.config.force_weight, *self.config.moment_weight], dtype=float)
+        if weights.shape != (6,) or np.any(weights <= 0):
+            raise LoadSharingError("wrench weights must be 3 + 3 positive values", got=weights.tolist())
+        self._inv_weight = 1.0 / weights
+        self._sole_ids = {side: robot.frame_id(self.config.sole_frame(side)) for side in SIDES}
+        names = list(robot.joint_names)
+        order = tuple(joint_names) if joint_names is not None else tuple(names)
+        missing = [n for n in order if n not in names]
+        if missing or len(order) != len(names):
+            raise LoadSharingError("joint_names must be a permutation of the model's joints", missing=missing)
+        self.joint_names = order
+        self._to_model = np.array([order.index(n) for n in names], dtype=int)  # model slot k <- our index
+        self._data = robot.model.createData()
+        self.set_contacts(contacts)
+        self.last_wrenches: dict[str, np.ndarray] = {}
+
+    def set_contacts(self, contacts: Sequence[str]) -> None:
+        """The feet that carry load now (both in double support, one in single support)."""
+        contacts = tuple(contacts)
+        if not contacts or any(c not in SIDES for c in contacts) or len(set(contacts)) != len(contacts):
+            raise LoadSharingError("contacts must be distinct sides from left, right", got=contacts)
+        self.contacts = contacts
+
+    def _full_q(self, q: np.ndarray, base_rotation: np.ndarray | None) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (len(self.joint_names),):
+            raise LoadSharingError("joint vector has the wrong length", expected=len(self.joint_names), got=q.shape)
+        full = self.robot.full_q(q[self._to_model])
+        if base_rotation is None:
+            # base at the identity: the reference sole's pose in the base; rotate the base so that sole is level
+            pin.framesForwardKinematics(self.robot.model, self._data, full)
+            sole = self._data.oMf[self._sole_ids[self.config.reference_foot]]
+            base_rotation = sole.rotation.T
+        full[3:7] = pin.Quaternion(np.asarray(base_rotation, dtype=float)).normalized().coeffs()
+        return full
+
+    def contact_wrenches(self, q: np.ndarray, base_rotation: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Ground wrench on each loaded foot (force N, moment N m; sole frame, at the sole origin)."""
+        self._solve(q, base_rotation)
+        return {side: w.copy() for side, w in self.last_wrenches.items()}
+
+    def gravity_torques(self, q: np.ndarray, base_rotation: np.ndarray | None = None,
+                        support_fraction: float = 1.0) -> np.ndarray:
+        """tau = g_joints - J_c,joints^T (s f) (N m, ``joint_names`` order) for the static load.
+
+        ``support_fraction`` s in [0, 1] is the share of the weight the feet carry: 1 standing, 0 with
+        the pelvis held (a harness: plain g_joints, the legs hanging); ramp it while the feet take the load.
+        """
+        return self._solve(q, base_rotation, float(np.clip(support_fraction, 0.0, 1.0)))
+
+    def _solve(self, q: np.ndarray, base_rotation: np.ndarray | None, support_fraction: float = 1.0) -> np.ndarray:
+        model, data = self.robot.model, self._data
+        full = self._full_q(q, base_rotation)
+        gravity = pin.computeGeneralizedGravity(model, data, full)
+        pin.computeJointJacobians(model, data, full)
+        pin.updateFramePlacements(model, data)
+        jacobians = [pin.getFrameJacobian(model, data, self._sole_ids[side], pin.ReferenceFrame.LOCAL)
+                     for side in self.contacts]
+        stacked = np.vstack(jacobians)  # (6 k) x nv
+        base_map = stacked[:, :6].T  # 6 x 6k: g_base = base_map f
+        inv_weight = np.tile(self._inv_weight, len(self.contacts))
+        weighted = base_map * inv_weight
+        wrench = inv_weight * (base_map.T @ np.linalg.solve(weighted @ base_map.T, gravity[:6]))
+        wrench = support_fraction * wrench
+        self.last_wrenches = {side: wrench[6 * k:6 * k + 6] for k, side in enumerate(self.contacts)}
+        tau_model = (gravity - stacked.T @ wrench)[self.robot.v_index]
+        tau = np.empty(len(self.joint_names))
+        tau[self._to_model] = tau_model
+        return tau
+
+
+class PdLoadSharedGravityController:
+    """tau = K_p (q_d - q) + K_d (q_d' - q') + tau_g(q), tau_g from :class:`LoadSharedGravity`,
+    clamped to +-``torque_limits_n_m``.
+
+    Works from joint states alone (the controller interface ``compute(t_s, q, qdot, q_d, qdot_d,
+    qddot_d) -> tau``) in the support-foot frame: the reference foot is taken as flat on the ground,
+    which fixes gravity's direction (see the module doc). ``base_rotation`` may be set to a measured
+    base orientation (world from base) to drop that assumption.
+    """
+
+    def __init__(self, gravity: LoadSharedGravity, kp: Sequence[float] | np.ndarray, kd: Sequence[float] | np.ndarray,
+                 torque_limits_n_m: Sequence[float] | np.ndarray) -> None:
+        n = len(gravity.joint_names)
+        self.joint_names = gravity.joint_names
+        self.gravity = gravity
+        self.kp, self.kd, self.torque_limits_n_m = (np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+                                                    for v in (kp, kd, torque_limits_n_m))
+        if np.any(self.kp < 0) or np.any(self.kd < 0) or np.any(self.torque_limits_n_m <= 0):
+            raise LoadSharingError("gains must be >= 0 and torque limits > 0")
+        self.base_rotation: np.ndarray | None = None
+        self.support_fraction = 1.0  # share of the weight on the feet (0 while a harness holds the pelvis)
+        self.saturations = 0
+
+    def compute(self, t_s: float, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+        q, qdot, q_d, qdot_d = (np.asarray(v, dtype=float) for v in (q, qdot, q_d, qdot_d))
+        tau = self.kp * (q_d - q) + self.kd * (qdot_d - qdot) + self.gravity.gravity_torques(q, self.base_rotation,
+                                                                                          self.support_fraction)
+        over = np.abs(tau) > self.torque_limits_n_m
+        self.saturations += int(over.sum())
+        return np.clip(tau, -self.torque_limits_n_m, self.torque_limits_n_m)
