@@ -80,7 +80,7 @@ class WeightedDlsClik:
         self.upper = robot.upper - LIMIT_MARGIN_RAD
         self._data = pin.Data(robot.model)
         self.task_error_norm = 0.0
-        self.condition_number = 0.0
+        self.last_weighted_jacobian = np.zeros((tasks.dim, robot.n_joints))
 
     def rate(self, q: np.ndarray, targets: dict[str, TaskSample]) -> np.ndarray:
         configuration = self.robot.configuration(q, data=self._data)
@@ -88,7 +88,7 @@ class WeightedDlsClik:
         self.task_error_norm = float(np.linalg.norm(error))
         weighted = self.weights.scale_jacobian(self.tasks.jacobian(configuration))
         inverse = weighted.T @ np.linalg.inv(weighted @ weighted.T + self.damping**2 * np.eye(weighted.shape[0]))
-        self.condition_number = float(np.linalg.cond(weighted))
+        self.last_weighted_jacobian = weighted
         u = inverse @ (self.tasks.target_rate(targets) + self.gain_per_s * error)
         return self.weights.joint_rate(u) + self.posture.joint_rate(q, weighted, inverse)
 
@@ -117,7 +117,19 @@ def pose_matrix(position: np.ndarray, quaternion_xyzw: np.ndarray) -> pin.SE3:
     return pin.SE3(pin.Quaternion(np.asarray(quaternion_xyzw)).normalized().toRotationMatrix(), np.asarray(position))
 
 
-def run(args: argparse.Namespace) -> dict:
+@dataclass
+class Setup:
+    robot: RobotModel
+    tasks: HumanoidTasks
+    clik: WeightedDlsClik
+    com_path: ComSinusoid
+    q_start: np.ndarray
+    start_error: float
+
+
+def make_setup(args: argparse.Namespace) -> Setup:
+    """Model, tasks, the prototype IK, and the start configuration: the IK solution of the t = 0 targets
+    (COM at the top of the sinusoid) nearest the arms-down ``START_POSTURE``."""
     robot = RobotModel(ATLAS_URDF, floating_base=True)
     names = robot.joint_names
     tasks = HumanoidTasks(robot)
@@ -128,9 +140,13 @@ def run(args: argparse.Namespace) -> dict:
     clik = WeightedDlsClik(robot, tasks, weights, posture, gain_per_s=args.clik_gain, damping=args.dls_damping)
     com_path = ComSinusoid(mean_z_m=args.com_mean_z, amplitude_z_m=args.com_amplitude_z, period_s=args.period)
     q_start = clik.solve_static(q_posture, constant_targets(com_path.sample(0.0)))
-    start_error = clik.task_error_norm
+    return Setup(robot, tasks, clik, com_path, q_start, clik.task_error_norm)
 
-    inertia = effective_joint_inertia(robot, q_start)
+
+def gains_for(setup: Setup, args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(K_p, K_d, effective inertia) per joint at the start configuration, with ``--gain`` overrides."""
+    names = setup.robot.joint_names
+    inertia = effective_joint_inertia(setup.robot, setup.q_start)
     kp, kd = capped_pd_gains(names, inertia, DT_S, kp_nominal=args.kp, kd_nominal=args.kd,
                              kp_frequency_cap=args.kp_cap, kd_ratio_cap=args.kd_cap)
     for override in args.gain:  # PATTERN:KP:KD, e.g. *_leg_aky:1000:30
@@ -138,6 +154,14 @@ def run(args: argparse.Namespace) -> dict:
         for i, name in enumerate(names):
             if fnmatch.fnmatchcase(name, pattern):
                 kp[i], kd[i] = float(kp_value), float(kd_value)
+    return kp, kd, inertia
+
+
+def run(args: argparse.Namespace) -> dict:
+    setup = make_setup(args)
+    robot, clik, com_path, q_start, start_error = setup.robot, setup.clik, setup.com_path, setup.q_start, setup.start_error
+    names = robot.joint_names
+    kp, kd, inertia = gains_for(setup, args)
     gravity = LoadSharedGravity(robot)
     controller = PdLoadSharedGravityController(gravity, kp, kd, robot.effort_limit)
 
@@ -166,6 +190,7 @@ def run(args: argparse.Namespace) -> dict:
                            "base_z", "contact_l", "contact_r", "qdot_abs_max", "tau_sat", "joint_error",
                            "force_l", "force_r", "planned_fz", "kin_com", "kin_swing", "sim_swing")}
     chatter_sum, chatter_n, qdot_prev = np.zeros(len(names)), 0, np.zeros(len(names))
+    at_limit, ik_error_max, cond_max = np.zeros(len(names), dtype=bool), 0.0, 0.0
     wall_start = time.perf_counter()
     ik_time = ctrl_time = sim_time = 0.0
     for k in range(steps):
@@ -183,6 +208,8 @@ def run(args: argparse.Namespace) -> dict:
             qddot_d = (qdot_new - qdot_d) / DT_S
             qdot_d = qdot_new
             q_d = np.clip(q_d + qdot_d * DT_S, clik.lower, clik.upper)
+            at_limit |= (q_d <= clik.lower) | (q_d >= clik.upper)
+            ik_error_max = max(ik_error_max, clik.task_error_norm)
         else:
             targets = constant_targets(com_path.sample(0.0))
             qddot_d = np.zeros(len(names))
@@ -200,6 +227,8 @@ def run(args: argparse.Namespace) -> dict:
         ctrl_time += t2 - t1
         sim_time += t3 - t2
         if k % args.log_every == 0:
+            if motion_start is not None and t >= motion_start:  # (an SVD, ~0.04 ms: not in the IK timing)
+                cond_max = max(cond_max, float(np.linalg.cond(clik.last_weighted_jacobian)))
             lfoot = pose_matrix(*world.link_pose("l_foot"))
             rfoot = pose_matrix(*world.link_pose("r_foot"))
             torso = pose_matrix(*world.link_pose("utorso"))
@@ -231,7 +260,9 @@ def run(args: argparse.Namespace) -> dict:
     return summarise(args, log, names, kp, kd, inertia, q_start, start_error, motion_start, wall, end_s,
                      {"ik_ms_per_step": 1e3 * ik_time / steps, "control_ms_per_step": 1e3 * ctrl_time / steps,
                       "sim_ms_per_step": 1e3 * sim_time / steps,
-                      "chatter_rms_rad_s": np.sqrt(chatter_sum / max(chatter_n, 1))})
+                      "chatter_rms_rad_s": np.sqrt(chatter_sum / max(chatter_n, 1)),
+                      "ik_joints_at_limit": [n for n, hit in zip(names, at_limit, strict=True) if hit],
+                      "ik_task_error_max": ik_error_max, "ik_condition_max": cond_max})
 
 
 def summarise(args, log, names, kp, kd, inertia, q_start, start_error, motion_start, wall, end_s, timing) -> dict:
@@ -261,8 +292,10 @@ def summarise(args, log, names, kp, kd, inertia, q_start, start_error, motion_st
         "start_ik_error": start_error,
         "fell": bool(base_z[after_release].min() < 0.5),
         "base_z_at_release_m": float(base_z[np.argmax(after_release)]),
-        "base_z_drift_m": float(np.abs(base_z[measured] - base_z[ref]).max()),
-        "base_z_drift_from_release_m": float(np.abs(base_z[after_release] - base_z[np.argmax(after_release)]).max()),
+        # base height drift: from its value at the end of the settling time, and from the release
+        "base_z_drift_m": float(np.abs(base_z[measured] - base_z[ref]).max()) if motion_start is None else None,
+        "base_z_drift_from_release_m": float(np.abs(base_z[after_release] - base_z[np.argmax(after_release)]).max())
+        if motion_start is None else None,
         "slip_left_mm": 1e3 * float(slip_l), "slip_right_mm": 1e3 * float(slip_r),
         "min_contact_fraction": float(min(np.mean(np.array(log["contact_l"])[measured]),
                                           np.mean(np.array(log["contact_r"])[measured]))),
@@ -293,29 +326,56 @@ def summarise(args, log, names, kp, kd, inertia, q_start, start_error, motion_st
     return result
 
 
-def step_benchmark(seconds: float = 5.0) -> dict:
-    """Wall time per simulated second of bare PyBullet stepping (Atlas on a plane, 1 kHz, torque
-    control, zero torques, robot lying on the ground after a fall-free drop)."""
-    robot = RobotModel(ATLAS_URDF, floating_base=True)
-    world = SimWorld(WorldSpec(str(ATLAS_URDF), fixed_base=False, time_step_s=DT_S, base_position_m=(0, 0, 0.95),
-                               joint_names=robot.joint_names, ground_plane=True, contact_links=("l_foot", "r_foot")))
+def step_benchmark(args: argparse.Namespace, seconds: float = 5.0) -> dict:
+    """Wall time per simulated second of PyBullet stepping Atlas at 1 kHz while it stands on the plane
+    (start configuration, feet on the ground, PD around it with the load-shared gravity torques of the
+    start computed once, so the control costs nothing): bare ``step``, and step + the state reads a
+    bridge does every step (joints, base pose, two contact queries)."""
+    setup = make_setup(args)
+    robot, q_start, names = setup.robot, setup.q_start, setup.robot.joint_names
+    kp, kd, _ = gains_for(setup, args)
+    tau_gravity = LoadSharedGravity(robot).gravity_torques(q_start)
+    base_position, base_orientation = base_pose_for_left_sole(robot, q_start, 0.0)
+    world = SimWorld(WorldSpec(str(ATLAS_URDF), fixed_base=False, time_step_s=DT_S, base_position_m=tuple(base_position),
+                               base_orientation_xyzw=tuple(base_orientation), joint_names=names,
+                               initial_positions=dict(zip(names, q_start, strict=True)), ground_plane=True,
+                               contact_links=("l_foot", "r_foot")))
     steps = round(seconds / DT_S)
-    zeros = np.zeros(robot.n_joints)
-    start = time.perf_counter()
+    bare = with_io = 0.0
     for _ in range(steps):
-        world.apply_efforts(zeros)
+        q, qdot = world.joint_positions_velocities()
+        world.apply_efforts(kp * (q_start - q) - kd * qdot + tau_gravity)
+        start = time.perf_counter()
         world.step()
-    bare = (time.perf_counter() - start) / seconds
-    start = time.perf_counter()
-    for _ in range(steps):
+        bare += time.perf_counter() - start
+        start = time.perf_counter()
         world.joint_positions_velocities()
-        world.apply_efforts(zeros)
-        world.step()
         world.base_pose()
         world.contacts()
-    with_io = (time.perf_counter() - start) / seconds
+        with_io += time.perf_counter() - start
+    standing = bool(world.base_pose()[0][2] > base_position[2] - 0.02)
     world.close()
-    return {"bare_step_wall_s_per_sim_s": bare, "step_plus_state_io_wall_s_per_sim_s": with_io}
+    return {"bare_step_wall_s_per_sim_s": bare / seconds, "state_reads_wall_s_per_sim_s": with_io / seconds,
+            "step_plus_state_reads_wall_s_per_sim_s": (bare + with_io) / seconds, "still_standing": standing}
+
+
+def gains_yaml(args: argparse.Namespace) -> str:
+    """The per-joint PD gains of the prototype as a YAML snippet (model joint order)."""
+    setup = make_setup(args)
+    names = setup.robot.joint_names
+    kp, kd, inertia = gains_for(setup, args)
+    lines = [f"# Atlas PD gains at dt = {DT_S * 1e3:g} ms: nominal Kp {args.kp:g} N m/rad, Kd {args.kd:g} N m s/rad,",
+             "# capped per joint by the effective inertia I = 1/(M^-1)_jj at the start configuration (nd_control.joint_gains):",
+             f"# Kp <= ({args.kp_cap:g}/dt)^2 I, Kd <= {args.kd_cap:g} I/dt. Chatter sets in near Kd dt/I = 1.5 (wrists first).",
+             "atlas_pd_gains:",
+             "  joint_names: [" + ", ".join(names) + "]",
+             "  kp: [" + ", ".join(f"{v:.4g}" for v in kp) + "]",
+             "  kd: [" + ", ".join(f"{v:.4g}" for v in kd) + "]",
+             "  # per joint, with the effective inertia (kg m^2) the caps used:",
+             "  table:"]
+    lines += [f"    {n}: {{kp: {a:.4g}, kd: {b:.4g}, inertia: {c:.4g}}}"
+              for n, a, b, c in zip(names, kp, kd, inertia, strict=True)]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> int:
@@ -344,8 +404,12 @@ def main(argv=None) -> int:
     parser.add_argument("--verbose", action="store_true", help="also print the gains and the start configuration")
     parser.add_argument("--series", type=int, default=0, help="print about this many time-series rows to stderr")
     parser.add_argument("--step-benchmark", action="store_true")
+    parser.add_argument("--gains-yaml", action="store_true", help="print the per-joint gain table as YAML and exit")
     args = parser.parse_args(argv)
-    result = step_benchmark() if args.step_benchmark else run(args)
+    if args.gains_yaml:
+        print(gains_yaml(args), end="")
+        return 0
+    result = step_benchmark(args) if args.step_benchmark else run(args)
     json.dump(result, sys.stdout, indent=1)
     print()
     return 0
