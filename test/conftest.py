@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import os
 
+import pytest
+
 from nd_common.env import DOMAIN_ID_VAR, DomainLease
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -22,3 +24,14 @@ def pytest_report_header(config):
 
 def pytest_unconfigure(config):
     _LEASE.release()
+
+
+
+@pytest.fixture
+def ros():
+    """An rclpy node in the test process on the session's private domain."""
+    from nd_common.testing import RosHarness
+
+    harness = RosHarness()
+    yield harness
+    harness.close()

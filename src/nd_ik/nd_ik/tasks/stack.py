@@ -32,7 +32,8 @@ class TaskStack:
         return [targets[t.name] for t in self.tasks]
 
     def error(self, configuration: Configuration, targets: Mapping[str, TaskSample]) -> np.ndarray:
-        return np.concatenate([t.compute_error(configuration, s) for t, s in zip(self.tasks, self._targets(targets), strict=False)])
+        samples = self._targets(targets)
+        return np.concatenate([t.compute_error(configuration, s) for t, s in zip(self.tasks, samples, strict=True)])
 
     def jacobian(self, configuration: Configuration) -> np.ndarray:
         return np.vstack([t.compute_jacobian(configuration) for t in self.tasks])

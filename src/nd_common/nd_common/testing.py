@@ -1,0 +1,65 @@
+"""Test harness for ROS 2 nodes without launch_testing (used by the project's pytest suite).
+
+``RosHarness`` is an rclpy node in the test process, spun on demand; ``start_node`` runs a node
+under test as its own process with a parameter file. Both use the process environment, which the
+suite's conftest sets to loopback discovery and a leased, private ROS_DOMAIN_ID.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+
+class RosHarness:
+    """An rclpy node in the test process, spun on demand (EventsExecutor, spin_once loop)."""
+
+    def __init__(self) -> None:
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node("nd_test_harness", context=self.context)
+        self.executor = EventsExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, predicate, timeout_s: float = 10.0) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return predicate()
+
+    def spin_for(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        self.rclpy.shutdown(context=self.context)
+
+
+def start_node(module: str, params: dict, tmp_path: Path, name: str) -> subprocess.Popen:
+    """Start ``python -m module`` with a parameter file; output goes to tmp_path/<name>.log."""
+    params_path = tmp_path / f"{name}.params.yaml"
+    params_path.write_text(yaml.safe_dump(params))
+    log = open(tmp_path / f"{name}.log", "wb")  # noqa: SIM115
+    return subprocess.Popen([sys.executable, "-m", module, "--ros-args", "--params-file", str(params_path)],
+                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop_process(process: subprocess.Popen, timeout_s: float = 10.0) -> int:
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            return process.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            process.kill()
+    return process.wait()

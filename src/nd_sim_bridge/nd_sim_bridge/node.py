@@ -1,0 +1,379 @@
+"""The simulator bridge node: PyBullet in Gazebo's place.
+
+Lock-step (default): publish /clock and the state for stamp k, wait for the command stamped k,
+apply it, step, publish k+1. Time stays at 0 until the graph answers the first state; a state
+whose answer does not come within ``lockstep.resend_period_s`` is published again (messages
+are lost while subscriptions are still matching); no answer within the timeout ends the run
+with an error naming the topic. Realtime: step on a wall-clock timer, hold the last valid
+command, and go to a safe state (zero effort plus joint damping) after a command timeout.
+
+Contacts are published on /nd_sim/contacts as sensor_msgs/JointState used as a named array:
+``name`` = contact link, ``position`` = 1.0 in contact / 0.0 not, ``velocity`` = slip speed of
+the link in the ground plane (m/s), ``effort`` = total normal force (N).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64MultiArray
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+import nd_sim_bridge
+from nd_common.errors import ConfigError
+from nd_common.node import EXIT_FAILURE, NdNode, main_for
+from nd_common.params import Param
+from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
+from nd_common.stamps import from_ns, seconds, to_ns
+from nd_sim_bridge.commands import CommandValidator, Rejection
+from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
+
+ROBOTS_DIR = Path(nd_sim_bridge.__file__).parent / "robots"
+EXIT_TIMEOUT = 3
+ANSWER_TYPES = {"sensor_msgs/JointState": JointState, "trajectory_msgs/MultiDOFJointTrajectory": MultiDOFJointTrajectory}
+
+PARAMS = (
+    Param("robot.urdf", "", "URDF path, absolute or relative to nd_sim_bridge/robots; empty = clock only (no robot)"),
+    Param("robot.fixed_base", True, "fix the URDF root to the world"),
+    Param("robot.base_position_m", [0.0, 0.0, 0.0], "initial pose of the base link frame in the world", length=3),
+    Param("robot.base_orientation_xyzw", [0.0, 0.0, 0.0, 1.0], "initial base orientation (quaternion)", length=4),
+    Param("robot.joints", [""], "simulated joints in the order of /joint_states and array commands; [''] = all"),
+    Param("robot.initial_joint_names", [""], "joints with a non-zero initial position"),
+    Param("robot.initial_positions", [0.0], "initial positions (rad) of robot.initial_joint_names"),
+    Param("physics.time_step_s", 0.001, "physics step", minimum=1e-5, maximum=0.05),
+    Param("physics.gravity_m_s2", [0.0, 0.0, -9.81], "gravity in the world frame", length=3),
+    Param("physics.solver_iterations", 50, "PyBullet constraint solver iterations", minimum=1),
+    Param("world.ground_plane", False, "add a ground plane at z = 0"),
+    Param("world.ground_friction", 1.0, "lateral friction of the ground", minimum=0.0),
+    Param("contacts.links", [""], "links whose ground contact is published on /nd_sim/contacts"),
+    Param("contacts.threshold_n", 5.0, "normal force above which a link is in contact", minimum=0.0),
+    Param("harness.enabled", False, "hold the floating base with a constraint at start"),
+    Param("harness.lower_start_s", 0.5, "when the harness starts lowering the robot", minimum=0.0),
+    Param("harness.lower_duration_s", 1.0, "how long lowering takes", minimum=0.0),
+    Param("harness.lower_by_m", 0.0, "how far the harness lowers the base", minimum=0.0),
+    Param("harness.release_time_s", 2.0, "when the harness lets go", minimum=0.0),
+    Param("harness.max_force_n", 5000.0, "harness constraint force limit", minimum=0.0),
+    Param("plant.viscous_friction_n_m_s", 0.0, "joint viscous friction of the simulated plant only", minimum=0.0),
+    Param("plant.coulomb_friction_n_m", 0.0, "joint Coulomb friction of the simulated plant only", minimum=0.0),
+    Param("run.duration_s", 0.0, "stop after this much simulated time; 0 = run until stopped", minimum=0.0),
+    Param("run.status_path", "", "if set, a JSON progress file (sim time, real-time factor) rewritten twice a second"),
+    Param("run.gui", False, "open the PyBullet GUI instead of DIRECT"),
+    Param("control.period_steps", 1, "physics steps per published state / command (the control period)", minimum=1),
+    Param("lockstep.answer_topic", "/joint_commands", "topic whose message stamped k lets the bridge step past k"),
+    Param("lockstep.answer_type", "sensor_msgs/JointState", "message type of the answer topic",
+          choices=tuple(ANSWER_TYPES)),
+    Param("lockstep.resend_period_s", 0.2, "publish the current state again if unanswered for this long", minimum=0.01),
+    Param("lockstep.timeout_s", 10.0, "fail the run if a state stays unanswered this long", minimum=0.1),
+    Param("lockstep.startup_timeout_s", 120.0, "like timeout_s, for the first state (nodes are starting)", minimum=0.1),
+    Param("lockstep.wait_for_recorder", False, "do not publish the first state before the recorder is ready"),
+    Param("lockstep.recorder_window_steps", 0, "never run more than this many ticks ahead of the recorder; 0 = off",
+          minimum=0),
+    Param("lockstep.max_rejected_commands", 100, "fail the run after this many rejected commands; 0 = never", minimum=0),
+    Param("realtime.rate_factor", 1.0, "realtime mode: simulated seconds per wall second", minimum=0.01),
+    Param("realtime.command_timeout_s", 0.1, "realtime mode: go to the safe state after this long without a command",
+          minimum=0.001),
+    Param("realtime.safe_damping_n_m_s", 5.0, "realtime mode: joint damping applied in the safe state", minimum=0.0),
+)
+
+
+def resolve_urdf(value: str) -> Path:
+    path = Path(os.path.expandvars(os.path.expanduser(value)))
+    if not path.is_absolute() and not path.is_file():
+        path = ROBOTS_DIR / value
+    if not path.is_file():
+        raise ConfigError("nd_sim_bridge.robot.urdf", "file not found", path=str(path))
+    return path
+
+
+def _names(values: list[str]) -> tuple[str, ...]:
+    return tuple(v for v in values if v)
+
+
+class SimBridge(NdNode):
+    """Owns the PyBullet world; publishes the state and applies validated effort commands."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("nd_sim_bridge", PARAMS, **kwargs)
+        params = self.params
+        self.dt_s = params["physics.time_step_s"]
+        self.period_steps = params["control.period_steps"]
+        self.tick_ns = round(self.dt_s * 1e9) * self.period_steps
+        self.world: SimWorld | None = None
+        joint_names: tuple[str, ...] = ()
+        if params["robot.urdf"]:
+            self.world = SimWorld(self._world_spec())
+            joint_names = self.world.joint_names
+        self.validator = CommandValidator(joint_names)
+        self.tick = 0
+        self.last_command = np.zeros(len(joint_names))
+        self.last_command_wall = -np.inf
+        self.safe_state_ticks = 0
+        self.resends = 0
+        self.recorder_ready = not params["lockstep.wait_for_recorder"]
+        self.recorder_stamp_ns = -1
+        self.state_published = False
+        self.waiting_since = time.monotonic()
+        self.wall_start = time.monotonic()
+        self.physics_wall_s = 0.0
+        self.wait_wall_s = 0.0
+        self._last_status = 0.0
+        self._deferred_step: np.ndarray | None = None
+
+        self.clock_pub = self.counted_publisher(Clock, "/clock", CLOCK_QOS)
+        self.state_pub = self.counted_publisher(JointState, "/joint_states")
+        self.base_pub = None
+        if self.world is not None and not params["robot.fixed_base"]:
+            self.base_pub = self.counted_publisher(PoseStamped, "/nd_sim/base_pose")
+        self.contacts_pub = None
+        if self.world is not None and self.world.spec.contact_links:
+            self.contacts_pub = self.counted_publisher(JointState, "/nd_sim/contacts")
+
+        answer_type = ANSWER_TYPES[params["lockstep.answer_type"]]
+        self.answer_topic = params["lockstep.answer_topic"]
+        self.create_subscription(answer_type, self.answer_topic, self._on_answer, DATA_QOS)
+        if self.world is not None:
+            self.create_subscription(Float64MultiArray, "/effort_controller/commands", self._on_array_command, DATA_QOS)
+        if params["lockstep.wait_for_recorder"]:
+            self.create_subscription(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
+        if params["lockstep.recorder_window_steps"] > 0:
+            self.create_subscription(Clock, "/nd_record/progress", self._on_recorder_progress, DATA_QOS)
+
+        if self.lockstep:
+            self.create_timer(min(0.05, params["lockstep.resend_period_s"] / 2), self._watchdog)
+            self._publish_state_if_allowed()
+        else:
+            period = self.tick_ns * 1e-9 / params["realtime.rate_factor"]
+            self.create_timer(period, self._realtime_tick)
+        self.get_logger().info(
+            f"{'lock-step' if self.lockstep else 'realtime'} bridge: {len(joint_names)} joints, "
+            f"dt {self.dt_s * 1e3:.3g} ms x {self.period_steps} per tick, answer on {self.answer_topic}")
+
+    # -- configuration ----------------------------------------------------------------------
+    def _world_spec(self) -> WorldSpec:
+        params = self.params
+        initial = joint_map(_names(params["robot.initial_joint_names"]),
+                            params["robot.initial_positions"] if _names(params["robot.initial_joint_names"]) else [],
+                            "robot.initial_joint_names / robot.initial_positions")
+        return WorldSpec(
+            urdf_path=str(resolve_urdf(params["robot.urdf"])),
+            fixed_base=params["robot.fixed_base"],
+            time_step_s=self.dt_s,
+            gravity_m_s2=tuple(params["physics.gravity_m_s2"]),
+            base_position_m=tuple(params["robot.base_position_m"]),
+            base_orientation_xyzw=tuple(params["robot.base_orientation_xyzw"]),
+            joint_names=_names(params["robot.joints"]),
+            initial_positions=initial,
+            ground_plane=params["world.ground_plane"],
+            ground_friction=params["world.ground_friction"],
+            solver_iterations=params["physics.solver_iterations"],
+            contact_links=_names(params["contacts.links"]),
+            contact_threshold_n=params["contacts.threshold_n"],
+            harness=HarnessSpec(params["harness.enabled"], params["harness.lower_start_s"],
+                                params["harness.lower_duration_s"], params["harness.lower_by_m"],
+                                params["harness.release_time_s"], params["harness.max_force_n"]),
+            friction=FrictionSpec(params["plant.viscous_friction_n_m_s"], params["plant.coulomb_friction_n_m"]),
+            gui=params["run.gui"],
+        )
+
+    @property
+    def stamp_ns(self) -> int:
+        return self.tick * self.tick_ns
+
+    # -- publishing -------------------------------------------------------------------------
+    def _publish_state(self) -> None:
+        stamp = from_ns(self.stamp_ns)
+        self.clock_pub.publish(Clock(clock=stamp))
+        if self.world is not None:
+            position, velocity = self.world.joint_positions_velocities()
+            state = JointState()
+            state.header.stamp = stamp
+            state.name = list(self.world.joint_names)
+            state.position = position.tolist()
+            state.velocity = velocity.tolist()
+            state.effort = self.world.applied_effort.tolist()
+            self.state_pub.publish(state)
+            if self.base_pub is not None:
+                base_position, base_orientation = self.world.base_pose()
+                pose = PoseStamped()
+                pose.header.stamp = stamp
+                pose.header.frame_id = "world"
+                p, q = pose.pose.position, pose.pose.orientation
+                p.x, p.y, p.z = base_position.tolist()
+                q.x, q.y, q.z, q.w = base_orientation.tolist()
+                self.base_pub.publish(pose)
+            if self.contacts_pub is not None:
+                contacts = self.world.contacts()
+                msg = JointState()
+                msg.header.stamp = stamp
+                msg.name = [c.link for c in contacts]
+                msg.position = [1.0 if c.in_contact else 0.0 for c in contacts]
+                msg.velocity = [c.slip_speed_m_s for c in contacts]
+                msg.effort = [c.normal_force_n for c in contacts]
+                self.contacts_pub.publish(msg)
+        self.state_published = True
+        self.waiting_since = time.monotonic()
+
+    def _publish_state_if_allowed(self) -> None:
+        if self.recorder_ready:
+            self._publish_state()
+
+    def _write_status(self, force: bool = False) -> None:
+        path = self.params["run.status_path"]
+        now = time.monotonic()
+        if not path or (not force and now - self._last_status < 0.5):
+            return
+        self._last_status = now
+        wall = now - self.wall_start
+        payload = {"sim_time_s": seconds(self.stamp_ns), "wall_time_s": wall,
+                   "real_time_factor": seconds(self.stamp_ns) / wall if wall > 0 else 0.0,
+                   "ticks": self.tick, "resends": self.resends, "rejected_commands": self.validator.rejected_total}
+        tmp = Path(path).with_suffix(".tmp")
+        tmp.write_text(json.dumps(payload))
+        tmp.replace(path)
+
+    # -- stepping -----------------------------------------------------------------------------
+    def _advance(self, efforts: np.ndarray | None) -> None:
+        """Apply ``efforts`` for one control period, step the physics, move to the next tick."""
+        start = time.monotonic()
+        for _ in range(self.period_steps):
+            if self.world is not None:
+                self.world.apply_efforts(efforts if efforts is not None else np.zeros(len(self.world.joints)))
+                self.world.step()
+        self.physics_wall_s += time.monotonic() - start
+        self.tick += 1
+        self._write_status()
+        duration = self.params["run.duration_s"]
+        if duration > 0 and seconds(self.stamp_ns) >= duration - 1e-12:
+            self._write_status(force=True)
+            self.finish(reason=f"simulated {seconds(self.stamp_ns):.3f} s: done")
+            return
+        if self.lockstep:
+            self._publish_state_if_allowed()
+
+    def _recorder_behind(self) -> bool:
+        window = self.params["lockstep.recorder_window_steps"]
+        return window > 0 and self.recorder_stamp_ns < self.stamp_ns - window * self.tick_ns
+
+    def _accept(self, efforts: np.ndarray | Rejection) -> np.ndarray | None:
+        if isinstance(efforts, Rejection):
+            self.get_logger().warning(f"rejected command ({efforts.reason}): {efforts.detail}", throttle_duration_sec=1.0)
+            limit = self.params["lockstep.max_rejected_commands"]
+            if limit and self.validator.rejected_total >= limit:
+                self.finish(EXIT_FAILURE, f"{self.validator.rejected_total} rejected commands: stopping the run")
+            return None
+        self.last_command = efforts
+        self.last_command_wall = time.monotonic()
+        return efforts
+
+    def _lockstep_answer(self, stamp_ns: int | None, efforts: np.ndarray | None) -> None:
+        """The graph answered the current state (stamp None: an unstamped array command)."""
+        if not self.lockstep or self.finished or not self.state_published:
+            return
+        if stamp_ns is not None and stamp_ns != self.stamp_ns:
+            return  # an answer to an older (re-sent) state
+        self.wait_wall_s += time.monotonic() - self.waiting_since
+        self.state_published = False
+        # a rejected command is never applied: hold the last valid one
+        command = efforts if efforts is not None else self.last_command
+        if self._recorder_behind():
+            self._deferred_step = command
+            return
+        self._advance(command)
+
+    def _on_answer(self, msg) -> None:
+        efforts = None
+        if isinstance(msg, JointState) and self.world is not None:
+            efforts = self._accept(self.validator.from_joint_state(msg.name, msg.effort))
+        self._lockstep_answer(to_ns(msg.header.stamp), efforts)
+
+    def _on_array_command(self, msg: Float64MultiArray) -> None:
+        efforts = self._accept(self.validator.from_array(msg.data))
+        self._lockstep_answer(None, efforts)
+
+    def _on_recorder_ready(self, msg: Bool) -> None:
+        if msg.data and not self.recorder_ready:
+            self.recorder_ready = True
+            self.get_logger().info("recorder ready: starting")
+            if self.lockstep and not self.state_published and self.tick == 0:
+                self._publish_state()
+
+    def _on_recorder_progress(self, msg: Clock) -> None:
+        self.recorder_stamp_ns = max(self.recorder_stamp_ns, to_ns(msg.clock))
+        if self._deferred_step is not None and not self._recorder_behind():
+            command, self._deferred_step = self._deferred_step, None
+            self._advance(command)
+
+    def _watchdog(self) -> None:
+        """Re-send an unanswered state; fail the run when the graph stays silent."""
+        if self.finished:
+            return
+        now = time.monotonic()
+        waited = now - self.waiting_since
+        timeout = self.params["lockstep.startup_timeout_s"] if self.tick == 0 else self.params["lockstep.timeout_s"]
+        if waited > timeout:
+            if not self.recorder_ready:
+                what = "the recorder's ready signal on /nd_record/ready"
+            elif self._deferred_step is not None:
+                what = "the recorder's progress on /nd_record/progress"
+            else:
+                what = f"an answer on {self.answer_topic}"
+            self.finish(EXIT_TIMEOUT, f"lock-step timeout: no {what} for stamp t={seconds(self.stamp_ns):.3f} s "
+                                      f"within {timeout:.1f} s (is every node of the graph running?)")
+            return
+        if self.state_published and waited > self.params["lockstep.resend_period_s"]:
+            self.resends += 1
+            self._publish_state()
+            self.waiting_since = now - waited  # keep counting towards the timeout
+
+    def _realtime_tick(self) -> None:
+        if self.finished:
+            return
+        fresh = time.monotonic() - self.last_command_wall <= self.params["realtime.command_timeout_s"]
+        if self.world is not None and not fresh:
+            # safe state: no effort, joint damping
+            _, velocity = self.world.joint_positions_velocities()
+            command = -self.params["realtime.safe_damping_n_m_s"] * velocity
+            self.safe_state_ticks += 1
+        else:
+            command = self.last_command
+        self._advance(command)
+        self._publish_state()
+
+    # -- shutdown ---------------------------------------------------------------------------
+    def statistics(self) -> dict:
+        wall = time.monotonic() - self.wall_start
+        stats = {
+            "ticks": self.tick, "sim_time_s": seconds(self.stamp_ns), "wall_time_s": wall,
+            "real_time_factor": seconds(self.stamp_ns) / wall if wall > 0 else 0.0,
+            "physics_wall_s": self.physics_wall_s, "lockstep_wait_wall_s": self.wait_wall_s,
+            "resends": self.resends, "rejected_commands": dict(self.validator.rejected),
+            "rejected_commands_total": self.validator.rejected_total,
+            "accepted_commands": self.validator.accepted, "safe_state_ticks": self.safe_state_ticks,
+        }
+        if self.world is not None:
+            stats["saturation_counts"] = dict(zip(self.world.joint_names, self.world.saturation_counts.tolist(),
+                                                  strict=True))
+        return stats
+
+    def on_shutdown(self) -> None:
+        self._write_status(force=True)
+        if self.world is not None:
+            self.world.close()
+
+
+NODE_CLASS = SimBridge
+
+
+def main() -> None:
+    main_for(SimBridge)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Subcommands of ``nd``: each module has ``add_parser(subparsers)`` and ``run(args) -> int``."""

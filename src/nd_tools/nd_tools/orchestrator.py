@@ -1,0 +1,254 @@
+"""``nd run``: start the graph's nodes as processes, record, supervise, stop, analyse.
+
+Every child runs with loopback-only discovery and the run's ROS domain (leased, unless the user
+set ROS_DOMAIN_ID). Children get their own session so a terminal Ctrl-C reaches only the
+orchestrator, which then stops them in order (graph nodes first, the recorder last so the bag
+holds everything) with SIGINT, then SIGTERM, then SIGKILL. A node that dies stops the run with a
+message naming it and a non-zero exit; the recording is finalised either way.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from nd_common.env import DOMAIN_ID_VAR, DomainLease, ros_environment
+from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, write_params
+
+EXIT_OK = 0
+EXIT_NODE_FAILED = 1
+EXIT_INTERRUPTED = 130
+RECORDER = "nd_recorder"
+COMPOSED = "nd_graph"
+
+
+@dataclass
+class RunOptions:
+    scenario: str
+    duration_s: float | None = None
+    output_dir: Path | None = None
+    mode: str | None = None
+    composed: bool = False
+    record: bool | None = None
+    gui: bool = False
+    overrides: list[str] = field(default_factory=list)
+    quiet: bool = False
+
+
+class ManagedProcess:
+    """A child process with its log file; stopped politely, then firmly."""
+
+    def __init__(self, name: str, argv: list[str], log_path: Path, env: dict[str, str]) -> None:
+        self.name = name
+        self.log_path = log_path
+        self._log = open(log_path, "wb")  # noqa: SIM115 - closed in stop()
+        self.process = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT, env=env,
+                                        start_new_session=True)
+
+    def poll(self) -> int | None:
+        return self.process.poll()
+
+    def stop(self, grace_s: float) -> int:
+        for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
+            if self.process.poll() is not None:
+                break
+            try:
+                self.process.send_signal(sig)
+            except ProcessLookupError:
+                break
+            try:
+                self.process.wait(timeout=wait_s)
+            except subprocess.TimeoutExpired:
+                continue
+        code = self.process.wait()
+        self._log.close()
+        return code
+
+    def tail(self, lines: int = 8) -> str:
+        try:
+            text = self.log_path.read_text(errors="replace").splitlines()
+        except OSError:
+            return ""
+        return "\n".join(text[-lines:])
+
+
+def describe_exit(code: int) -> str:
+    if code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+class Orchestrator:
+    """One run of one scenario."""
+
+    def __init__(self, options: RunOptions) -> None:
+        self.options = options
+        self.scenario: Scenario = load_scenario(options.scenario, options.overrides)
+        run = self.scenario.run
+        self.duration_s = options.duration_s if options.duration_s is not None else run["duration_s"]
+        self.mode = options.mode or run["mode"]
+        self.record = run["record"] if options.record is None else options.record
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+        self.run_dir = Path(options.output_dir or Path("runs") / f"{self.scenario.name}-{stamp}")
+        self.logs_dir = self.run_dir / "logs"
+        self.bag_dir = self.run_dir / "bag"
+        self.processes: list[ManagedProcess] = []
+        self._interrupted = False
+
+    # -- set-up -------------------------------------------------------------------------------
+    def _node_extras(self) -> dict[str, dict[str, Any]]:
+        run = self.scenario.run
+        extras: dict[str, dict[str, Any]] = {}
+        for node in self.scenario.nodes:
+            extra: dict[str, Any] = {"mode": self.mode, "stats_path": str(self.logs_dir / f"{node}.stats.json")}
+            if node == "nd_sim_bridge":
+                extra.update({"run.duration_s": float(self.duration_s),
+                              "run.status_path": str(self.logs_dir / "bridge_status.json"),
+                              "run.gui": self.options.gui,
+                              "lockstep.wait_for_recorder": self.record and self.mode == "lockstep",
+                              "lockstep.recorder_window_steps": run["recorder_window_steps"] if self.record else 0})
+            else:
+                extra["use_sim_time"] = True
+            extras[node] = extra
+        if self.record:
+            extras[RECORDER] = {
+                "output_dir": str(self.bag_dir), "exclude_regex": run["record_exclude_regex"],
+                "compression": run["compression"], "expected_nodes": list(self.scenario.nodes),
+                "stats_path": str(self.logs_dir / f"{RECORDER}.stats.json"), "mode": self.mode,
+            }
+        return extras
+
+    def _start(self, env: dict[str, str], params_path: Path) -> None:
+        ros_args = ["--ros-args", "--params-file", str(params_path)]
+        if self.record:
+            self.processes.append(ManagedProcess(
+                RECORDER, [sys.executable, "-m", "nd_tools.recorder_node", *ros_args],
+                self.logs_dir / f"{RECORDER}.log", env))
+        if self.options.composed:
+            argv = [sys.executable, "-m", "nd_tools.composed", "--nodes", ",".join(self.scenario.nodes), *ros_args]
+            self.processes.append(ManagedProcess(COMPOSED, argv, self.logs_dir / f"{COMPOSED}.log", env))
+            return
+        for node in self.scenario.nodes:
+            argv = [sys.executable, "-m", NODE_MODULES[node], *ros_args]
+            self.processes.append(ManagedProcess(node, argv, self.logs_dir / f"{node}.log", env))
+
+    @property
+    def _bridge(self) -> ManagedProcess | None:
+        name = COMPOSED if self.options.composed else "nd_sim_bridge"
+        return next((p for p in self.processes if p.name == name), None)
+
+    # -- supervision -------------------------------------------------------------------------------
+    def _progress(self, started: float) -> None:
+        if self.options.quiet:
+            return
+        status_path = self.logs_dir / "bridge_status.json"
+        try:
+            status = json.loads(status_path.read_text())
+        except (OSError, ValueError):
+            return
+        line = (f"t = {status['sim_time_s']:7.2f} / {self.duration_s:.2f} s   "
+                f"real-time factor {status['real_time_factor']:5.2f}   wall {time.monotonic() - started:6.1f} s")
+        if sys.stderr.isatty():
+            print("\r" + line, end="", file=sys.stderr, flush=True)
+        elif int(time.monotonic() - started) % 10 == 0:
+            print(line, file=sys.stderr, flush=True)
+
+    def _supervise(self) -> tuple[int, str]:
+        started = time.monotonic()
+        last_progress = 0.0
+        while True:
+            if self._interrupted:
+                return EXIT_INTERRUPTED, "interrupted: stopping the graph"
+            for process in self.processes:
+                code = process.poll()
+                if code is None:
+                    continue
+                if process is self._bridge and code == 0:
+                    return EXIT_OK, "run complete"
+                detail = process.tail()
+                return (code if code > 0 else EXIT_NODE_FAILED,
+                        f"node {process.name} stopped the run ({describe_exit(code)}); "
+                        f"log {process.log_path}:\n{detail}")
+            now = time.monotonic()
+            if now - last_progress > 0.5:
+                self._progress(started)
+                last_progress = now
+            time.sleep(0.05)
+
+    def _stop_all(self) -> dict[str, int]:
+        grace = self.scenario.run["node_shutdown_timeout_s"]
+        codes: dict[str, int] = {}
+        for process in sorted(self.processes, key=lambda p: p.name == RECORDER):
+            codes[process.name] = process.stop(grace)
+        return codes
+
+    def _on_signal(self, signum, frame) -> None:
+        self._interrupted = True
+
+    # -- the run --------------------------------------------------------------------------------
+    def run(self) -> int:
+        self.logs_dir.mkdir(parents=True, exist_ok=True)
+        params_path = self.run_dir / "params.yaml"
+        write_params(self.scenario.params_file(self._node_extras()), params_path)
+        (self.run_dir / "scenario.yaml").write_text(self.scenario.path.read_text())
+        previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        lease = None
+        try:
+            env_base = dict(__import__("os").environ)
+            if DOMAIN_ID_VAR not in env_base:
+                lease = DomainLease()
+            env = ros_environment(env_base, lease.domain_id if lease else None)
+            if not self.options.quiet:
+                print(f"nd run {self.scenario.name}: {', '.join(self.scenario.nodes)}"
+                      f"{' (composed)' if self.options.composed else ''}, {self.mode}, {self.duration_s:g} s, "
+                      f"ROS_DOMAIN_ID={env[DOMAIN_ID_VAR]} -> {self.run_dir}", file=sys.stderr, flush=True)
+            self._start(env, params_path)
+            exit_code, message = self._supervise()
+            codes = self._stop_all()
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            if lease is not None:
+                lease.release()
+        if sys.stderr.isatty() and not self.options.quiet:
+            print(file=sys.stderr)
+        if exit_code != EXIT_OK:
+            print(f"nd run: {message}", file=sys.stderr, flush=True)
+        recorder_code = codes.get(RECORDER)
+        if recorder_code not in (None, 0, -signal.SIGINT):
+            print(f"nd run: the recorder ended with {describe_exit(recorder_code)}", file=sys.stderr)
+        self._analyse(exit_code)
+        return exit_code
+
+    def _analyse(self, exit_code: int) -> None:
+        """metrics.json and plots from the recording and the nodes' stats files."""
+        stats = {}
+        for path in self.logs_dir.glob("*.stats.json"):
+            try:
+                stats[path.name.removesuffix(".stats.json")] = json.loads(path.read_text())
+            except (OSError, ValueError):
+                continue
+        summary: dict[str, Any] = {"scenario": self.scenario.name, "exit_code": exit_code, "mode": self.mode,
+                                   "composed": self.options.composed, "duration_s": self.duration_s}
+        if self.record and (self.bag_dir / "metadata.yaml").is_file():
+            from nd_tools import metrics, plots
+
+            summary.update(metrics.compute(self.bag_dir, stats))
+            figures = plots.plot_run(self.bag_dir, self.run_dir / "plots")
+            summary["plots"] = [str(f) for f in figures]
+        else:
+            summary["node_stats"] = stats
+        (self.run_dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=float))
+        if not self.options.quiet:
+            print(f"run folder: {self.run_dir}\n  bag: {self.bag_dir if self.record else '(not recorded)'}\n"
+                  f"  metrics: {self.run_dir / 'metrics.json'}\n  plots: {self.run_dir / 'plots'}", file=sys.stderr)

@@ -1,0 +1,152 @@
+"""Scenarios: ROS 2 parameter YAML files under config/, one per scenario.
+
+A scenario file holds one ``<node>: {ros__parameters: {...}}`` section per node of the graph and
+an ``nd_run`` section for the orchestrator (which nodes run, duration, recording). Loading
+validates every section against its node's parameter schema, so a typo fails before any process
+starts, naming the key.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from nd_common.errors import ConfigError, NdError
+from nd_common.node import COMMON_PARAMS
+from nd_common.params import Param, Schema, flatten
+
+#: Graph nodes: name -> module whose ``PARAMS`` is the node's schema and ``main`` its entry point.
+NODE_MODULES = {
+    "nd_sim_bridge": "nd_sim_bridge.node",
+    "nd_trajectory": "nd_trajectory.node",
+    "nd_ik": "nd_ik.node",
+    "nd_control": "nd_control.node",
+}
+RUN_SECTION = "nd_run"
+
+RUN_PARAMS = (
+    Param("description", "", "what the scenario shows"),
+    Param("nodes", ["nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"], "graph nodes to start, in order"),
+    Param("duration_s", 10.0, "simulated duration of the run", minimum=0.0),
+    Param("mode", "lockstep", "lockstep or realtime", choices=("lockstep", "realtime")),
+    Param("record", True, "record every topic of the run into DIR/bag"),
+    Param("record_exclude_regex", "", "topics not to record"),
+    Param("compression", "none", "chunk compression of the recording", choices=("none", "zstd")),
+    Param("recorder_window_steps", 4, "lock-step backpressure: ticks the bridge may run ahead of the recorder",
+          minimum=0),
+    Param("plots", "auto", "figure set: auto (from the topics present), or a named set"),
+    Param("node_shutdown_timeout_s", 5.0, "grace period for SIGINT before SIGTERM / SIGKILL", minimum=0.1),
+    Param("compare_with", [""], "other scenarios whose recordings the plots may overlay (e.g. cond(J) of ch. 5/7)"),
+)
+RUN_SCHEMA = Schema(RUN_SECTION, RUN_PARAMS)
+
+
+class ScenarioError(NdError):
+    """A scenario cannot be found or read."""
+
+
+def config_dirs() -> list[Path]:
+    """Where scenario files are looked up: $ND_CONFIG_PATH entries, ./config, the installed share dir."""
+    dirs = [Path(d) for d in os.environ.get("ND_CONFIG_PATH", "").split(os.pathsep) if d]
+    dirs.append(Path.cwd() / "config")
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "config").is_dir() and (parent / "src" / "nd_tools").is_dir():
+            dirs.append(parent / "config")
+            break
+    dirs.append(Path(sys.prefix) / "share" / "nd_tools" / "config")
+    return dirs
+
+
+def find_scenario(name: str) -> Path:
+    candidate = Path(name)
+    if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
+        return candidate
+    for directory in config_dirs():
+        path = directory / f"{name}.yaml"
+        if path.is_file():
+            return path
+    available = sorted({p.stem for d in config_dirs() if d.is_dir() for p in d.glob("*.yaml")})
+    raise ScenarioError("unknown scenario", scenario=name, available=available)
+
+
+def parse_override(text: str) -> tuple[str, str, Any]:
+    """``node.param:=value`` (value in YAML syntax, as ``ros2 run --ros-args -p``)."""
+    if ":=" not in text:
+        raise ConfigError(text, "an override must look like node.param:=value")
+    key, value = text.split(":=", 1)
+    if "." not in key:
+        raise ConfigError(key, "an override must name the node: node.param:=value")
+    node, param = key.split(".", 1)
+    return node, param, yaml.safe_load(value) if value else ""
+
+
+def node_schema(node: str) -> Schema:
+    if node == RUN_SECTION:
+        return RUN_SCHEMA
+    if node not in NODE_MODULES:
+        raise ConfigError(node, f"unknown node; known: {sorted(NODE_MODULES)}")
+    module = importlib.import_module(NODE_MODULES[node])
+    return Schema(node, [*COMMON_PARAMS, *module.PARAMS])
+
+
+@dataclass
+class Scenario:
+    name: str
+    path: Path
+    sections: dict[str, dict[str, Any]]  # node -> flat parameters as written (after overrides)
+
+    @property
+    def run(self) -> Mapping[str, Any]:
+        return RUN_SCHEMA.validate(self.sections.get(RUN_SECTION, {}))
+
+    @property
+    def nodes(self) -> list[str]:
+        return list(self.run["nodes"])
+
+    def validate(self) -> None:
+        for node, values in self.sections.items():
+            node_schema(node).validate(values)
+        for node in self.nodes:
+            if node not in NODE_MODULES:
+                raise ConfigError(f"{RUN_SECTION}.nodes", f"unknown node {node!r}; known: {sorted(NODE_MODULES)}")
+
+    def params_file(self, extra: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+        """The ROS 2 parameter file of the run: the scenario's sections plus ``extra`` per node."""
+        document: dict[str, Any] = {}
+        for node in set(self.sections) | set(extra):
+            values = {**self.sections.get(node, {}), **extra.get(node, {})}
+            document[node] = {"ros__parameters": values}
+        return document
+
+
+def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
+    path = find_scenario(name)
+    try:
+        document = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        raise ScenarioError(f"scenario file is not valid YAML: {error}", path=str(path)) from error
+    if not isinstance(document, dict):
+        raise ScenarioError("scenario file must be a mapping of node sections", path=str(path))
+    sections: dict[str, dict[str, Any]] = {}
+    for node, body in document.items():
+        if not isinstance(body, dict) or set(body) != {"ros__parameters"} or not isinstance(body["ros__parameters"], dict):
+            raise ConfigError(str(node), "each section must be `<node>: {ros__parameters: {...}}`", path=str(path))
+        sections[node] = flatten(body["ros__parameters"])
+    for text in overrides:
+        node, param, value = parse_override(text)
+        sections.setdefault(node, {})[param] = value
+    scenario = Scenario(path.stem, path, sections)
+    scenario.validate()
+    return scenario
+
+
+def write_params(document: Mapping[str, Any], path: Path) -> None:
+    path.write_text(yaml.safe_dump(dict(document), sort_keys=False))

@@ -1,0 +1,135 @@
+"""The bridge node as a ROS process: lock-step handshake, command rejection, timeouts, realtime safe state."""
+
+import json
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from nd_common.qos import DATA_QOS
+from nd_common.testing import start_node
+
+pytestmark = pytest.mark.ros
+JOINTS = ["joint1", "joint2", "joint3"]
+
+
+def bridge_params(tmp_path, **extra):
+    params = {"robot.urdf": "three_link/three_link.urdf", "robot.initial_joint_names": ["joint1", "joint2"],
+              "robot.initial_positions": [0.5, 0.8], "run.duration_s": 0.2,
+              "stats_path": str(tmp_path / "bridge.stats.json")}
+    params.update(extra)
+    return {"nd_sim_bridge": {"ros__parameters": params}}
+
+
+class Answerer:
+    """Answers every /joint_states with a command from ``make(state, tick)``, recording the states."""
+
+    def __init__(self, ros, make):
+        self.states = {}
+        self.publisher = ros.node.create_publisher(JointState, "/joint_commands", DATA_QOS)
+        self.arrays = ros.node.create_publisher(Float64MultiArray, "/effort_controller/commands", DATA_QOS)
+        self.make = make
+        self.node = ros.node
+        self.subscription = ros.node.create_subscription(JointState, "/joint_states", self.on_state, DATA_QOS)
+
+    def close(self):
+        for entity in (self.subscription, self.publisher, self.arrays):
+            self.node.destroy_subscription(entity) if entity is self.subscription else self.node.destroy_publisher(entity)
+
+    def on_state(self, msg):
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        first = stamp not in self.states
+        self.states[stamp] = np.array(msg.position)
+        for command in self.make(msg, len(self.states) - 1 if first else None):
+            if isinstance(command, Float64MultiArray):
+                self.arrays.publish(command)
+            else:
+                command.header.stamp = msg.header.stamp
+                self.publisher.publish(command)
+
+
+def command(names, efforts):
+    msg = JointState()
+    msg.name = list(names)
+    msg.effort = [float(e) for e in efforts]
+    return msg
+
+
+def run_bridge(ros, tmp_path, make, name, **extra):
+    answerer = Answerer(ros, make)
+    process = start_node("nd_sim_bridge.node", bridge_params(tmp_path, **extra), tmp_path, name)
+    assert ros.spin_until(lambda: process.poll() is not None, 60.0), "bridge did not finish"
+    code = process.wait()
+    ros.spin_for(0.2)
+    answerer.close()
+    return code, answerer.states, json.loads((tmp_path / "bridge.stats.json").read_text())
+
+
+def test_bad_commands_are_rejected_counted_and_never_applied(ros, tmp_path):
+    def good(state, tick):
+        return [command(JOINTS, [0.0, 0.0, 0.0])]
+
+    (tmp_path / "a").mkdir()
+    code, reference, stats = run_bridge(ros, tmp_path / "a", good, "good")
+    assert code == 0 and stats["rejected_commands_total"] == 0
+
+    bad_variants = [
+        command(JOINTS, [float("nan"), 300.0, 0.0]),
+        command(JOINTS[:2], [300.0, 300.0]),
+        command(["joint1", "joint2", "elbow"], [300.0, 300.0, 300.0]),
+        command(JOINTS, [300.0, float("inf"), 300.0]),
+    ]
+
+    def bad(state, tick):
+        if tick is None:
+            return []
+        # every state is answered by a bad command first; the bridge steps holding the last valid one (zero)
+        return [bad_variants[tick % len(bad_variants)]]
+
+    (tmp_path / "b").mkdir()
+    code, states, stats = run_bridge(ros, tmp_path / "b", bad, "bad", **{"lockstep.max_rejected_commands": 0})
+    assert code == 0
+    assert stats["accepted_commands"] == 0
+    assert stats["rejected_commands_total"] == stats["ticks"] == 200
+    assert set(stats["rejected_commands"]) == {"non_finite", "missing_joint", "unknown_joint"}
+    # never applied: the arm moved exactly as with zero efforts (lock-step runs are deterministic)
+    common = sorted(set(reference) & set(states))
+    assert len(common) == 200
+    for stamp in common:
+        assert np.array_equal(reference[stamp], states[stamp])
+
+
+def test_array_commands_of_the_wrong_length_are_rejected(ros, tmp_path):
+    def answer(state, tick):
+        return [Float64MultiArray(data=[1.0, 2.0])] if tick is not None else []
+
+    code, _, stats = run_bridge(ros, tmp_path, answer, "array", **{"lockstep.max_rejected_commands": 50})
+    assert code != 0  # the run stops after 50 rejected commands
+    assert stats["rejected_commands"] == {"wrong_length": 50} and stats["accepted_commands"] == 0
+
+
+def test_missing_controller_is_a_clear_timeout_not_a_deadlock(tmp_path):
+    process = start_node("nd_sim_bridge.node", bridge_params(tmp_path, **{"lockstep.startup_timeout_s": 1.5}),
+                         tmp_path, "lonely")
+    code = process.wait(timeout=30)
+    log = (tmp_path / "lonely.log").read_text()
+    assert code == 3
+    assert "lock-step timeout" in log and "/joint_commands" in log and "t=0.000 s" in log
+
+
+def test_realtime_goes_to_the_safe_state_after_the_command_timeout(ros, tmp_path):
+    state = {"sent": 0}
+
+    def answer(msg, tick):
+        if tick is None or state["sent"] >= 100:
+            return []  # the controller stops answering after 100 commands
+        state["sent"] += 1
+        return [command(JOINTS, [0.0, 0.0, 0.0])]
+
+    code, _, stats = run_bridge(ros, tmp_path, answer, "realtime", mode="realtime",
+                                     **{"run.duration_s": 1.5, "realtime.command_timeout_s": 0.05,
+                                        "realtime.safe_damping_n_m_s": 50.0})
+    assert code == 0
+    assert stats["safe_state_ticks"] > 500
+    assert stats["accepted_commands"] >= 100
