@@ -10,7 +10,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
     ],
-    package_data={"nd_sim_bridge": ["robots/*/*.urdf", "robots/*/*.md", "robots/*/*.csv"]},
+    package_data={"nd_sim_bridge": ["robots/*/*.urdf", "robots/*/*.md", "robots/*/*.csv", "robots/*/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="neuro-dynamic team",

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import Quaternion, Transform, Twist, Vector3
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import (
@@ -15,7 +16,7 @@ from trajectory_msgs.msg import (
 )
 
 from nd_common.errors import NdError
-from nd_common.records import JointReference, JointSample, TaskReference, TaskSample
+from nd_common.records import JointReference, JointSample, TaskReference, TaskSample, ViaPoint
 from nd_common.stamps import from_ns, to_ns
 
 
@@ -77,31 +78,37 @@ def msg_to_joint_reference(msg: JointTrajectory) -> JointReference:
                           velocity, acceleration)
 
 
-def task_reference_to_msg(ref: TaskReference) -> MultiDOFJointTrajectory:
-    msg = MultiDOFJointTrajectory()
-    msg.header.stamp = from_ns(ref.stamp_ns)
-    msg.header.frame_id = ref.frame_id
-    msg.joint_names = list(ref.tasks)
+def _task_point(tasks: dict[str, TaskSample], time_from_start_ns: int = 0) -> MultiDOFJointTrajectoryPoint:
     point = MultiDOFJointTrajectoryPoint()
-    for sample in ref.tasks.values():
+    for sample in tasks.values():
         q = sample.quaternion_xyzw
         point.transforms.append(Transform(translation=_v3(sample.position),
                                           rotation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))))
         point.velocities.append(Twist(linear=_v3(sample.linear_velocity), angular=_v3(sample.angular_velocity)))
         point.accelerations.append(Twist(linear=_v3(sample.linear_acceleration), angular=_v3(sample.angular_acceleration)))
-    msg.points = [point]
+    point.time_from_start = Duration(sec=time_from_start_ns // 1_000_000_000, nanosec=time_from_start_ns % 1_000_000_000)
+    return point
+
+
+def task_reference_to_msg(ref: TaskReference) -> MultiDOFJointTrajectory:
+    """points[0] is the current sample; a second point, when present, is the next via point with
+    its time_from_start (an addition to the one-point contract that one-point readers ignore)."""
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp = from_ns(ref.stamp_ns)
+    msg.header.frame_id = ref.frame_id
+    msg.joint_names = list(ref.tasks)
+    msg.points = [_task_point(ref.tasks)]
+    if ref.via_point is not None:
+        msg.points.append(_task_point(ref.via_point.tasks, ref.via_point.time_ns - ref.stamp_ns))
     return msg
 
 
-def msg_to_task_reference(msg: MultiDOFJointTrajectory) -> TaskReference:
-    if len(msg.points) != 1:
-        raise MessageError("task reference must carry exactly one point", points=len(msg.points))
-    point = msg.points[0]
-    n = len(msg.joint_names)
+def _point_to_tasks(names: Sequence[str], point: MultiDOFJointTrajectoryPoint) -> dict[str, TaskSample]:
+    n = len(names)
     if len(point.transforms) != n:
         raise MessageError("task reference transforms do not match joint_names", names=n, transforms=len(point.transforms))
     tasks: dict[str, TaskSample] = {}
-    for i, name in enumerate(msg.joint_names):
+    for i, name in enumerate(names):
         tf = point.transforms[i]
         sample = TaskSample(name, _a3(tf.translation),
                             np.array([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]))
@@ -112,7 +119,19 @@ def msg_to_task_reference(msg: MultiDOFJointTrajectory) -> TaskReference:
             sample.linear_acceleration = _a3(point.accelerations[i].linear)
             sample.angular_acceleration = _a3(point.accelerations[i].angular)
         tasks[name] = sample
-    return TaskReference(to_ns(msg.header.stamp), msg.header.frame_id, tasks)
+    return tasks
+
+
+def msg_to_task_reference(msg: MultiDOFJointTrajectory) -> TaskReference:
+    if len(msg.points) not in (1, 2):
+        raise MessageError("task reference must carry one point (and optionally a via point)", points=len(msg.points))
+    stamp = to_ns(msg.header.stamp)
+    tasks = _point_to_tasks(msg.joint_names, msg.points[0])
+    via = None
+    if len(msg.points) == 2:
+        ahead = msg.points[1].time_from_start
+        via = ViaPoint(stamp + ahead.sec * 1_000_000_000 + ahead.nanosec, _point_to_tasks(msg.joint_names, msg.points[1]))
+    return TaskReference(stamp, msg.header.frame_id, tasks, via)
 
 
 class JointIndex:

@@ -44,12 +44,22 @@ class TaskSample:
 
 
 @dataclass
+class ViaPoint:
+    """The next via point of a via-point planner: the tasks' poses to reach at ``time_ns``."""
+
+    time_ns: int
+    tasks: dict[str, TaskSample]
+
+
+@dataclass
 class TaskReference:
-    """All tasks of a scenario at one stamp, expressed in ``frame_id``."""
+    """All tasks of a scenario at one stamp, expressed in ``frame_id``; optionally the next via
+    point (chapter-5 planners), announced ahead so that planning is never late."""
 
     stamp_ns: int
     frame_id: str
     tasks: dict[str, TaskSample]
+    via_point: ViaPoint | None = None
 
 
 @dataclass

@@ -15,7 +15,6 @@ the link in the ground plane (m/s), ``effort`` = total normal force (N).
 from __future__ import annotations
 
 import json
-import os
 import time
 from pathlib import Path
 
@@ -26,16 +25,14 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-import nd_sim_bridge
-from nd_common.errors import ConfigError
 from nd_common.node import EXIT_FAILURE, NdNode, main_for
 from nd_common.params import Param
 from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_sim_bridge.commands import CommandValidator, Rejection
+from nd_sim_bridge.robots import resolve_urdf
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
 
-ROBOTS_DIR = Path(nd_sim_bridge.__file__).parent / "robots"
 EXIT_TIMEOUT = 3
 ANSWER_TYPES = {"sensor_msgs/JointState": JointState, "trajectory_msgs/MultiDOFJointTrajectory": MultiDOFJointTrajectory}
 
@@ -81,15 +78,6 @@ PARAMS = (
           minimum=0.001),
     Param("realtime.safe_damping_n_m_s", 5.0, "realtime mode: joint damping applied in the safe state", minimum=0.0),
 )
-
-
-def resolve_urdf(value: str) -> Path:
-    path = Path(os.path.expandvars(os.path.expanduser(value)))
-    if not path.is_absolute() and not path.is_file():
-        path = ROBOTS_DIR / value
-    if not path.is_file():
-        raise ConfigError("nd_sim_bridge.robot.urdf", "file not found", path=str(path))
-    return path
 
 
 def _names(values: list[str]) -> tuple[str, ...]:
@@ -162,7 +150,7 @@ class SimBridge(NdNode):
                             params["robot.initial_positions"] if _names(params["robot.initial_joint_names"]) else [],
                             "robot.initial_joint_names / robot.initial_positions")
         return WorldSpec(
-            urdf_path=str(resolve_urdf(params["robot.urdf"])),
+            urdf_path=str(resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")),
             fixed_base=params["robot.fixed_base"],
             time_step_s=self.dt_s,
             gravity_m_s2=tuple(params["physics.gravity_m_s2"]),

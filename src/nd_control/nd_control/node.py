@@ -1,0 +1,103 @@
+"""The controller node: answers every /joint_states with /joint_commands for the same stamp.
+
+Lock-step: the command for stamp k is computed once both the measured state k and the joint
+reference k are in; a re-sent stamp is answered from the cache. Realtime: every state is
+answered with the latest reference (none yet: no command, the bridge holds its safe state).
+The control law is chosen by the ``controller`` parameter (PD, computed torque, NAC).
+"""
+
+from __future__ import annotations
+
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from trajectory_msgs.msg import JointTrajectory
+
+from nd_common.lockstep import ReplyCache, StampJoin
+from nd_common.msgs import JointIndex, joint_state_to_sample, msg_to_joint_reference
+from nd_common.node import NdNode, main_for
+from nd_common.params import Param
+from nd_common.qos import DATA_QOS
+from nd_common.records import JointReference, JointSample
+from nd_common.stamps import from_ns, seconds
+from nd_control.factory import CONTROLLER_PARAMS, make_controller
+from nd_ik.robot_model import RobotModel
+from nd_sim_bridge.robots import resolve_urdf
+
+PARAMS = (
+    Param("robot.urdf", "three_link/three_link.urdf", "URDF of the controller's model (computed torque, gravity)"),
+    Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
+    Param("joints", [""], "controlled joints, in order; [''] = every actuated joint of the model"),
+    *CONTROLLER_PARAMS,
+)
+
+
+class ControlNode(NdNode):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("nd_control", PARAMS, **kwargs)
+        names = tuple(n for n in self.params["joints"] if n) or None
+        urdf = resolve_urdf(self.params["robot.urdf"], "nd_control.robot.urdf")
+        self.robot = RobotModel(urdf, floating_base=self.params["robot.floating_base"], joint_names=names)
+        self.controller = make_controller(self.params, self.robot, self.robot.joint_names)
+        self.index = JointIndex(self.controller.joint_names)
+        self.join = StampJoin(["state", "reference"])
+        self.cache = ReplyCache()
+        self.latest_reference: JointReference | None = None
+        self.command_pub = self.counted_publisher(JointState, "/joint_commands")
+        self.filtered_error_pub = self.counted_publisher(Float64, "/nd_control/filtered_error")
+        self.weight_norm_pub = self.counted_publisher(Float64, "/nd_control/weight_norm")
+        self.create_subscription(JointState, "/joint_states", self._on_state, DATA_QOS)
+        self.create_subscription(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS)
+        self.get_logger().info(f"{type(self.controller).__name__} on {len(self.controller.joint_names)} joints")
+
+    def _on_state(self, msg: JointState) -> None:
+        sample = joint_state_to_sample(msg)
+        if not self.lockstep:
+            if self.latest_reference is not None:
+                self._answer(sample, self.latest_reference)
+            return
+        self._offer("state", sample.stamp_ns, sample)
+
+    def _on_reference(self, msg: JointTrajectory) -> None:
+        reference = msg_to_joint_reference(msg)
+        self.latest_reference = reference
+        if self.lockstep:
+            self._offer("reference", reference.stamp_ns, reference)
+
+    def _offer(self, name: str, stamp_ns: int, value) -> None:
+        verdict = self.join.offer(name, stamp_ns, value)
+        if verdict == "repeat":
+            self.cache.replay()
+        elif verdict == "ready":
+            inputs = self.join.take(stamp_ns)
+            self._answer(inputs["state"], inputs["reference"])
+
+    def _answer(self, state: JointSample, reference: JointReference) -> None:
+        q = self.index.reorder(state.names, state.position)
+        qdot = self.index.reorder(state.names, state.velocity)
+        q_d = self.index.reorder(reference.names, reference.position)
+        qdot_d = self.index.reorder(reference.names, reference.velocity)
+        qddot_d = self.index.reorder(reference.names, reference.acceleration)
+        effort = self.controller.compute(seconds(state.stamp_ns), q, qdot, q_d, qdot_d, qddot_d)
+        command = JointState()
+        command.header.stamp = from_ns(state.stamp_ns)
+        command.name = list(self.controller.joint_names)
+        command.effort = effort.tolist()
+        diagnostics = self.controller.diagnostics()
+        self.cache.start(state.stamp_ns)
+        self.cache.send(self.command_pub.publish, command)
+        self.cache.send(self.filtered_error_pub.publish, Float64(data=float(diagnostics.get("filtered_error_norm", 0.0))))
+        self.cache.send(self.weight_norm_pub.publish, Float64(data=float(diagnostics.get("weight_norm", 0.0))))
+
+    def statistics(self) -> dict:
+        return {"controller": type(self.controller).__name__, **self.controller.diagnostics()}
+
+
+NODE_CLASS = ControlNode
+
+
+def main() -> None:
+    main_for(ControlNode)
+
+
+if __name__ == "__main__":
+    main()
