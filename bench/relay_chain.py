@@ -10,6 +10,7 @@ and the driver answers /relay4 with the next message: one round trip is one lock
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 
@@ -71,10 +72,8 @@ def main() -> None:
     executor = make_executor()
     if role == "hop":
         executor.add_node(make_hop(int(sys.argv[2])))
-        try:
+        with contextlib.suppress(KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
             spin(executor, lambda: False)
-        except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-            pass
         return
     driver = Driver(int(sys.argv[2]))
     executor.add_node(driver.node)

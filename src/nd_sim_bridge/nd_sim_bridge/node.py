@@ -110,6 +110,7 @@ class SimBridge(NdNode):
         self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         self.physics_wall_s = 0.0
+        self.first_step_wall: float | None = None
         self.wait_wall_s = 0.0
         self._last_status = 0.0
         self._deferred_step: np.ndarray | None = None
@@ -230,6 +231,8 @@ class SimBridge(NdNode):
     def _advance(self, efforts: np.ndarray | None) -> None:
         """Apply ``efforts`` for one control period, step the physics, move to the next tick."""
         start = time.monotonic()
+        if self.first_step_wall is None:
+            self.first_step_wall = start
         for _ in range(self.period_steps):
             if self.world is not None:
                 self.world.apply_efforts(efforts if efforts is not None else np.zeros(len(self.world.joints)))
@@ -341,6 +344,7 @@ class SimBridge(NdNode):
             "ticks": self.tick, "sim_time_s": seconds(self.stamp_ns), "wall_time_s": wall,
             "real_time_factor": seconds(self.stamp_ns) / wall if wall > 0 else 0.0,
             "physics_wall_s": self.physics_wall_s, "lockstep_wait_wall_s": self.wait_wall_s,
+            "stepping_wall_s": time.monotonic() - self.first_step_wall if self.first_step_wall is not None else 0.0,
             "resends": self.resends, "rejected_commands": dict(self.validator.rejected),
             "rejected_commands_total": self.validator.rejected_total,
             "accepted_commands": self.validator.accepted, "safe_state_ticks": self.safe_state_ticks,

@@ -1,0 +1,186 @@
+"""The joint-trajectory (IK) node: task reference in, joint reference out.
+
+Lock-step: stamp k is answered once the task reference k and the measured state k are in. The
+first stamp initialises the solver at the measured configuration. Solvers (``solver``):
+``clik`` (closed-loop IK, eq. 2.9, with the Jacobian inverse chosen by ``inverse.kind``: the
+M-ZNN or a baseline) and ``via_points`` (chapter 5: IK at via points announced by the
+trajectory node, joint paths between them by linear interpolation or the APF planner).
+Diagnostics: cond(J) at the reference, the M-ZNN residual, the task error ||x_d - f(q_d)||, the
+actual task poses from the measured joints, and markers for the visualisation.
+"""
+
+from __future__ import annotations
+
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
+
+from nd_common.errors import ConfigError
+from nd_common.lockstep import ReplyCache, StampJoin
+from nd_common.msgs import JointIndex, joint_reference_to_msg, joint_state_to_sample, msg_to_task_reference, task_reference_to_msg
+from nd_common.node import NdNode, main_for
+from nd_common.params import Param
+from nd_common.qos import DATA_QOS
+from nd_common.records import JointReference, JointSample, TaskReference
+from nd_common.stamps import from_ns, seconds
+from nd_ik.clik import ClikSolver, make_inverse
+from nd_ik.ik_params import IK_PARAMS
+from nd_ik.robot_model import RobotModel
+from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
+from nd_ik.via_points import ViaPointPlanner
+from nd_sim_bridge.robots import resolve_urdf
+
+PARAMS = (
+    Param("robot.urdf", "three_link/three_link.urdf", "URDF of the kinematic model"),
+    Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
+    Param("joints", [""], "joints of the joint reference, in order; [''] = every actuated joint"),
+    Param("base_frame", "base_link", "frame the tasks are expressed in (the support foot for humanoids)"),
+    Param("tasks", ["ee"], "task names, in the order of the task vector"),
+    Param("task.*.kind", "frame", "frame: pose of a frame; com: centre of mass", choices=("frame", "com")),
+    Param("task.*.frame", "", "the task's frame (kind frame)"),
+    Param("task.*.rows", ["x", "y", "rz"], "rows of the task: a subset of x, y, z, rx, ry, rz"),
+    Param("solver", "clik", "clik: closed-loop IK; via_points: chapter-5 via-point planner",
+          choices=("clik", "via_points")),
+    Param("markers.period_ticks", 20, "publish /nd/markers every this many ticks; 0 = never", minimum=0),
+    *IK_PARAMS,
+)
+
+
+def build_tasks(params, base_frame: str) -> TaskStack:
+    groups = params.group("task")
+    tasks: list[Task] = []
+    for name in params["tasks"]:
+        spec = groups.get(name)
+        if spec is None:
+            raise ConfigError(f"nd_ik.task.{name}", "task listed in `tasks` has no task.<name>.* parameters")
+        kind = spec.get("kind", "frame")
+        rows = tuple(spec.get("rows", ("x", "y", "z")))
+        if kind == "com":
+            tasks.append(ComTask(name, base_frame, rows))
+        else:
+            if not spec.get("frame"):
+                raise ConfigError(f"nd_ik.task.{name}.frame", "a frame task needs a frame")
+            tasks.append(FrameTask(name, spec["frame"], base_frame, rows))
+    return TaskStack(tasks)
+
+
+class IkNode(NdNode):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("nd_ik", PARAMS, **kwargs)
+        params = self.params
+        names = tuple(n for n in params["joints"] if n) or None
+        urdf = resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf")
+        self.robot = RobotModel(urdf, floating_base=params["robot.floating_base"], joint_names=names)
+        self.base_frame = params["base_frame"]
+        self.robot.frame_id(self.base_frame)
+        self.stack = build_tasks(params, self.base_frame)
+        self.index = JointIndex(self.robot.joint_names)
+        if params["solver"] == "clik":
+            self.solver = ClikSolver.from_params(self.robot, self.stack, make_inverse(params), params)
+        else:
+            self.solver = ViaPointPlanner.from_params(self.robot, self.stack, params)
+        self.join = StampJoin(["reference", "state"])
+        self.cache = ReplyCache()
+        self.previous: TaskReference | None = None
+        self.latest_reference: TaskReference | None = None
+        self.ticks = 0
+        self.joint_reference_pub = self.counted_publisher(JointTrajectory, "/nd_ik/joint_reference")
+        self.task_state_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_ik/task_state")
+        self.condition_pub = self.counted_publisher(Float64, "/nd_ik/condition_number")
+        self.residual_pub = self.counted_publisher(Float64, "/nd_ik/mzn_residual")
+        self.task_error_pub = self.counted_publisher(Float64, "/nd_ik/task_error")
+        self.markers_pub = self.counted_publisher(MarkerArray, "/nd/markers")
+        self.create_subscription(MultiDOFJointTrajectory, "/nd_trajectory/reference", self._on_reference, DATA_QOS)
+        self.create_subscription(JointState, "/joint_states", self._on_state, DATA_QOS)
+        self.get_logger().info(f"{params['solver']} on {self.stack.dim} task rows x {self.robot.n_joints} joints "
+                               f"in {self.base_frame}")
+
+    # -- inputs -------------------------------------------------------------------------------
+    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        reference = msg_to_task_reference(msg)
+        if not self.lockstep:
+            self.latest_reference = reference
+            return
+        self._offer("reference", reference.stamp_ns, reference)
+
+    def _on_state(self, msg: JointState) -> None:
+        state = joint_state_to_sample(msg)
+        if not self.lockstep:
+            if self.latest_reference is not None:
+                self._answer(self.latest_reference, state)
+            return
+        self._offer("state", state.stamp_ns, state)
+
+    def _offer(self, name: str, stamp_ns: int, value) -> None:
+        verdict = self.join.offer(name, stamp_ns, value)
+        if verdict == "repeat":
+            self.cache.replay()
+        elif verdict == "ready":
+            inputs = self.join.take(stamp_ns)
+            self._answer(inputs["reference"], inputs["state"])
+
+    # -- the step -------------------------------------------------------------------------------
+    def _answer(self, reference: TaskReference, state: JointSample) -> None:
+        q_measured = self.index.reorder(state.names, state.position)
+        qdot_measured = self.index.reorder(state.names, state.velocity)
+        t_s = seconds(reference.stamp_ns)
+        if self.previous is None:
+            result = self.solver.start(q_measured, reference, t_s)
+        else:
+            dt_s = t_s - seconds(self.previous.stamp_ns)
+            if dt_s <= 0.0:
+                return
+            result = self.solver.advance(self.previous, reference, t_s, dt_s)
+        self.previous = reference
+        self.ticks += 1
+        stamp = from_ns(reference.stamp_ns)
+        joint_reference = JointReference(reference.stamp_ns, self.robot.joint_names, result.q, result.qdot,
+                                         result.qddot)
+        measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
+        diagnostics = result.diagnostics
+        self.cache.start(reference.stamp_ns)
+        self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))
+        self.cache.send(self.task_state_pub.publish,
+                        task_reference_to_msg(TaskReference(reference.stamp_ns, self.base_frame, measured)))
+        self.cache.send(self.condition_pub.publish, Float64(data=float(diagnostics["condition_number"])))
+        self.cache.send(self.residual_pub.publish, Float64(data=float(diagnostics.get("mzn_residual", 0.0))))
+        self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics["task_error"])))
+        period = self.params["markers.period_ticks"]
+        if period and (self.ticks - 1) % period == 0:
+            self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
+
+    def _markers(self, stamp, reference: TaskReference, measured) -> MarkerArray:
+        """Desired task points as blue cubes, actual ones as green spheres (thesis fig. 8.8)."""
+        markers = MarkerArray()
+        for i, name in enumerate(self.stack.names):
+            for role, sample, shape, rgb in (("desired", reference.tasks[name], Marker.CUBE, (0.1, 0.3, 1.0)),
+                                             ("actual", measured[name], Marker.SPHERE, (0.1, 0.9, 0.2))):
+                marker = Marker()
+                marker.header.stamp = stamp
+                marker.header.frame_id = self.base_frame
+                marker.ns = f"{name}/{role}"
+                marker.id = 2 * i + (role == "actual")
+                marker.type = shape
+                marker.action = Marker.ADD
+                marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = sample.position.tolist()
+                marker.pose.orientation.w = 1.0
+                marker.scale.x = marker.scale.y = marker.scale.z = 0.05
+                marker.color.r, marker.color.g, marker.color.b = rgb
+                marker.color.a = 0.8
+                markers.markers.append(marker)
+        return markers
+
+    def statistics(self) -> dict:
+        return {"solver": self.params["solver"], "ticks": self.ticks, **self.solver.statistics()}
+
+
+NODE_CLASS = IkNode
+
+
+def main() -> None:
+    main_for(IkNode)
+
+
+if __name__ == "__main__":
+    main()
