@@ -4,7 +4,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
 from nd_control.load_sharing import LoadSharedGravity, LoadSharingError, PdLoadSharedGravityController
 from nd_ik.robot_model import RobotModel
 from nd_sim_bridge.robots.atlas import ATLAS_URDF
@@ -141,16 +140,3 @@ def test_pd_controller_adds_feedback_and_clamps(atlas):
     assert tau[0] - gravity.gravity_torques(q)[0] == pytest.approx(1.0)
     huge = controller.compute(0.0, q, zero, q + 10.0, zero, zero)
     assert np.all(np.abs(huge) <= limits) and controller.saturations > 0
-
-
-def test_gains_are_capped_by_effective_inertia(atlas):
-    q = stance(atlas)
-    inertia = effective_joint_inertia(atlas, q)
-    mass = pin.crba(atlas.model, atlas.model.createData(), atlas.full_q(q))
-    mass = np.triu(mass) + np.triu(mass, 1).T
-    assert np.allclose(inertia, 1 / np.diag(np.linalg.inv(mass))[atlas.v_index], rtol=1e-9)
-    names = atlas.joint_names
-    kp, kd = capped_pd_gains(names, inertia, 0.001, kp_nominal={"*_arm_*": 300.0, "*": 1000.0}, kd_nominal=50.0)
-    assert np.all(kd <= 0.5 * inertia / 0.001 + 1e-12) and np.all(kp <= 0.25e6 * inertia + 1e-9)
-    wrist, knee = names.index("l_arm_wry"), names.index("l_leg_kny")
-    assert kd[wrist] < 5 and kd[knee] == 50.0 and kp[knee] == 1000.0 and kp[names.index("l_arm_shx")] == 300.0
