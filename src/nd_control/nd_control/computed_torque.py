@@ -1,0 +1,36 @@
+"""Computed-torque control with a (possibly wrong) rigid-body model.
+
+tau = M(q) (q_d'' + K_d e' + K_p e) + C(q, q') q' + g(q)   (feedback linearisation; e = q_d - q)
+
+With an exact model the closed loop is e'' + K_d e' + K_p e = 0 per joint: the floor of the
+comparison. The model-uncertainty scenario gives this controller the nominal URDF while the
+simulated arm differs (:func:`nd_control.urdf_perturb.write_perturbed_urdf`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from nd_control.controller import ControlError, Controller, DynamicsModel, per_joint
+
+
+class ComputedTorqueController(Controller):
+    """Feedback linearisation; K_p (1/s^2) and K_d (1/s) per joint."""
+
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, model: DynamicsModel,
+                 kp, kd) -> None:
+        super().__init__(joint_names, torque_limits_n_m)
+        self.kp = per_joint(kp, self.n_joints, "kp")
+        self.kd = per_joint(kd, self.n_joints, "kd")
+        if np.any(self.kp < 0) or np.any(self.kd <= 0):
+            raise ControlError("computed-torque gains: kp must be >= 0 and kd > 0",
+                               kp=self.kp.tolist(), kd=self.kd.tolist())
+        self.model = model
+
+    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+        e, edot = q_d - q, qdot_d - qdot
+        self._record_errors(e, edot + (self.kp / self.kd) * e)
+        acceleration = qddot_d + self.kd * edot + self.kp * e
+        return self.model.mass_matrix(q) @ acceleration + self.model.bias_forces(q, qdot)

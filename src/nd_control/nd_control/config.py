@@ -1,0 +1,182 @@
+"""Controller parameters (schema entries for the control node) and the factory the node calls.
+
+Gains given as lists take one value (all joints) or one value per joint in the node's joint order.
+Networks: ``nac.groups.<name>.joints`` (joint names) and ``nac.groups.<name>.hidden`` (L); with no
+group configured, one network over all joints with ``nac.hidden`` neurons.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from nd_common.errors import ConfigError
+from nd_common.params import Param
+from nd_control.computed_torque import ComputedTorqueController
+from nd_control.controller import ControlError, Controller, JointOrderedModel, urdf_torque_limits
+from nd_control.nac import INTEGRATORS, WEIGHT_GUARDS, NacGains, NetworkGroup, NeuroAdaptiveController
+from nd_control.pd import PDController
+
+CONTROLLER_TYPES = ("nac", "pd", "computed_torque")
+
+
+def _positive_items(values: list[float]) -> str | None:
+    if not values:
+        return "needs at least one value"
+    bad = [v for v in values if not v > 0]
+    return f"every value must be > 0, got {bad}" if bad else None
+
+
+def _non_negative_items(values: list[float]) -> str | None:
+    if not values:
+        return "needs at least one value"
+    bad = [v for v in values if v < 0]
+    return f"every value must be >= 0, got {bad}" if bad else None
+
+
+def _positive(value: float) -> str | None:
+    return None if value > 0 else f"must be > 0, got {value!r}"
+
+
+def _joint_list(values: list[str]) -> str | None:
+    if not values or any(not v for v in values):
+        return "needs at least one non-empty joint name"
+    return "lists a joint twice" if len(set(values)) != len(values) else None
+
+
+CONTROL_PARAMS: tuple[Param, ...] = (
+    Param("controller.type", "nac", "joint controller: nac (neuro-adaptive, ch. 7), pd, computed_torque",
+          choices=CONTROLLER_TYPES),
+    Param("torque_limit.scale", 1.0, "multiplier on the URDF <limit effort> of every joint", check=_positive),
+    Param("torque_limit.fallback_n_m", 100.0, "effort limit (N m) for joints whose URDF limit is missing, 0 or inf",
+          check=_positive),
+    Param("pd.kp", [250.0], "PD proportional gain per joint (N m/rad); K_v Lambda for the NAC baseline",
+          check=_non_negative_items),
+    Param("pd.kd", [50.0], "PD derivative gain per joint (N m s/rad); K_v for the NAC baseline",
+          check=_positive_items),
+    Param("pd.gravity_compensation", False, "add g(q) from the robot model to the PD law"),
+    Param("computed_torque.kp", [100.0], "computed-torque K_p per joint (1/s^2)", check=_non_negative_items),
+    Param("computed_torque.kd", [20.0], "computed-torque K_d per joint (1/s)", check=_positive_items),
+    Param("computed_torque.model_urdf", "", "URDF of the controller's model; empty: the node's robot model"),
+    Param("nac.kv", [50.0], "K_v per joint (N m s/rad), eq. 7.11", check=_positive_items),
+    Param("nac.lambda", [5.0], "Lambda per joint (1/s), filtered error r = e' + Lambda e, eq. 7.2",
+          check=_positive_items),
+    Param("nac.kz", 0.01, "K_z of the robustifying term v = -K_z (||Z||_F + Z_b) r, eq. 7.12", minimum=0.0),
+    Param("nac.zb", 10.0, "Z_b, assumed bound on the ideal weights ||Z||_F, eq. 7.12", minimum=0.0),
+    Param("nac.f", 200.0, "F = f I, output-layer learning rate, eq. 7.25", check=_positive),
+    Param("nac.g", 50.0, "G = g I, input-layer learning rate, eq. 7.26", check=_positive),
+    Param("nac.kappa", 0.01, "kappa, e-modification (weight decay) gain, eq. 7.25-7.26", minimum=0.0),
+    Param("nac.hidden", 10, "hidden neurons L of the single network used when no nac.groups are given", minimum=1),
+    Param("nac.seed", 0, "seed of the small random initial input weights V_hat", minimum=0),
+    Param("nac.v_init_scale", 0.1, "V_hat(0) entries uniform in [-scale, scale]; W_hat(0) = 0", minimum=0.0),
+    Param("nac.integrator", "heun", "weight integrator at the control rate: euler (explicit) or heun (RK2)",
+          choices=INTEGRATORS),
+    Param("nac.max_step_s", 0.01, "longest integration step (s); longer gaps between stamps are clipped, counted",
+          check=_positive),
+    Param("nac.weight_bound", 1000.0, "bound on ||Z_hat||_F per network", check=_positive),
+    Param("nac.weight_guard", "project", "what the bound does: project (scale onto the ball) or reset (initial weights)",
+          choices=WEIGHT_GUARDS),
+    Param("nac.groups.*.joints", [], "joints of one network (one network per limb)", kind="str[]", check=_joint_list),
+    Param("nac.groups.*.hidden", 10, "hidden neurons L of that network (Atlas: legs 8, arms 10, body 10)", minimum=1),
+)
+DEFAULTS: dict[str, Param] = {p.name: p for p in CONTROL_PARAMS}
+
+
+def _value(snapshot: Mapping[str, Any], key: str) -> Any:
+    """The validated value, or the schema default when the snapshot does not hold the key."""
+    if key in snapshot:
+        return snapshot[key]
+    param = DEFAULTS[key]
+    return param.coerce(key, param.default)
+
+
+def _gains(snapshot: Mapping[str, Any], key: str, n: int) -> np.ndarray:
+    values = np.asarray(_value(snapshot, key), dtype=float)
+    if values.shape == (1,):
+        return np.full(n, values[0])
+    if values.shape != (n,):
+        raise ConfigError(key, f"expected 1 or {n} values (one per joint), got {len(values)}")
+    return values
+
+
+def network_groups(snapshot: Mapping[str, Any], joint_names: Sequence[str]) -> list[NetworkGroup]:
+    """``nac.groups.<name>.{joints,hidden}`` in configuration order, or one network over all joints."""
+    raw: dict[str, dict[str, Any]] = {}
+    head = "nac.groups."
+    for key, value in snapshot.items():
+        if key.startswith(head) and key.count(".") == 3:
+            name, field = key[len(head):].split(".")
+            raw.setdefault(name, {})[field] = value
+    if not raw:
+        return [NetworkGroup("all", tuple(joint_names), int(_value(snapshot, "nac.hidden")))]
+    groups = []
+    for name, fields in raw.items():
+        unknown = set(fields) - {"joints", "hidden"}
+        if unknown:
+            raise ConfigError(f"nac.groups.{name}.{sorted(unknown)[0]}", "unknown network field; known: joints, hidden")
+        if "joints" not in fields:
+            raise ConfigError(f"nac.groups.{name}.joints", "is required for every network")
+        joints = tuple(fields["joints"])
+        bad = [j for j in joints if j not in joint_names]
+        if bad:
+            raise ConfigError(f"nac.groups.{name}.joints", f"not controlled joints: {bad}", known=list(joint_names))
+        groups.append(NetworkGroup(name, joints, int(fields.get("hidden", _value(snapshot, "nac.hidden")))))
+    owner: dict[str, str] = {}
+    for group in groups:
+        for joint in group.joints:
+            if joint in owner:
+                raise ConfigError(f"nac.groups.{group.name}.joints", f"joint {joint} is also in network {owner[joint]}")
+            owner[joint] = group.name
+    orphans = [j for j in joint_names if j not in owner]
+    if orphans:
+        raise ConfigError("nac.groups", f"joints in no network: {orphans}")
+    return groups
+
+
+def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: Sequence[str]) -> Controller:
+    """Build the configured controller for ``joint_names`` (the node's order).
+
+    ``robot_model`` is an nd_ik.robot_model.RobotModel (URDF torque limits; gravity for PD; the
+    model of computed torque unless ``computed_torque.model_urdf`` names another URDF).
+    """
+    joint_names = tuple(joint_names)
+    n = len(joint_names)
+    kind = _value(snapshot, "controller.type")
+    try:
+        limits = urdf_torque_limits(robot_model.effort_limit, robot_model.joint_names, joint_names,
+                                    _value(snapshot, "torque_limit.scale"), _value(snapshot, "torque_limit.fallback_n_m"))
+    except ControlError as error:
+        raise ConfigError("joint_names", str(error)) from error
+    if kind == "pd":
+        gravity = None
+        if _value(snapshot, "pd.gravity_compensation"):
+            gravity = JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
+        return PDController(joint_names, limits, _gains(snapshot, "pd.kp", n), _gains(snapshot, "pd.kd", n), gravity)
+    if kind == "computed_torque":
+        model = robot_model
+        urdf = _value(snapshot, "computed_torque.model_urdf")
+        if urdf:
+            from nd_ik.robot_model import ModelError, RobotModel
+
+            try:
+                model = RobotModel(urdf, floating_base=robot_model.floating_base)
+            except ModelError as error:
+                raise ConfigError("computed_torque.model_urdf", str(error)) from error
+        try:
+            ordered = JointOrderedModel(model, model.joint_names, joint_names)
+        except ControlError as error:
+            raise ConfigError("computed_torque.model_urdf", str(error)) from error
+        return ComputedTorqueController(joint_names, limits, ordered, _gains(snapshot, "computed_torque.kp", n),
+                                        _gains(snapshot, "computed_torque.kd", n))
+    if kind == "nac":
+        gains = NacGains(kv=_gains(snapshot, "nac.kv", n), lam=_gains(snapshot, "nac.lambda", n),
+                         kz=_value(snapshot, "nac.kz"), zb=_value(snapshot, "nac.zb"), f=_value(snapshot, "nac.f"),
+                         g=_value(snapshot, "nac.g"), kappa=_value(snapshot, "nac.kappa"))
+        return NeuroAdaptiveController(
+            joint_names, limits, network_groups(snapshot, joint_names), gains, seed=_value(snapshot, "nac.seed"),
+            v_init_scale=_value(snapshot, "nac.v_init_scale"), integrator=_value(snapshot, "nac.integrator"),
+            max_step_s=_value(snapshot, "nac.max_step_s"), weight_bound=_value(snapshot, "nac.weight_bound"),
+            weight_guard=_value(snapshot, "nac.weight_guard"))
+    raise ConfigError("controller.type", f"{kind!r} is not one of {list(CONTROLLER_TYPES)}")

@@ -1,0 +1,184 @@
+"""The controller interface shared by PD, computed torque and the neuro-adaptive controller.
+
+A controller maps one stamped joint state (q, q') and a joint reference (q_d, q_d', q_d'') to
+joint efforts (N m) in the order of ``joint_names``. The base class owns the checks every
+controller needs: vector shapes, non-finite inputs (no control law runs, zero effort, counted),
+and the torque limits from the URDF (clamp and count, :class:`TorqueLimiter`). Subclasses
+implement :meth:`Controller._efforts` only.
+
+Sign conventions (thesis eq. 7.2-7.3): e = q_d - q, r = e' + Lambda e.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
+
+from nd_common.errors import NdError
+
+
+class ControlError(NdError):
+    """A controller was built or called with inputs that do not fit it."""
+
+
+def per_joint(values, n: int, name: str) -> np.ndarray:
+    """A gain given as one value (broadcast) or one value per joint, as a float vector."""
+    array = np.atleast_1d(np.asarray(values, dtype=float))
+    if array.shape == (1,):
+        array = np.full(n, array[0])
+    if array.shape != (n,):
+        raise ControlError(f"{name}: expected 1 or {n} values", got=len(array))
+    return array
+
+
+class TorqueLimiter:
+    """Clamps efforts to +-limit per joint and counts what it clamps.
+
+    Non-finite efforts become 0 N m (counted in ``non_finite``): nothing unbounded leaves.
+    """
+
+    def __init__(self, limits_n_m: np.ndarray) -> None:
+        limits = np.asarray(limits_n_m, dtype=float)
+        if limits.ndim != 1 or np.any(~np.isfinite(limits)) or np.any(limits <= 0):
+            raise ControlError("torque limits must be finite and positive", limits=limits.tolist())
+        self.limits_n_m = limits
+        self.saturations = 0  # joint-samples clamped since the last reset
+        self.saturated_calls = 0  # calls with at least one clamped joint
+        self.non_finite = 0
+        self.peak_abs_n_m = 0.0  # largest |effort| sent, after clamping
+
+    def clamp(self, effort_n_m: np.ndarray) -> np.ndarray:
+        effort = np.asarray(effort_n_m, dtype=float)
+        bad = ~np.isfinite(effort)
+        if bad.any():
+            self.non_finite += int(bad.sum())
+            effort = np.where(bad, 0.0, effort)
+        over = np.abs(effort) > self.limits_n_m
+        if over.any():
+            self.saturations += int(over.sum())
+            self.saturated_calls += 1
+            effort = np.clip(effort, -self.limits_n_m, self.limits_n_m)
+        self.peak_abs_n_m = max(self.peak_abs_n_m, float(np.max(np.abs(effort), initial=0.0)))
+        return effort
+
+    def reset(self) -> None:
+        self.saturations = self.saturated_calls = self.non_finite = 0
+        self.peak_abs_n_m = 0.0
+
+
+class Controller(ABC):
+    """Maps a stamped joint state and a joint reference to efforts (N m, order = ``joint_names``)."""
+
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray) -> None:
+        self.joint_names: tuple[str, ...] = tuple(joint_names)
+        if len(set(self.joint_names)) != len(self.joint_names) or not self.joint_names:
+            raise ControlError("joint names must be unique and non-empty", joint_names=self.joint_names)
+        limits = np.asarray(torque_limits_n_m, dtype=float)
+        if limits.shape != (self.n_joints,):
+            raise ControlError("one torque limit per joint expected", n_joints=self.n_joints, got=limits.shape)
+        self.limiter = TorqueLimiter(limits)
+        self.invalid_inputs = 0
+        self._error_norm = 0.0
+        self._filtered_error_norm = 0.0
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    def compute(self, t_s: float, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+        """Efforts for the state (q, q') at sim time ``t_s`` tracking (q_d, q_d', q_d'')."""
+        vectors = [np.asarray(v, dtype=float) for v in (q, qdot, q_d, qdot_d, qddot_d)]
+        for name, vector in zip(("q", "qdot", "q_d", "qdot_d", "qddot_d"), vectors, strict=True):
+            if vector.shape != (self.n_joints,):
+                raise ControlError(f"{name} has the wrong length", expected=self.n_joints, got=vector.shape)
+        if not math.isfinite(t_s + float(np.concatenate(vectors).sum())):  # any nan / inf (or overflow)
+            self.invalid_inputs += 1
+            return np.zeros(self.n_joints)
+        return self.limiter.clamp(self._efforts(float(t_s), *vectors))
+
+    @abstractmethod
+    def _efforts(self, t_s: float, q: np.ndarray, qdot: np.ndarray, q_d: np.ndarray, qdot_d: np.ndarray,
+                 qddot_d: np.ndarray) -> np.ndarray:
+        """The control law, before the torque limits."""
+
+    def _record_errors(self, e: np.ndarray, r: np.ndarray) -> None:
+        self._error_norm = float(np.linalg.norm(e))
+        self._filtered_error_norm = float(np.linalg.norm(r))
+
+    def diagnostics(self) -> dict[str, float]:
+        """Scalars for logs and topics: error norms of the last call, counters since the last reset."""
+        return {
+            "error_norm": self._error_norm,
+            "filtered_error_norm": self._filtered_error_norm,
+            "saturations": float(self.limiter.saturations),
+            "saturated_calls": float(self.limiter.saturated_calls),
+            "non_finite_efforts": float(self.limiter.non_finite),
+            "invalid_inputs": float(self.invalid_inputs),
+            "peak_abs_effort_n_m": self.limiter.peak_abs_n_m,
+        }
+
+    def reset(self) -> None:
+        """Forget internal state (adaptive weights, clocks) and counters."""
+        self.limiter.reset()
+        self.invalid_inputs = 0
+        self._error_norm = self._filtered_error_norm = 0.0
+
+
+class DynamicsModel(Protocol):
+    """What PD (gravity) and computed torque need from a model: nd_ik.robot_model.RobotModel,
+    or the numpy PlanarArm of the tests. Vectors in the model's own joint order."""
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray: ...
+
+    def bias_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray: ...
+
+    def gravity_torques(self, q: np.ndarray) -> np.ndarray: ...
+
+
+class JointOrderedModel:
+    """A DynamicsModel seen in the controller's joint order (the model may list its joints in another
+    order or have more joints; the others are held at zero position and velocity)."""
+
+    def __init__(self, model: DynamicsModel, model_joint_names: Sequence[str], joint_names: Sequence[str]) -> None:
+        names = list(model_joint_names)
+        missing = [n for n in joint_names if n not in names]
+        if missing:
+            raise ControlError("joints not in the dynamics model", missing=missing, known=names)
+        self.model = model
+        self.n_model = len(names)
+        self.index = np.array([names.index(n) for n in joint_names], dtype=int)
+        self.identity = self.n_model == len(joint_names) and np.array_equal(self.index, np.arange(self.n_model))
+
+    def _full(self, v: np.ndarray) -> np.ndarray:
+        if self.identity:
+            return v
+        full = np.zeros(self.n_model)
+        full[self.index] = v
+        return full
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        mass = self.model.mass_matrix(self._full(q))
+        return mass if self.identity else mass[np.ix_(self.index, self.index)]
+
+    def bias_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        return self.model.bias_forces(self._full(q), self._full(qdot))[self.index]
+
+    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
+        return self.model.gravity_torques(self._full(q))[self.index]
+
+
+def urdf_torque_limits(effort_limits_n_m: np.ndarray, model_joint_names: Sequence[str], joint_names: Sequence[str],
+                       scale: float = 1.0, fallback_n_m: float = 100.0) -> np.ndarray:
+    """Per-joint |effort| limits (N m) in ``joint_names`` order from the URDF's ``<limit effort>``,
+    times ``scale``; joints whose URDF limit is missing, zero or infinite get ``fallback_n_m``."""
+    names = list(model_joint_names)
+    missing = [n for n in joint_names if n not in names]
+    if missing:
+        raise ControlError("joints not in the robot model", missing=missing, known=names)
+    limits = np.asarray(effort_limits_n_m, dtype=float)[[names.index(n) for n in joint_names]]
+    limits = np.where(np.isfinite(limits) & (limits > 0) & (limits < 1e12), limits, fallback_n_m)
+    return scale * limits

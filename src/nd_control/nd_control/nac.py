@@ -1,0 +1,288 @@
+"""Neuro-adaptive control (thesis ch. 7; Lewis, Yesildirek & Liu 1996): a two-layer network learns
+the robot's nonlinear dynamics f(x) online, without a model.
+
+    e = q_d - q,  r = e' + Lambda e                                        eq. 7.2-7.3
+    x = [1, e, e', q_d, q_d', q_d'']          (1 + 5N; eq. 7.5 plus the bias input)
+    sigma_hat = [1, s(V^T x)]                 (L sigmoids plus the hidden bias unit; eq. 7.10)
+    tau = W^T sigma_hat + K_v r - v,  v = -K_z (||Z||_F + Z_b) r            eq. 7.11-7.12
+    W' = F sigma_hat r^T - F sigma_hat' V^T x r^T - kappa F ||r|| W          eq. 7.25
+    V' = G x (sigma_hat'^T W r)^T - kappa G ||r|| V                          eq. 7.26
+
+Shapes for one network of N joints and L hidden neurons: x (1+5N), V (1+5N) x L, W (L+1) x N,
+sigma_hat' = d sigma_hat / d(V^T x), (L+1) x L, whose first row (the bias unit) is zero
+(DESIGN 7). Z = diag(W, V), ||Z||_F^2 = ||W||_F^2 + ||V||_F^2. F = f I and G = g I (scalars).
+
+Sign of the robustifying term: with tau = ... - v and v = -K_z(||Z|| + Z_b) r, tau gets
++K_z(||Z|| + Z_b) r: extra damping on r in the closed loop M r' = -(V_m + K_v) r + ... + v
+(eq. 7.13). The thesis prints eq. 7.25 with "V x" and eq. 7.26 with "sigma^T"; the forms above
+(V^T x, sigma'^T) are the ones its Lyapunov proof (eq. 7.27) needs.
+
+Integrator: the weights are integrated at the control rate, dt = t_k - t_{k-1} from the stamps.
+``euler`` (default) is explicit Euler: the derivative evaluated at call k-1 (weights and signals
+of k-1) advances the weights to t_k before the output of call k. ``heun`` (RK2) averages it with
+the derivative at the predicted weights and the signals of call k.
+
+Guards: torque limits (base class); a per-network bound ||Z||_F <= weight_bound, enforced by
+projection onto the ball (scale W and V) or by a reset to the initial weights, counted; if the
+weights or the network output go non-finite the network's joints fall back to PD (tau = K_v r),
+an error is logged and ``fallback`` = 1 in the diagnostics until :meth:`reset`.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from nd_control.controller import ControlError, Controller, per_joint
+
+LOG = logging.getLogger("nd_control.nac")
+
+INTEGRATORS = ("euler", "heun")
+WEIGHT_GUARDS = ("project", "reset")
+
+
+def sigmoid(z: np.ndarray) -> np.ndarray:
+    """1 / (1 + exp(-z)), as tanh (no overflow)."""
+    return 0.5 * (1.0 + np.tanh(0.5 * z))
+
+
+def network_input(e, edot, q_d, qdot_d, qddot_d) -> np.ndarray:
+    """x = [1, e, e', q_d, q_d', q_d'']  (eq. 7.5 plus the bias input)."""
+    return np.concatenate(([1.0], e, edot, q_d, qdot_d, qddot_d))
+
+
+def hidden_layer(v_hat: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sigma_hat = [1, s(V^T x)] (L+1) and the diagonal s (1 - s) (L) of sigma_hat' below its zero row."""
+    s = sigmoid(v_hat.T @ x)
+    return np.concatenate(([1.0], s)), s * (1.0 - s)
+
+
+def sigma_prime_matrix(slope: np.ndarray) -> np.ndarray:
+    """sigma_hat' = d sigma_hat / d(V^T x), (L+1) x L: zero row for the bias unit, then diag(slope) (eq. 7.17)."""
+    return np.vstack([np.zeros(len(slope)), np.diag(slope)])
+
+
+def robustifying_term(z_norm: float, r: np.ndarray, kz: float, zb: float) -> np.ndarray:
+    """v = -K_z (||Z_hat||_F + Z_b) r  (eq. 7.12)."""
+    return -kz * (z_norm + zb) * r
+
+
+def control_law(f_hat: np.ndarray, r: np.ndarray, kv: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """tau = W^T sigma(V^T x) + K_v r - v  (eq. 7.11)."""
+    return f_hat + kv * r - v
+
+
+def tuning_laws(w_hat: np.ndarray, v_hat: np.ndarray, x: np.ndarray, r: np.ndarray, sigma: np.ndarray,
+                slope: np.ndarray, f: float, g: float, kappa: float) -> tuple[np.ndarray, np.ndarray]:
+    """(W_hat', V_hat') of eq. 7.25-7.26, with sigma_hat' = sigma_prime_matrix(slope) applied without
+    building it: sigma_hat' V^T x = [0, slope o V^T x], sigma_hat'^T W r = slope o (W r)[1:]."""
+    r_norm = float(np.sqrt(r @ r))
+    linearised = sigma.copy()  # sigma_hat - sigma_hat' V_hat^T x
+    linearised[1:] -= slope * (v_hat.T @ x)
+    w_dot = f * (np.outer(linearised, r) - kappa * r_norm * w_hat)  # eq. 7.25
+    back = slope * (w_hat[1:] @ r)  # sigma_hat'^T W_hat r
+    v_dot = g * (np.outer(x, back) - kappa * r_norm * v_hat)  # eq. 7.26
+    return w_dot, v_dot
+
+
+@dataclass(frozen=True)
+class NetworkGroup:
+    """One network: a name (a limb), its joints, and its hidden-layer size L."""
+
+    name: str
+    joints: tuple[str, ...]
+    hidden: int
+
+
+@dataclass(frozen=True)
+class NacGains:
+    """Design parameters shared by the networks (K_v, Lambda per joint of the whole controller)."""
+
+    kv: np.ndarray  # N m s/rad
+    lam: np.ndarray  # 1/s
+    kz: float = 0.01
+    zb: float = 10.0
+    f: float = 100.0
+    g: float = 50.0
+    kappa: float = 0.01
+
+
+class _Network:
+    """Weights and integrator state of one limb's network."""
+
+    def __init__(self, group: NetworkGroup, index: np.ndarray, v_initial: np.ndarray) -> None:
+        self.group = group
+        self.index = index
+        self.v_initial = v_initial
+        self.reset()
+
+    def reset(self) -> None:
+        self.w_hat = np.zeros((self.group.hidden + 1, len(self.index)))
+        self.v_hat = self.v_initial.copy()
+        self.derivative: tuple[np.ndarray, np.ndarray] | None = None  # (W', V') at the last call
+        self.failed = False
+
+    def z_norm(self) -> float:
+        """||Z_hat||_F = sqrt(||W_hat||_F^2 + ||V_hat||_F^2); inf or nan if any weight is."""
+        w, v = self.w_hat.ravel(), self.v_hat.ravel()
+        return math.sqrt(w @ w + v @ v)
+
+
+class NeuroAdaptiveController(Controller):
+    """One two-layer network per joint group (limb); every joint in exactly one group."""
+
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, groups: Sequence[NetworkGroup],
+                 gains: NacGains, seed: int = 0, v_init_scale: float = 0.1, integrator: str = "euler",
+                 max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project") -> None:
+        super().__init__(joint_names, torque_limits_n_m)
+        if integrator not in INTEGRATORS:
+            raise ControlError("unknown integrator", integrator=integrator, known=INTEGRATORS)
+        if weight_guard not in WEIGHT_GUARDS:
+            raise ControlError("unknown weight guard", weight_guard=weight_guard, known=WEIGHT_GUARDS)
+        if not (max_step_s > 0 and weight_bound > 0 and v_init_scale >= 0):
+            raise ControlError("max_step_s and weight_bound must be > 0, v_init_scale >= 0",
+                               max_step_s=max_step_s, weight_bound=weight_bound, v_init_scale=v_init_scale)
+        n = self.n_joints
+        self.gains = NacGains(kv=per_joint(gains.kv, n, "kv"), lam=per_joint(gains.lam, n, "lambda"), kz=gains.kz,
+                              zb=gains.zb, f=gains.f, g=gains.g, kappa=gains.kappa)
+        if np.any(self.gains.kv <= 0) or np.any(self.gains.lam <= 0):
+            raise ControlError("kv and lambda must be positive", kv=self.gains.kv.tolist(), lam=self.gains.lam.tolist())
+        self.integrator = integrator
+        self.max_step_s = max_step_s
+        self.weight_bound = weight_bound
+        self.weight_guard = weight_guard
+        self.networks = self._build_networks(groups, np.random.default_rng(seed), v_init_scale)
+        self._reset_state()
+
+    def _build_networks(self, groups: Sequence[NetworkGroup], rng: np.random.Generator,
+                        v_init_scale: float) -> list[_Network]:
+        owner: dict[str, str] = {}
+        networks = []
+        for group in groups:
+            if group.hidden < 1 or not group.joints:
+                raise ControlError("a network needs joints and at least one hidden neuron", group=group.name)
+            for joint in group.joints:
+                if joint not in self.joint_names:
+                    raise ControlError("network joint is not a controlled joint", group=group.name, joint=joint)
+                if joint in owner:
+                    raise ControlError("joint is in two networks", joint=joint, groups=(owner[joint], group.name))
+                owner[joint] = group.name
+            index = np.array([self.joint_names.index(j) for j in group.joints], dtype=int)
+            n_inputs = 1 + 5 * len(index)
+            v_initial = rng.uniform(-v_init_scale, v_init_scale, (n_inputs, group.hidden))
+            networks.append(_Network(group, index, v_initial))
+        orphans = [j for j in self.joint_names if j not in owner]
+        if orphans:
+            raise ControlError("joints in no network", joints=orphans)
+        return networks
+
+    def _reset_state(self) -> None:
+        self._t_prev: float | None = None
+        self.weight_projections = self.weight_resets = 0
+        self.step_clips = self.time_regressions = 0
+
+    def reset(self) -> None:
+        super().reset()
+        for net in self.networks:
+            net.reset()
+        self._reset_state()
+
+    def _step_s(self, t_s: float) -> float:
+        if self._t_prev is None:
+            dt = 0.0
+        else:
+            dt = t_s - self._t_prev
+            if dt < 0:
+                self.time_regressions += 1
+                dt = 0.0
+            elif dt > self.max_step_s:
+                self.step_clips += 1
+                dt = self.max_step_s
+        self._t_prev = t_s
+        return dt
+
+    def _integrate(self, net: _Network, dt: float, x: np.ndarray, r: np.ndarray) -> None:
+        """Advance (W, V) over [t_{k-1}, t_k] from the derivative stored at t_{k-1}."""
+        w_dot, v_dot = net.derivative
+        if self.integrator == "euler":
+            net.w_hat = net.w_hat + dt * w_dot
+            net.v_hat = net.v_hat + dt * v_dot
+            return
+        g = self.gains
+        w_pred, v_pred = net.w_hat + dt * w_dot, net.v_hat + dt * v_dot
+        sigma, slope = hidden_layer(v_pred, x)
+        w_dot2, v_dot2 = tuning_laws(w_pred, v_pred, x, r, sigma, slope, g.f, g.g, g.kappa)
+        net.w_hat = net.w_hat + 0.5 * dt * (w_dot + w_dot2)
+        net.v_hat = net.v_hat + 0.5 * dt * (v_dot + v_dot2)
+
+    def _guard_norm(self, net: _Network, z_norm: float) -> float:
+        """Enforce ||Z_hat||_F <= weight_bound; returns the new norm."""
+        if self.weight_guard == "project":
+            scale = self.weight_bound / z_norm
+            net.w_hat *= scale
+            net.v_hat *= scale
+            self.weight_projections += 1
+        else:
+            net.reset()
+            self.weight_resets += 1
+        return net.z_norm()
+
+    def _fail(self, net: _Network, reason: str) -> None:
+        net.failed = True
+        net.derivative = None
+        LOG.error("NAC network '%s' %s; its joints %s fall back to PD (tau = K_v r) until reset",
+                  net.group.name, reason, list(net.group.joints))
+
+    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+        g = self.gains
+        e, edot = q_d - q, qdot_d - qdot  # eq. 7.3
+        r = edot + g.lam * e  # eq. 7.2
+        self._record_errors(e, r)
+        dt = self._step_s(t_s)
+        tau = g.kv * r  # PD part; networks add theirs below
+        for net in self.networks:
+            if net.failed:
+                continue
+            i = net.index
+            x = network_input(e[i], edot[i], q_d[i], qdot_d[i], qddot_d[i])
+            if dt > 0.0 and net.derivative is not None:
+                self._integrate(net, dt, x, r[i])
+            z_norm = net.z_norm()
+            if not math.isfinite(z_norm):
+                self._fail(net, "has non-finite weights")
+                continue
+            if z_norm > self.weight_bound:
+                z_norm = self._guard_norm(net, z_norm)
+            sigma, slope = hidden_layer(net.v_hat, x)
+            f_hat = net.w_hat.T @ sigma  # eq. 7.10
+            v = robustifying_term(z_norm, r[i], g.kz, g.zb)
+            tau_net = control_law(f_hat, r[i], g.kv[i], v)
+            if not math.isfinite(tau_net.sum()):
+                self._fail(net, "produced a non-finite output")
+                continue
+            tau[i] = tau_net
+            net.derivative = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, g.f, g.g, g.kappa)
+        return tau
+
+    def weight_norm(self) -> float:
+        """||Z_hat||_F over all networks (failed networks count as 0)."""
+        return float(np.sqrt(sum(net.z_norm() ** 2 for net in self.networks if not net.failed)))
+
+    def diagnostics(self) -> dict[str, float]:
+        values = super().diagnostics()
+        values.update({
+            "weight_norm": self.weight_norm(),
+            "weight_projections": float(self.weight_projections),
+            "weight_resets": float(self.weight_resets),
+            "fallback": float(any(net.failed for net in self.networks)),
+            "fallback_networks": float(sum(net.failed for net in self.networks)),
+            "step_clips": float(self.step_clips),
+            "time_regressions": float(self.time_regressions),
+        })
+        for net in self.networks:
+            values[f"weight_norm.{net.group.name}"] = 0.0 if net.failed else net.z_norm()
+        return values
