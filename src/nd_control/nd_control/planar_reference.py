@@ -59,7 +59,7 @@ class CircleReference:
     """End-effector circle, theta fixed: p(t) = c + R (cos(w t + phase), sin(w t + phase)).
 
     Defaults: diameter 0.5 m at 2 pi rad/s (the thesis's chapter-5/7 circle), centred at
-    (1.2, 0.6) m in base_link with theta = 0; q2 stays in [0.9, 2.0] rad, far from q2 = 0, pi.
+    (1.2, 0.6) m in base_link with theta = 0; q2 stays in [1.8, 2.5] rad, far from q2 = 0, pi.
     """
 
     center_m: tuple[float, float] = (1.2, 0.6)
