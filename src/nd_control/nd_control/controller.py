@@ -119,6 +119,8 @@ class Controller(ABC):
             "non_finite_efforts": float(self.limiter.non_finite),
             "invalid_inputs": float(self.invalid_inputs),
             "peak_abs_effort_n_m": self.limiter.peak_abs_n_m,
+            "weight_norm": 0.0,  # adaptive controllers override these two
+            "fallback": 0.0,
         }
 
     def reset(self) -> None:
