@@ -19,7 +19,7 @@ from nd_common.params import Param
 from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample
 from nd_common.stamps import from_ns, seconds
-from nd_control.factory import CONTROLLER_PARAMS, make_controller
+from nd_control.config import CONTROL_PARAMS, make_controller
 from nd_ik.robot_model import RobotModel
 from nd_sim_bridge.robots import resolve_urdf
 
@@ -27,7 +27,7 @@ PARAMS = (
     Param("robot.urdf", "three_link/three_link.urdf", "URDF of the controller's model (computed torque, gravity)"),
     Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
     Param("joints", [""], "controlled joints, in order; [''] = every actuated joint of the model"),
-    *CONTROLLER_PARAMS,
+    *CONTROL_PARAMS,
 )
 
 

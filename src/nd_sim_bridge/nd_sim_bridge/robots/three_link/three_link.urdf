@@ -4,7 +4,7 @@
      turns base_link so that its x-y plane is vertical (base y = world up): the arm moves
      in the vertical plane under gravity; q = 0 is the arm stretched along +x. -->
 <robot name="three_link">
-  <link name="world"><inertial><origin xyz="0 0 0"/><mass value="1e-6"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/></inertial></link>
+  <link name="world"><inertial><origin xyz="0 0 0"/><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
   <joint name="world_to_base" type="fixed">
     <parent link="world"/>
     <child link="base_link"/>
@@ -58,6 +58,6 @@
     <child link="ee_link"/>
     <origin xyz="0.6 0 0" rpy="0 0 0"/>
   </joint>
-  <!-- PyBullet gives links without <inertial> 1 kg: frame links carry a negligible one. -->
-  <link name="ee_link"><inertial><origin xyz="0 0 0"/><mass value="1e-6"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/></inertial></link>
+  <!-- PyBullet gives links without <inertial> 1 kg: frame links carry an explicit zero one. -->
+  <link name="ee_link"><inertial><origin xyz="0 0 0"/><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
 </robot>
