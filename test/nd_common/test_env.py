@@ -18,3 +18,16 @@ def test_environment_defaults_to_loopback_but_keeps_user_choice():
     assert env["ROS_DOMAIN_ID"] == "12"
     user = ros_environment({"ROS_DOMAIN_ID": "3", "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}, domain_id=12)
     assert user["ROS_DOMAIN_ID"] == "3" and user["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+
+
+def test_held_domains_lists_other_holders_with_their_label(tmp_path):
+    from nd_common.env import held_domains
+
+    lease = DomainLease(lock_dir=tmp_path, label="nd run demo")
+    assert held_domains(tmp_path) == {lease.domain_id: "nd run demo"}
+    other = DomainLease(preferred=lease.domain_id, lock_dir=tmp_path)  # tries the held domain first
+    assert other.domain_id != lease.domain_id
+    assert held_domains(tmp_path)[lease.domain_id] == "nd run demo"
+    other.release()
+    lease.release()
+    assert held_domains(tmp_path) == {}

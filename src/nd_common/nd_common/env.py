@@ -25,8 +25,8 @@ class DomainLease:
     crashed holder releases it automatically.
     """
 
-    def __init__(self, preferred: int | None = None, lock_dir: Path | None = None) -> None:
-        self._lock_dir = lock_dir or Path(tempfile.gettempdir()) / "nd_ros_domains"
+    def __init__(self, preferred: int | None = None, lock_dir: Path | None = None, label: str = "") -> None:
+        self._lock_dir = lock_dir or default_lock_dir()
         self._lock_dir.mkdir(parents=True, exist_ok=True)
         self._handle = None
         candidates = list(range(MIN_DOMAIN_ID, MAX_DOMAIN_ID + 1))
@@ -34,7 +34,8 @@ class DomainLease:
         if preferred is not None:
             candidates.insert(0, preferred)
         for domain_id in candidates:
-            handle = open(self._lock_dir / f"domain_{domain_id}.lock", "w")  # noqa: SIM115
+            # "a+": opening must not truncate the label of a live holder of this domain
+            handle = open(self._lock_dir / f"domain_{domain_id}.lock", "a+")  # noqa: SIM115
             try:
                 fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
@@ -42,6 +43,11 @@ class DomainLease:
                 continue
             self._handle = handle
             self.domain_id = domain_id
+            handle.seek(0)
+            handle.truncate()
+            if label:  # e.g. "nd run three_link_linear": lets `nd echo` find the run's domain
+                handle.write(label)
+                handle.flush()
             return
         raise RuntimeError(f"no free ROS domain ID in {MIN_DOMAIN_ID}..{MAX_DOMAIN_ID}")
 
@@ -56,6 +62,28 @@ class DomainLease:
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def default_lock_dir() -> Path:
+    return Path(tempfile.gettempdir()) / "nd_ros_domains"
+
+
+def held_domains(lock_dir: Path | None = None) -> dict[int, str]:
+    """Domains leased by other live processes on this machine, with the label each holder wrote."""
+    held: dict[int, str] = {}
+    for path in sorted((lock_dir or default_lock_dir()).glob("domain_*.lock")):
+        try:
+            domain_id = int(path.stem.removeprefix("domain_"))
+            with open(path) as handle:
+                try:
+                    fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
+                except OSError:
+                    held[domain_id] = handle.read().strip()
+                else:
+                    fcntl.flock(handle, fcntl.LOCK_UN)
+        except (OSError, ValueError):
+            continue
+    return held
 
 
 def ros_environment(base: Mapping[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
