@@ -1,0 +1,421 @@
+"""``nd_recorder``: records the topics of a run, raw (serialized CDR, never re-serialized), into a
+rosbag2 bag (``nd_tools.bag_writer``).
+
+Topic selection: an explicit ``topics`` list and/or a ``regex`` (``re.search``, as rosbag2's
+``--regex``), or every discovered topic when both are empty; ``exclude_regex`` removes topics;
+``expected_topics`` are always recorded. Hidden topics (a ``/_`` segment) and the recorder's own
+``ready_topic`` / ``progress_topic`` are skipped. Topics are re-discovered periodically, so late
+publishers are recorded too; a topic is subscribed once it has a publisher, with the QoS that
+matches every publisher (reliable / transient-local only if all offer it) and a deep reader queue.
+
+Lock-step protocol with the orchestrator and the bridge:
+
+- ``ready_topic`` (std_msgs/Bool, reliable + transient-local depth 1): published once every
+  ``expected_topics`` entry has a subscription with at least one matched publisher, plus
+  ``ready_settle_s`` for the publishers' side to match too. The bridge waits for it before its
+  first step.
+- ``progress_topic`` (rosgraph_msgs/Clock, reliable, keep-last 1): the header stamp of the latest
+  ``progress_stamp_topic`` message received (``/joint_commands``, the last message of a lock-step
+  tick), at most every ``progress_period_s`` of wall time or every ``progress_every_n`` of those
+  messages, and once more at the end. The bridge may use it as backpressure.
+
+Times written to the bag: with a ``/clock`` topic recorded ("sim" clock), log time = a fixed
+epoch offset (the wall-clock time the recorder started, ns) + the message's own header stamp for
+types that start with a std_msgs/Header (or the clock value for /clock), or + the latest /clock
+received for the other types (and for a zero stamp); publish time = the header stamp where the
+type has one, else the log time. Without /clock ("wall" clock): log time = receive wall time. The
+offset and the clock kind are stored in the bag's ``custom_data`` (``nd.log_time_offset_ns``,
+``nd.clock``), so sim time = log time - offset.
+
+On SIGINT/SIGTERM (or when the ROS context shuts down, or after ``duration_s``) the recorder keeps
+taking messages until the graph is quiet for ``drain_quiet_s``, then finalises the bag (summary,
+indexes, metadata.yaml) and writes its statistics (``recorded``, ``lost``) to ``stats_path`` and
+stdout. After a SIGKILL the file is readable up to its last closed chunk (see ``bag_writer``).
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import sys
+import time
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.experimental import EventsExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool
+
+from nd_common.env import ensure_loopback_discovery
+from nd_common.errors import ConfigError, NdError
+from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NdNode
+from nd_common.params import Param
+from nd_common.qos import LATCHED_QOS
+from nd_tools import msgdefs
+from nd_tools.bag_format import DEFAULT_CHUNK_SIZE_BYTES, BagError, stamp_ns_from_cdr
+from nd_tools.bag_writer import BagSummary, BagWriter
+from nd_tools.ros_qos import record_from_rclpy, request_for_offers
+
+CLOCK_TOPIC = "/clock"
+#: Published by every node; recorded, but not waited for.
+_GRAPH_TOPICS = frozenset({"/rosout", "/parameter_events"})
+NODE_NAME = "nd_recorder"
+
+RECORDER_PARAMS = (
+    Param("output_dir", "", "the bag folder to create (must not exist, or be empty)", required=True,
+          check=lambda v: None if v else "must name the bag folder to create"),
+    Param("topics", [], "topics to record; empty together with an empty regex = every discovered topic", kind="str[]"),
+    Param("regex", "", "also record topics matching this regular expression (re.search)"),
+    Param("exclude_regex", "", "do not record topics matching this regular expression (re.search)"),
+    Param("expected_topics", [], "topics that must have a matched publisher before ready is published; "
+          "always recorded", kind="str[]"),
+    Param("expected_nodes", [], "nodes whose every recorded publication must have a matched publisher before "
+          "ready is published (node name, or /namespace/name)", kind="str[]"),
+    Param("compression", "none", "MCAP chunk compression", choices=("none", "zstd")),
+    Param("chunk_size_bytes", DEFAULT_CHUNK_SIZE_BYTES, "close an MCAP chunk when it reaches this size", minimum=1),
+    Param("max_chunk_interval_s", 1.0, "close an MCAP chunk at least this often (wall time): what a SIGKILL "
+          "can lose", minimum=0.01),
+    Param("ready_topic", "/nd_record/ready", "std_msgs/Bool latched: the recorder matched every expected topic"),
+    Param("progress_topic", "/nd_record/progress", "rosgraph_msgs/Clock: stamp of the latest progress_stamp_topic "
+          "message recorded"),
+    Param("progress_stamp_topic", "/joint_commands", "the topic whose header stamps the progress reports"),
+    Param("progress_period_s", 0.02, "publish progress at most this often (wall time)", minimum=0.0),
+    Param("progress_every_n", 1, "... or after this many progress_stamp_topic messages (keep it below the "
+          "bridge's recorder window)", minimum=1),
+    Param("ready_settle_s", 0.3, "wait after matching the expected topics before publishing ready", minimum=0.0),
+    Param("discovery_period_s", 0.5, "re-discover topics this often once ready (wall time)", minimum=0.01),
+    Param("queue_depth", 1000, "reader history depth of every subscription (absorbs bursts)", minimum=1),
+    Param("include_hidden_topics", False, "also record hidden topics (a segment starting with '_')"),
+    Param("duration_s", 0.0, "stop by itself after this many wall seconds once ready (0: run until stopped)",
+          minimum=0.0),
+    Param("drain_quiet_s", 0.2, "at shutdown, keep taking messages until none arrived for this long", minimum=0.0),
+    Param("drain_max_s", 2.0, "... but no longer than this", minimum=0.0),
+)
+
+def _hidden(topic: str) -> bool:
+    return any(part.startswith("_") for part in topic.split("/") if part)
+
+
+class RecorderNode(NdNode):
+    """Subscribes raw to the selected topics and writes every message to a BagWriter."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, RECORDER_PARAMS, **kwargs)
+        p = self.params
+        try:
+            self._regex = re.compile(p["regex"]) if p["regex"] else None
+            self._exclude = re.compile(p["exclude_regex"]) if p["exclude_regex"] else None
+        except re.error as error:
+            raise ConfigError(f"{NODE_NAME}.regex", f"not a regular expression: {error}") from error
+        self._explicit = set(p["topics"])
+        self._expected = list(dict.fromkeys(p["expected_topics"]))
+        for topic in self._expected:
+            if self._exclude is not None and self._exclude.search(topic):
+                raise ConfigError(f"{NODE_NAME}.expected_topics", f"{topic} is excluded by exclude_regex")
+        self._own_topics = {p["ready_topic"], p["progress_topic"]}
+        self.log_time_offset_ns = time.time_ns()
+        self.writer = BagWriter(Path(p["output_dir"]), compression=p["compression"],
+                                chunk_size_bytes=p["chunk_size_bytes"], max_chunk_interval_s=p["max_chunk_interval_s"],
+                                custom_data={"nd.log_time_offset_ns": str(self.log_time_offset_ns),
+                                             "nd.recorder": "nd_tools.recorder_node"})
+        self._sim_clock = False
+        self._sim_now_ns = 0
+        self.received: Counter[str] = Counter()
+        self.lost: Counter[str] = Counter()
+        self._recorded_subs: dict[str, Any] = {}
+        self._skipped: set[str] = set()
+        self._last_message_wall = time.monotonic()
+        self._progress_stamp_ns: int | None = None
+        self._progress_sent_ns: int | None = None
+        self._progress_pending = 0
+        self._progress_last_wall = 0.0
+        self.summary: BagSummary | None = None
+        self.ready = False
+        self._matched_since: float | None = None
+        self._started_wall = time.monotonic()
+        self._ready_wall: float | None = None
+        self._ready_pub = self.create_publisher(Bool, p["ready_topic"], LATCHED_QOS)
+        self._progress_pub = self.create_publisher(Clock, p["progress_topic"], QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.VOLATILE))
+        self._discovery_timer = self.create_timer(0.05, self._discover_and_check)
+        self._slow_timer = self.create_timer(0.1, self._housekeeping)
+        self._discover_and_check()
+
+    # -- topic discovery ------------------------------------------------------------------------
+
+    def wants(self, topic: str) -> bool:
+        if topic in self._own_topics:
+            return False
+        if topic in self._expected:
+            return True
+        if self._exclude is not None and self._exclude.search(topic):
+            return False
+        if _hidden(topic) and not self.params["include_hidden_topics"] and topic not in self._explicit:
+            return False
+        if not self._explicit and self._regex is None:
+            return True
+        return topic in self._explicit or (self._regex is not None and self._regex.search(topic) is not None)
+
+    def _discover_and_check(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recorded_subs or topic in self._skipped or not self.wants(topic):
+                continue
+            if len(types) != 1:
+                self.get_logger().warning(f"not recording {topic}: it has several types {types}")
+                self._skipped.add(topic)
+                continue
+            self._subscribe(topic, types[0])
+        if not self.ready:
+            self._check_ready()
+
+    def _subscribe(self, topic: str, type_name: str) -> None:
+        publishers = self.get_publishers_info_by_topic(topic)
+        if not publishers:
+            return  # known from a subscriber only; subscribe once somebody offers it
+        try:
+            msg_class = msgdefs.message_class(type_name)
+            channel_id = self.writer.add_topic(topic, type_name, [record_from_rclpy(i.qos_profile) for i in publishers])
+        except BagError as error:
+            self.get_logger().warning(f"not recording {topic}: {error}")
+            self._skipped.add(topic)
+            return
+        offers = [record_from_rclpy(i.qos_profile) for i in publishers]
+        qos = request_for_offers(offers, self.params["queue_depth"])
+        stamped = msgdefs.has_leading_stamp(type_name)
+        if topic == CLOCK_TOPIC:
+            self._sim_clock = True
+        callback = self._make_callback(topic, channel_id, stamped)
+        events = SubscriptionEventCallbacks(message_lost=lambda info, t=topic: self._on_lost(t, info))
+        self._recorded_subs[topic] = self.create_subscription(msg_class, topic, callback, qos, raw=True,
+                                                              event_callbacks=events)
+        self.get_logger().debug(f"recording {topic} [{type_name}]")
+
+    def _make_callback(self, topic: str, channel_id: int, stamped: bool):
+        write = self.writer.write
+        received = self.received
+        offset = self.log_time_offset_ns
+        is_clock = topic == CLOCK_TOPIC
+        is_progress = topic == self.params["progress_stamp_topic"]
+
+        def on_message(data: bytes) -> None:
+            count = received[topic] + 1
+            received[topic] = count
+            stamp = stamp_ns_from_cdr(data) if stamped else 0
+            if self._sim_clock:
+                if is_clock:
+                    self._sim_now_ns = stamp
+                if stamped:
+                    write(channel_id, data, offset + (stamp or self._sim_now_ns), stamp, count)
+                else:
+                    write(channel_id, data, offset + self._sim_now_ns, None, count)
+            else:
+                now = time.time_ns()
+                write(channel_id, data, now, stamp if stamped else now, count)
+            self._last_message_wall = time.monotonic()
+            if is_progress and stamped:
+                self._progress_stamp_ns = stamp
+                self._progress_pending += 1
+                if (self._progress_pending >= self.params["progress_every_n"]
+                        or self._last_message_wall - self._progress_last_wall >= self.params["progress_period_s"]):
+                    self.publish_progress()
+
+        return on_message
+
+    def _on_lost(self, topic: str, info: Any) -> None:
+        change = int(getattr(info, "total_count_change", 0))
+        if change:
+            self.lost[topic] += change
+            self.get_logger().warning(f"DDS reports {change} message(s) lost on {topic}")
+
+    # -- ready / progress -----------------------------------------------------------------------
+
+    def _matched(self, topic: str) -> bool:
+        sub = self._recorded_subs.get(topic)
+        return sub is not None and sub.get_publisher_count() >= 1
+
+    def unmatched_expected(self) -> list[str]:
+        """Expected topics (and topics of expected nodes) not matched yet; ``node NAME`` for an
+        expected node that is not in the graph yet."""
+        missing = [t for t in self._expected if not self._matched(t)]
+        if self.params["expected_nodes"]:
+            present = {(ns, name) for name, ns in self.get_node_names_and_namespaces()}
+            for entry in self.params["expected_nodes"]:
+                namespace, _, name = entry.rpartition("/")
+                namespace = namespace or "/"
+                if (namespace, name) not in present:
+                    missing.append(f"node {entry}")
+                    continue
+                for topic, _types in self.get_publisher_names_and_types_by_node(name, namespace):
+                    if topic in _GRAPH_TOPICS or not self.wants(topic):
+                        continue
+                    if not self._matched(topic):
+                        missing.append(topic)
+        return missing
+
+    def _check_ready(self) -> None:
+        now = time.monotonic()
+        if self.unmatched_expected():
+            self._matched_since = None
+            return
+        if self._matched_since is None:
+            self._matched_since = now
+        if now - self._matched_since >= self.params["ready_settle_s"]:
+            self.ready = True
+            self._ready_wall = now
+            self._ready_pub.publish(Bool(data=True))
+            self._discovery_timer.cancel()
+            self._discovery_timer = self.create_timer(self.params["discovery_period_s"], self._discover_and_check)
+            self.get_logger().info(f"ready: recording {len(self._recorded_subs)} topics into {self.writer.bag_dir}")
+
+    def publish_progress(self) -> None:
+        if self._progress_stamp_ns is None or self._progress_stamp_ns == self._progress_sent_ns:
+            return
+        sec, nanosec = divmod(self._progress_stamp_ns, 1_000_000_000)
+        msg = Clock()
+        msg.clock.sec = sec
+        msg.clock.nanosec = nanosec
+        self._progress_pub.publish(msg)
+        self._progress_sent_ns = self._progress_stamp_ns
+        self._progress_pending = 0
+        self._progress_last_wall = time.monotonic()
+
+    def _housekeeping(self) -> None:
+        self.writer.flush_if_due()
+        if self._progress_pending and time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]:
+            self.publish_progress()
+        duration = self.params["duration_s"]
+        if duration > 0 and self._ready_wall is not None and time.monotonic() - self._ready_wall >= duration:
+            self.finish(EXIT_OK, f"recorded for {duration:g} s")
+
+    @property
+    def quiet_for_s(self) -> float:
+        return time.monotonic() - self._last_message_wall
+
+    # -- shutdown -------------------------------------------------------------------------------
+
+    def on_shutdown(self) -> None:
+        if self.summary is None and not self.writer.closed:
+            self.summary = self.writer.close()
+
+    def statistics(self) -> dict[str, Any]:
+        recorded = self.writer.counts()
+        elapsed = time.monotonic() - self._started_wall
+        return {
+            "bag_path": str(self.writer.bag_dir),
+            "mcap_path": str(self.writer.mcap_path),
+            "recorded": recorded,
+            "lost": {topic: int(self.lost.get(topic, 0)) for topic in recorded},
+            "lost_total": int(sum(self.lost.values())),
+            "message_count": int(sum(recorded.values())),
+            "clock": "sim" if self._sim_clock else "wall",
+            "log_time_offset_ns": self.log_time_offset_ns,
+            "finished_cleanly": self.writer.closed,
+            "ready_after_s": None if self._ready_wall is None else self._ready_wall - self._started_wall,
+            "wall_time_s": elapsed,
+            "cpu_time_s": time.process_time(),
+        }
+
+    def report_lines(self) -> list[str]:
+        stats = self.statistics()
+        lines = [f"recorded {stats['message_count']} messages on {len(stats['recorded'])} topics into "
+                 f"{stats['bag_path']} (lost: {stats['lost_total']})"]
+        width = max((len(t) for t in stats["recorded"]), default=5)
+        for topic, count in sorted(stats["recorded"].items()):
+            lines.append(f"  {topic:<{width}}  {count:>8}  lost {stats['lost'][topic]}")
+        return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# Process runtime
+
+
+class _StopFlag:
+    def __init__(self) -> None:
+        self.requested = False
+        self.signal_name = ""
+
+    def __call__(self, signum: int, _frame: Any) -> None:
+        self.requested = True
+        self.signal_name = signal.Signals(signum).name
+
+
+def overrides_from_mapping(values: Mapping[str, Any]) -> list[Parameter]:
+    """rclpy parameter overrides from plain values (lists are string arrays, as every list
+    parameter of the recorder is)."""
+    result = []
+    for name, value in values.items():
+        if isinstance(value, (list, tuple)):
+            result.append(Parameter(name, Parameter.Type.STRING_ARRAY, [str(v) for v in value]))
+        else:
+            result.append(Parameter(name, value=value))
+    return result
+
+
+def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any] | None = None,
+                 install_signal_handlers: bool = True, quiet: bool = False) -> int:
+    """Run one recorder until SIGINT/SIGTERM, ``duration_s`` or the end of the ROS context; finalise
+    the bag, write the statistics, print the counts. Returns the process exit code."""
+    ensure_loopback_discovery()
+    stop = _StopFlag()
+    previous: dict[int, Any] = {}
+    if install_signal_handlers:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous[signum] = signal.signal(signum, stop)
+    context = rclpy.Context()
+    rclpy.init(args=list(args) if args is not None else sys.argv, context=context,
+               signal_handler_options=SignalHandlerOptions.NO)
+    node: RecorderNode | None = None
+    exit_code = EXIT_OK
+    try:
+        node = RecorderNode(context=context, parameter_overrides=overrides_from_mapping(overrides or {}))
+        executor = EventsExecutor(context=context)
+        executor.add_node(node)
+        while context.ok() and not node.finished and not stop.requested:
+            executor.spin_once(timeout_sec=0.05)
+        _drain(executor, node, context)
+        node.publish_progress()
+    except NdError as error:
+        print(f"[{NODE_NAME}] error: {error}", file=sys.stderr, flush=True)
+        exit_code = EXIT_CONFIG if isinstance(error, ConfigError) else EXIT_FAILURE
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if node is not None:
+            exit_code = max(exit_code, node.exit_code)
+            try:
+                node.on_shutdown()
+            except Exception as error:
+                print(f"[{NODE_NAME}] error while finalising the bag: {error}", file=sys.stderr, flush=True)
+                exit_code = max(exit_code, EXIT_FAILURE)
+            node.write_stats()
+            if not quiet:
+                print("\n".join(node.report_lines()), flush=True)
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    return exit_code
+
+
+def _drain(executor: Any, node: RecorderNode, context: rclpy.Context) -> None:
+    """Take what is still queued after a stop request, until quiet (bounded)."""
+    quiet_s = node.params["drain_quiet_s"]
+    deadline = time.monotonic() + node.params["drain_max_s"]
+    while context.ok() and node.quiet_for_s < quiet_s and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def main() -> None:
+    sys.exit(run_recorder())
+
+
+if __name__ == "__main__":
+    main()
