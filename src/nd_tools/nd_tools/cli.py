@@ -1,13 +1,23 @@
-"""The ``nd`` command: one entry point for the user's tools."""
+"""The ``nd`` command: one entry point for the user's tools.
+
+Each subcommand is a module of ``nd_tools.commands`` with ``NAME``, ``add_parser(subparsers)`` and
+``run(args) -> int``; modules import ROS only inside ``run`` so ``nd --help`` stays fast. Errors the
+tools raise on purpose (``NdError``) end the command with one line on stderr and exit code 1.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
+from nd_common.errors import NdError
+from nd_tools.commands import echo, info, play, plot, record, topics
 from nd_tools.commands import run as run_command
 
-COMMANDS = [run_command]
+COMMANDS = [run_command, topics, echo, record, play, info, plot]
+
+EXIT_ERROR = 1
+EXIT_INTERRUPTED = 130
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -17,7 +27,14 @@ def main(argv: list[str] | None = None) -> None:
         command.add_parser(subparsers)
     args = parser.parse_args(argv)
     module = next(c for c in COMMANDS if args.command == c.NAME)
-    sys.exit(module.run(args))
+    try:
+        code = module.run(args)
+    except NdError as error:
+        print(f"nd {args.command}: {error}", file=sys.stderr)
+        code = EXIT_ERROR
+    except KeyboardInterrupt:
+        code = EXIT_INTERRUPTED
+    sys.exit(code)
 
 
 if __name__ == "__main__":
