@@ -1,0 +1,285 @@
+"""A recording as numpy time series, per topic of DESIGN.md section 2 (what metrics and plots use).
+
+Times are simulation seconds: the header stamp for stamped messages; for the unstamped
+std_msgs/Float64 diagnostics the recorder's log time minus its offset (the latest /clock the
+recorder had received, see ``recorder_node``). Lock-step resends (the bridge re-sends state k when a
+message is lost, every node re-sends its cached answer) put a stamp twice on a topic: each series
+keeps the first message of every time and drops the repeats (``duplicates`` counts them).
+
+Missing topics give ``None`` series; nothing here assumes a particular robot or scenario.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nd_tools.bag_format import stamp_ns_from_cdr
+from nd_tools.bag_reader import BagMessage, BagReader
+
+TASK_REFERENCE = "/nd_trajectory/reference"
+TASK_STATE = "/nd_ik/task_state"
+JOINT_REFERENCE = "/nd_ik/joint_reference"
+JOINT_STATES = "/joint_states"
+JOINT_COMMANDS = "/joint_commands"
+BASE_POSE = "/nd_sim/base_pose"
+SUPPORT_FOOT = "/nd_trajectory/support_foot"
+DNN = "/nd_trajectory/dnn"
+CONDITION_NUMBER = "/nd_ik/condition_number"
+MZN_RESIDUAL = "/nd_ik/mzn_residual"
+TASK_ERROR = "/nd_ik/task_error"
+FILTERED_ERROR = "/nd_control/filtered_error"
+WEIGHT_NORM = "/nd_control/weight_norm"
+
+
+@dataclass
+class TaskSeries:
+    """Task poses and twists over time: arrays (N, tasks, 3) and (N, tasks, 4) for quaternions (xyzw)."""
+
+    t: np.ndarray
+    names: list[str]
+    position: np.ndarray
+    quaternion: np.ndarray
+    linear_velocity: np.ndarray
+    angular_velocity: np.ndarray
+    frame_id: str = ""
+
+    def task(self, name: str) -> int:
+        return self.names.index(name)
+
+
+@dataclass
+class JointSeries:
+    """Named joint vectors over time, (N, joints); ``second``/``third`` are velocity and effort for
+    JointState, velocity and acceleration for JointTrajectory."""
+
+    t: np.ndarray
+    names: list[str]
+    position: np.ndarray
+    second: np.ndarray
+    third: np.ndarray
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.second
+
+    @property
+    def effort(self) -> np.ndarray:
+        return self.third
+
+    def reorder(self, names: list[str]) -> JointSeries:
+        index = [self.names.index(n) for n in names]
+        return JointSeries(self.t, list(names), self.position[:, index], self.second[:, index], self.third[:, index])
+
+
+@dataclass
+class ScalarSeries:
+    t: np.ndarray
+    value: np.ndarray
+
+
+@dataclass
+class PoseSeries:
+    t: np.ndarray
+    position: np.ndarray  # (N, 3)
+    quaternion: np.ndarray  # (N, 4) xyzw
+
+
+@dataclass
+class LabelledSeries:
+    """A Float64MultiArray topic whose layout.dim[0].label names its columns (comma-separated)."""
+
+    t: np.ndarray
+    labels: list[str]
+    values: np.ndarray  # (N, len(labels))
+
+    def column(self, label: str) -> np.ndarray:
+        return self.values[:, self.labels.index(label)]
+
+
+@dataclass
+class RunData:
+    """Everything the metrics and plots use, from one recording."""
+
+    path: Path
+    topics: dict[str, str]
+    task_desired: TaskSeries | None = None
+    task_actual: TaskSeries | None = None
+    joint_reference: JointSeries | None = None
+    joint_states: JointSeries | None = None
+    joint_commands: JointSeries | None = None
+    base_pose: PoseSeries | None = None
+    support_foot: list[tuple[float, str]] = field(default_factory=list)
+    dnn: LabelledSeries | None = None
+    scalars: dict[str, ScalarSeries] = field(default_factory=dict)
+    duplicates: dict[str, int] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+    finished_cleanly: bool = True
+
+    def scalar(self, topic: str) -> ScalarSeries | None:
+        return self.scalars.get(topic)
+
+
+class _Dedup:
+    """Keeps the first message of each time per topic."""
+
+    def __init__(self) -> None:
+        self.seen: dict[str, set[int]] = {}
+        self.duplicates: dict[str, int] = {}
+
+    def first(self, topic: str, key_ns: int) -> bool:
+        seen = self.seen.setdefault(topic, set())
+        if key_ns in seen:
+            self.duplicates[topic] = self.duplicates.get(topic, 0) + 1
+            return False
+        seen.add(key_ns)
+        return True
+
+
+def _task_series(rows: list[tuple[float, Any]]) -> TaskSeries | None:
+    rows = [(t, m) for t, m in rows if m.points and m.joint_names]
+    if not rows:
+        return None
+    names = list(rows[0][1].joint_names)
+    rows = [(t, m) for t, m in rows if list(m.joint_names) == names and len(m.points[0].transforms) == len(names)]
+    n, k = len(rows), len(names)
+    pos, quat = np.zeros((n, k, 3)), np.zeros((n, k, 4))
+    lin, ang = np.zeros((n, k, 3)), np.zeros((n, k, 3))
+    for i, (_, msg) in enumerate(rows):
+        point = msg.points[0]  # a second point is a via-point preview: ignored
+        for j, tf in enumerate(point.transforms):
+            pos[i, j] = (tf.translation.x, tf.translation.y, tf.translation.z)
+            quat[i, j] = (tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w)
+        if len(point.velocities) == k:
+            for j, tw in enumerate(point.velocities):
+                lin[i, j] = (tw.linear.x, tw.linear.y, tw.linear.z)
+                ang[i, j] = (tw.angular.x, tw.angular.y, tw.angular.z)
+    return TaskSeries(np.array([t for t, _ in rows]), names, pos, quat, lin, ang, rows[0][1].header.frame_id)
+
+
+def _vector(values: Any, n: int) -> np.ndarray:
+    array = np.asarray(values, dtype=float)
+    return array if array.shape == (n,) else np.full(n, np.nan)
+
+
+def _joint_state_series(rows: list[tuple[float, Any]]) -> JointSeries | None:
+    if not rows:
+        return None
+    names = list(rows[0][1].name)
+    rows = [(t, m) for t, m in rows if list(m.name) == names]
+    n = len(names)
+    return JointSeries(np.array([t for t, _ in rows]), names,
+                       np.array([_vector(m.position, n) for _, m in rows]).reshape(len(rows), n),
+                       np.array([_vector(m.velocity, n) for _, m in rows]).reshape(len(rows), n),
+                       np.array([_vector(m.effort, n) for _, m in rows]).reshape(len(rows), n))
+
+
+def _joint_trajectory_series(rows: list[tuple[float, Any]]) -> JointSeries | None:
+    rows = [(t, m) for t, m in rows if m.points]
+    if not rows:
+        return None
+    names = list(rows[0][1].joint_names)
+    rows = [(t, m) for t, m in rows if list(m.joint_names) == names]
+    n = len(names)
+    points = [m.points[0] for _, m in rows]
+    return JointSeries(np.array([t for t, _ in rows]), names,
+                       np.array([_vector(p.positions, n) for p in points]).reshape(len(rows), n),
+                       np.array([_vector(p.velocities, n) for p in points]).reshape(len(rows), n),
+                       np.array([_vector(p.accelerations, n) for p in points]).reshape(len(rows), n))
+
+
+def _labelled_series(rows: list[tuple[float, Any]]) -> LabelledSeries | None:
+    rows = [(t, m) for t, m in rows if m.layout.dim]
+    if not rows:
+        return None
+    labels = [s.strip() for s in rows[0][1].layout.dim[0].label.split(",")]
+    rows = [(t, m) for t, m in rows if len(m.data) == len(labels)]
+    if not rows:
+        return None
+    return LabelledSeries(np.array([t for t, _ in rows]), labels, np.array([list(m.data) for _, m in rows]))
+
+
+class _Decoder:
+    """Decodes with rosbags' generated CDR code (about 2x faster than rclpy for the trajectory
+    types), Float64 with one struct read; types rosbags does not know fall back to rclpy."""
+
+    def __init__(self, reader: BagReader) -> None:
+        from rosbags.typesys import Stores, get_typestore
+
+        self._store = get_typestore(Stores.ROS2_JAZZY)
+        self._known = set(self._store.types)
+        self._reader = reader
+
+    def __call__(self, message: BagMessage) -> Any:
+        if message.type == "std_msgs/msg/Float64":
+            return _Float64(_DOUBLE[message.data[1] & 1].unpack_from(message.data, 4)[0])
+        if message.type in self._known:
+            return self._store.deserialize_cdr(message.data, message.type)
+        return message.decode()
+
+
+class _Float64:
+    __slots__ = ("data",)
+
+    def __init__(self, data: float) -> None:
+        self.data = data
+
+
+_DOUBLE = {1: struct.Struct("<d"), 0: struct.Struct(">d")}
+
+
+def load_run(bag: str | Path) -> RunData:
+    """Read and decode the graph's topics of a recording (any subset of them may be missing)."""
+    reader = BagReader(bag)
+    info = reader.info
+    offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
+    stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE}
+    float_topics = {name for name, t in info.topics.items() if t.type == "std_msgs/msg/Float64"}
+    wanted = [t for t in info.topics if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN)]
+    rows: dict[str, list[tuple[float, Any]]] = {t: [] for t in wanted}
+    dedup = _Dedup()
+    decode = _Decoder(reader)
+    for message in reader.messages(wanted):
+        # The stamp (or log time) decides about a resend before anything is decoded.
+        key = stamp_ns_from_cdr(message.data) if message.topic in stamped else message.log_time_ns - offset
+        if dedup.first(message.topic, key):
+            rows[message.topic].append((key * 1e-9, decode(message)))
+    for topic in rows:
+        rows[topic].sort(key=lambda row: row[0])
+    data = RunData(path=Path(bag), topics={n: t.type for n, t in info.topics.items()},
+                   counts={n: t.message_count for n, t in info.topics.items()}, duplicates=dedup.duplicates,
+                   finished_cleanly=info.finished_cleanly)
+    data.task_desired = _task_series(rows.get(TASK_REFERENCE, []))
+    data.task_actual = _task_series(rows.get(TASK_STATE, []))
+    data.joint_reference = _joint_trajectory_series(rows.get(JOINT_REFERENCE, []))
+    data.joint_states = _joint_state_series(rows.get(JOINT_STATES, []))
+    data.joint_commands = _joint_state_series(rows.get(JOINT_COMMANDS, []))
+    if rows.get(BASE_POSE):
+        data.base_pose = PoseSeries(np.array([t for t, _ in rows[BASE_POSE]]),
+                                    np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]
+                                              for _, m in rows[BASE_POSE]]),
+                                    np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
+                                               m.pose.orientation.w] for _, m in rows[BASE_POSE]]))
+    data.support_foot = [(t, m.data) for t, m in rows.get(SUPPORT_FOOT, [])]
+    if DNN in rows and info.topics[DNN].type == "std_msgs/msg/Float64MultiArray":
+        data.dnn = _labelled_series(rows[DNN])
+    for topic in sorted(float_topics):
+        data.scalars[topic] = ScalarSeries(np.array([t for t, _ in rows[topic]]),
+                                           np.array([m.data for _, m in rows[topic]], dtype=float))
+    return data
+
+
+def match_times(t_a: np.ndarray, t_b: np.ndarray, tolerance_s: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Indices (ia, ib) of the samples of two sorted time axes that share a time (within tolerance)."""
+    if len(t_a) == 0 or len(t_b) == 0:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    ib = np.clip(np.searchsorted(t_b, t_a), 0, len(t_b) - 1)
+    left = np.clip(ib - 1, 0, len(t_b) - 1)
+    closer = np.abs(t_b[left] - t_a) < np.abs(t_b[ib] - t_a)
+    ib = np.where(closer, left, ib)
+    ok = np.abs(t_b[ib] - t_a) <= tolerance_s
+    return np.nonzero(ok)[0], ib[ok]

@@ -1,0 +1,181 @@
+"""The metrics every run writes (DESIGN.md section 6), from a recording alone plus, when given, the
+nodes' statistics files (real-time factor, saturations and rejected commands come from the bridge).
+
+Errors are taken between samples of the same stamp: desired task poses (/nd_trajectory/reference,
+points[0]) against actual ones (/nd_ik/task_state); desired joints (/nd_ik/joint_reference)
+against measured ones (/joint_states). Orientation error = the angle of q_d^-1 q (deg); it is only
+meaningful for tasks with an orientation target (position-only tasks report the actual frame's
+orientation against an identity target).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nd_tools import analysis
+from nd_tools.analysis import RunData, match_times
+
+BRIDGE = "nd_sim_bridge"
+RECORDER = "nd_recorder"
+
+
+def _f(value: Any) -> float | None:
+    """JSON-safe float (NaN/inf -> None)."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def rms(values: np.ndarray) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(np.sqrt(np.nanmean(values**2))) if values.size else math.nan
+
+
+def quaternion_angle_deg(q_desired: np.ndarray, q_actual: np.ndarray) -> np.ndarray:
+    """Angle (deg) of the rotation between two quaternion arrays (..., 4), sign-invariant."""
+    qd = q_desired / np.linalg.norm(q_desired, axis=-1, keepdims=True)
+    qa = q_actual / np.linalg.norm(q_actual, axis=-1, keepdims=True)
+    dot = np.clip(np.abs(np.sum(qd * qa, axis=-1)), 0.0, 1.0)
+    return np.degrees(2.0 * np.arccos(dot))
+
+
+def task_errors(data: RunData) -> dict[str, dict[str, Any]]:
+    desired, actual = data.task_desired, data.task_actual
+    if desired is None or actual is None:
+        return {}
+    ia, ib = match_times(desired.t, actual.t)
+    result: dict[str, dict[str, Any]] = {}
+    for j, name in enumerate(desired.names):
+        if name not in actual.names or not len(ia):
+            continue
+        k = actual.task(name)
+        position_error = np.linalg.norm(desired.position[ia, j] - actual.position[ib, k], axis=-1)
+        angle_error = quaternion_angle_deg(desired.quaternion[ia, j], actual.quaternion[ib, k])
+        result[name] = {
+            "position_rms_m": _f(rms(position_error)), "position_max_m": _f(np.max(position_error)),
+            "orientation_rms_deg": _f(rms(angle_error)), "orientation_max_deg": _f(np.max(angle_error)),
+            "samples": len(ia),
+        }
+    return result
+
+
+def joint_metrics(data: RunData) -> dict[str, Any]:
+    states = data.joint_states
+    if states is None:
+        return {}
+    result: dict[str, Any] = {"names": states.names}
+    qdot = np.abs(states.velocity)
+    result["max_abs_velocity_rad_s"] = {n: _f(np.nanmax(qdot[:, i])) for i, n in enumerate(states.names)}
+    result["max_abs_velocity_rad_s_all"] = _f(np.nanmax(qdot)) if qdot.size else None
+    reference = data.joint_reference
+    if reference is not None and set(states.names) <= set(reference.names):
+        reference = reference.reorder(states.names)
+        ia, ib = match_times(reference.t, states.t)
+        if len(ia):
+            error = reference.position[ia] - states.position[ib]
+            result["tracking_rms_rad"] = {n: _f(rms(error[:, i])) for i, n in enumerate(states.names)}
+            result["tracking_max_rad"] = {n: _f(np.nanmax(np.abs(error[:, i]))) for i, n in enumerate(states.names)}
+            result["tracking_rms_rad_all"] = _f(rms(error))
+            result["tracking_samples"] = len(ia)
+    return result
+
+
+def _scalar_summary(data: RunData, topic: str) -> dict[str, Any] | None:
+    series = data.scalar(topic)
+    if series is None or not len(series.value):
+        return None
+    finite = series.value[np.isfinite(series.value)]
+    return {"max": _f(np.max(finite)) if finite.size else None,
+            "median": _f(np.median(finite)) if finite.size else None,
+            "final": _f(series.value[-1]), "samples": len(series.value)}
+
+
+def effort_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
+    result: dict[str, Any] = {}
+    commands = data.joint_commands
+    if commands is not None and commands.effort.size:
+        tau = np.abs(commands.effort)
+        result["max_abs_commanded_nm"] = {n: _f(np.nanmax(tau[:, i])) for i, n in enumerate(commands.names)}
+        result["max_abs_commanded_nm_all"] = _f(np.nanmax(tau))
+    states = data.joint_states
+    if states is not None and np.isfinite(states.effort).any():
+        applied = np.abs(states.effort)
+        result["max_abs_applied_nm"] = {n: _f(np.nanmax(applied[:, i])) for i, n in enumerate(states.names)}
+        result["max_abs_applied_nm_all"] = _f(np.nanmax(applied))
+    saturations = stats.get(BRIDGE, {}).get("saturation_counts")
+    if isinstance(saturations, Mapping):
+        result["saturation_counts"] = dict(saturations)
+        result["saturation_total"] = int(sum(saturations.values()))
+    return result
+
+
+def walking_metrics(data: RunData, fall_height_m: float | None = None) -> dict[str, Any] | None:
+    if data.base_pose is None and not data.support_foot:
+        return None
+    result: dict[str, Any] = {}
+    feet = [foot for _, foot in data.support_foot]
+    switches = sum(1 for a, b in itertools.pairwise(feet) if a != b)
+    result["support_switches"] = switches
+    result["steps"] = switches
+    if data.base_pose is not None and len(data.base_pose.t):
+        position = data.base_pose.position
+        result["distance_m"] = _f(np.linalg.norm(position[-1, :2] - position[0, :2]))
+        threshold = fall_height_m if fall_height_m is not None else 0.6 * position[0, 2]
+        below = position[:, 2] < threshold
+        result["fall_height_m"] = _f(threshold)
+        result["falls"] = int(np.sum(below[1:] & ~below[:-1]) + (1 if below[0] else 0))
+    return result
+
+
+def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
+    result: dict[str, Any] = {"bag": str(data.path), "finished_cleanly": data.finished_cleanly,
+                              "messages": int(sum(data.counts.values())), "duplicate_stamps": dict(data.duplicates)}
+    published: dict[str, int] = {}
+    for node, node_stats in stats.items():
+        if node == RECORDER or not isinstance(node_stats, Mapping):
+            continue
+        for topic, count in (node_stats.get("published") or {}).items():
+            published[topic] = published.get(topic, 0) + int(count)
+    if published:
+        missing = {t: n - data.counts.get(t, 0) for t, n in published.items() if n != data.counts.get(t, 0)}
+        result["published_minus_recorded"] = missing
+        result["complete"] = not missing
+    recorder = stats.get(RECORDER, {})
+    if isinstance(recorder, Mapping) and "lost_total" in recorder:
+        result["lost"] = int(recorder["lost_total"])
+    return result
+
+
+def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
+            fall_height_m: float | None = None) -> dict[str, Any]:
+    """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None)."""
+    data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
+    stats = stats or {}
+    times = [s.t for s in (data.joint_states, data.task_desired) if s is not None and len(s.t)]
+    result: dict[str, Any] = {
+        "recording": recording_metrics(data, stats),
+        "sim_duration_s": _f(max(float(t[-1] - t[0]) for t in times)) if times else None,
+        "tasks": task_errors(data),
+        "joints": joint_metrics(data),
+        "condition_number": _scalar_summary(data, analysis.CONDITION_NUMBER),
+        "mzn_residual": _scalar_summary(data, analysis.MZN_RESIDUAL),
+        "task_error": _scalar_summary(data, analysis.TASK_ERROR),
+        "filtered_error": _scalar_summary(data, analysis.FILTERED_ERROR),
+        "weight_norm": _scalar_summary(data, analysis.WEIGHT_NORM),
+        "effort": effort_metrics(data, stats),
+    }
+    bridge = stats.get(BRIDGE, {})
+    if isinstance(bridge, Mapping):
+        result["real_time_factor"] = _f(bridge.get("real_time_factor"))
+        result["rejected_commands"] = bridge.get("rejected_commands_total")
+    walking = walking_metrics(data, fall_height_m)
+    if walking is not None:
+        result["walking"] = walking
+    return result

@@ -1,0 +1,302 @@
+"""Thesis-style figures of a run, from its recording alone (matplotlib, Agg, PNG).
+
+Each figure is drawn only when its topics are in the recording, so the set a run gets follows
+from what it published: task desired vs actual over time and in the plane, joints desired vs
+actual, joint velocities, efforts, cond(J) on a log axis, the controller's filtered error and
+weight norm, the M-ZNN residual, COM x/y/z and torso roll/pitch/yaw (tasks named ``com`` and
+``torso``), base height and support foot (walking), and the DNN figures from
+``/nd_trajectory/dnn`` (columns ``desired.<task>.<axis>`` against ``learned.<task>.<axis>`` or,
+without those, the reference's task coordinates; ``feedback_input`` against ``feedback_learned``;
+every other column over time).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from nd_common.rotations import rpy_from_quaternion
+from nd_tools import analysis
+from nd_tools.analysis import RunData, match_times
+
+AXES = ("x", "y", "z")
+DESIRED = {"color": "tab:blue", "linestyle": "--", "label": "desired"}
+ACTUAL = {"color": "tab:green", "label": "actual"}
+MAX_JOINTS_PER_FIGURE = 12
+
+
+def _save(fig, out_dir: Path, name: str, figures: list[Path]) -> None:
+    path = out_dir / f"{name}.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    figures.append(path)
+
+
+def _varying_axes(*arrays: np.ndarray) -> list[int]:
+    """Coordinates (0..2) that move in any of the (N, 3) arrays."""
+    axes = [i for i in range(3) if any(a.size and np.nanmax(a[:, i]) - np.nanmin(a[:, i]) > 1e-9 for a in arrays)]
+    return axes or [0]
+
+
+def plot_tasks(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    desired, actual = data.task_desired, data.task_actual
+    series = desired or actual
+    if series is None:
+        return
+    names = series.names
+    for name in names:
+        d = desired.position[:, desired.task(name)] if desired is not None and name in desired.names else None
+        a = actual.position[:, actual.task(name)] if actual is not None and name in actual.names else None
+        axes = _varying_axes(*[x for x in (d, a) if x is not None])
+        fig, rows = plt.subplots(len(axes), 1, figsize=(8, 2.2 * len(axes) + 0.6), sharex=True, squeeze=False)
+        for row, i in zip(rows[:, 0], axes, strict=True):
+            if d is not None:
+                row.plot(desired.t, d[:, i], **DESIRED)
+            if a is not None:
+                row.plot(actual.t, a[:, i], **ACTUAL)
+            row.set_ylabel(f"{name} {AXES[i]} [m]")
+            row.grid(True, alpha=0.3)
+        rows[0, 0].legend(loc="upper right")
+        rows[0, 0].set_title(f"task {name}: desired vs actual")
+        rows[-1, 0].set_xlabel("time [s]")
+        _save(fig, out_dir, f"task_{name}_time", figures)
+        if len(axes) >= 2:
+            i, j = axes[0], axes[1]
+            fig, ax = plt.subplots(figsize=(6, 6))
+            if d is not None:
+                ax.plot(d[:, i], d[:, j], **DESIRED)
+            if a is not None:
+                ax.plot(a[:, i], a[:, j], **ACTUAL)
+            ax.set_xlabel(f"{AXES[i]} [m]")
+            ax.set_ylabel(f"{AXES[j]} [m]")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.grid(True, alpha=0.3)
+            ax.legend()
+            ax.set_title(f"task {name} in the {AXES[i]}-{AXES[j]} plane")
+            _save(fig, out_dir, f"task_{name}_plane", figures)
+
+
+def plot_com(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    desired, actual = data.task_desired, data.task_actual
+    if not any(s is not None and "com" in s.names for s in (desired, actual)):
+        return
+    fig, rows = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for i, row in enumerate(rows):
+        if desired is not None and "com" in desired.names:
+            row.plot(desired.t, desired.position[:, desired.task("com"), i], **DESIRED)
+        if actual is not None and "com" in actual.names:
+            row.plot(actual.t, actual.position[:, actual.task("com"), i], **ACTUAL)
+        row.set_ylabel(f"COM {AXES[i]} [m]")
+        row.grid(True, alpha=0.3)
+    rows[0].legend(loc="upper right")
+    rows[0].set_title("centre of mass: desired vs actual")
+    rows[-1].set_xlabel("time [s]")
+    _save(fig, out_dir, "com_xyz", figures)
+
+
+def plot_torso(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    actual = data.task_actual
+    if actual is not None and "torso" in actual.names:
+        t, quats, source = actual.t, actual.quaternion[:, actual.task("torso")], "torso task (actual)"
+    elif data.base_pose is not None:
+        t, quats, source = data.base_pose.t, data.base_pose.quaternion, "base pose (ground truth)"
+    else:
+        return
+    rpy = np.degrees(np.array([rpy_from_quaternion(q) for q in quats]))
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for i, label in enumerate(("roll", "pitch", "yaw")):
+        ax.plot(t, rpy[:, i], label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("angle [deg]")
+    ax.set_title(f"torso roll / pitch / yaw: {source}")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    _save(fig, out_dir, "torso_rpy", figures)
+
+
+def _joint_grid(names: list[str]):
+    cols = 1 if len(names) <= 4 else 3
+    rows = math.ceil(len(names) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5 * cols if cols > 1 else 8, 2.0 * rows + 0.6), sharex=True,
+                             squeeze=False)
+    for extra in axes.flat[len(names):]:
+        extra.set_visible(False)
+    return fig, axes.flat
+
+
+def _chunks(names: list[str]) -> list[list[str]]:
+    return [names[i:i + MAX_JOINTS_PER_FIGURE] for i in range(0, len(names), MAX_JOINTS_PER_FIGURE)]
+
+
+def plot_joints(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    states, reference = data.joint_states, data.joint_reference
+    names = (states or reference).names if (states or reference) is not None else []
+    for part, chunk in enumerate(_chunks(names)):
+        suffix = f"_{part + 1}" if len(names) > MAX_JOINTS_PER_FIGURE else ""
+        for kind, unit, pick in (("positions", "rad", lambda s: s.position), ("velocities", "rad/s", lambda s: s.velocity)):
+            fig, axes = _joint_grid(chunk)
+            for ax, name in zip(axes, chunk, strict=False):
+                if reference is not None and name in reference.names:
+                    ax.plot(reference.t, pick(reference)[:, reference.names.index(name)], **DESIRED)
+                if states is not None and name in states.names:
+                    ax.plot(states.t, pick(states)[:, states.names.index(name)], **ACTUAL)
+                ax.set_ylabel(f"{name} [{unit}]", fontsize=8)
+                ax.grid(True, alpha=0.3)
+            axes[0].legend(loc="upper right", fontsize=8)
+            axes[0].set_title(f"joint {kind}: desired vs measured")
+            _save(fig, out_dir, f"joint_{kind}{suffix}", figures)
+    commands = data.joint_commands
+    if commands is not None and np.isfinite(commands.effort).any():
+        for part, chunk in enumerate(_chunks(commands.names)):
+            suffix = f"_{part + 1}" if len(commands.names) > MAX_JOINTS_PER_FIGURE else ""
+            fig, axes = _joint_grid(chunk)
+            for ax, name in zip(axes, chunk, strict=False):
+                ax.plot(commands.t, commands.effort[:, commands.names.index(name)], color="tab:red", label="commanded")
+                if states is not None and name in states.names:
+                    ax.plot(states.t, states.effort[:, states.names.index(name)], color="tab:gray", alpha=0.7,
+                            label="applied")
+                ax.set_ylabel(f"{name} [N m]", fontsize=8)
+                ax.grid(True, alpha=0.3)
+            axes[0].legend(loc="upper right", fontsize=8)
+            axes[0].set_title("joint efforts")
+            _save(fig, out_dir, f"joint_efforts{suffix}", figures)
+
+
+def plot_diagnostics(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    cond = data.scalar(analysis.CONDITION_NUMBER)
+    if cond is not None and len(cond.t):
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        ax.semilogy(cond.t, np.where(cond.value > 0, cond.value, np.nan), color="tab:purple")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("cond(J)")
+        ax.set_title("condition number of the task Jacobian")
+        ax.grid(True, which="both", alpha=0.3)
+        _save(fig, out_dir, "condition_number", figures)
+    panels = [(topic, label) for topic, label in ((analysis.FILTERED_ERROR, "filtered error ‖r‖"),
+                                                  (analysis.WEIGHT_NORM, "weight norm ‖Ẑ‖_F"),
+                                                  (analysis.TASK_ERROR, "IK task error ‖x_d − f(q_d)‖"),
+                                                  (analysis.MZN_RESIDUAL, "M-ZNN residual"))
+              if data.scalar(topic) is not None and len(data.scalar(topic).t)]
+    if panels:
+        fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.3 * len(panels) + 0.6), sharex=True, squeeze=False)
+        for ax, (topic, label) in zip(axes[:, 0], panels, strict=True):
+            series = data.scalar(topic)
+            ax.plot(series.t, series.value)
+            ax.set_ylabel(label, fontsize=8)
+            if topic == analysis.MZN_RESIDUAL and np.nanmin(series.value) > 0:
+                ax.set_yscale("log")
+            ax.grid(True, alpha=0.3)
+        axes[-1, 0].set_xlabel("time [s]")
+        axes[0, 0].set_title("controller and IK diagnostics")
+        _save(fig, out_dir, "diagnostics", figures)
+
+
+def plot_walking(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    if data.base_pose is None:
+        return
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    axes[0].plot(data.base_pose.t, data.base_pose.position[:, 2])
+    axes[0].set_ylabel("base height [m]")
+    axes[1].plot(data.base_pose.t, data.base_pose.position[:, 0], label="x")
+    axes[1].plot(data.base_pose.t, data.base_pose.position[:, 1], label="y")
+    axes[1].set_ylabel("base position [m]")
+    for t, foot in data.support_foot:
+        for ax in axes:
+            ax.axvline(t, color="gray", alpha=0.3)
+        axes[0].annotate(foot, (t, axes[0].get_ylim()[1]), fontsize=6, rotation=90, va="top")
+    axes[1].legend()
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title("floating base (ground truth) and support switches")
+    _save(fig, out_dir, "base", figures)
+
+
+def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    dnn = data.dnn
+    if dnn is None:
+        return
+    pairs: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] = []  # (name, t, desired, learned)
+    for label in dnn.labels:
+        if not label.startswith("desired."):
+            continue
+        rest = label.removeprefix("desired.")
+        learned_label = f"learned.{rest}"
+        if learned_label in dnn.labels:
+            pairs.append((rest, dnn.t, dnn.column(label), dnn.column(learned_label)))
+            continue
+        task, _, axis = rest.rpartition(".")
+        reference = data.task_desired
+        if reference is not None and task in reference.names and axis in AXES:
+            ia, ib = match_times(dnn.t, reference.t)
+            pairs.append((rest, dnn.t[ia], dnn.column(label)[ia],
+                          reference.position[ib, reference.task(task), AXES.index(axis)]))
+    if pairs:
+        fig, axes = plt.subplots(len(pairs), 1, figsize=(8, 2.2 * len(pairs) + 0.6), sharex=True, squeeze=False)
+        for ax, (name, t, desired, learned) in zip(axes[:, 0], pairs, strict=True):
+            ax.plot(t, desired, **DESIRED)
+            ax.plot(t, learned, color="tab:orange", label="learned")
+            ax.set_ylabel(name)
+            ax.grid(True, alpha=0.3)
+        axes[0, 0].legend(loc="upper right")
+        axes[0, 0].set_title("DNN: desired vs learned trajectory")
+        axes[-1, 0].set_xlabel("time [s]")
+        _save(fig, out_dir, "dnn_time", figures)
+        by_task: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
+        for name, _t, desired, learned in pairs:
+            task, _, axis = name.rpartition(".")
+            by_task.setdefault(task, {})[axis] = (desired, learned)
+        for task, axes_map in by_task.items():
+            plane = [a for a in AXES if a in axes_map][:2]
+            if len(plane) < 2 or len(axes_map[plane[0]][0]) != len(axes_map[plane[1]][0]):
+                continue
+            fig, ax = plt.subplots(figsize=(6, 6))
+            ax.plot(axes_map[plane[0]][0], axes_map[plane[1]][0], **DESIRED)
+            ax.plot(axes_map[plane[0]][1], axes_map[plane[1]][1], color="tab:orange", label="learned")
+            ax.set_xlabel(f"{task} {plane[0]}")
+            ax.set_ylabel(f"{task} {plane[1]}")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.grid(True, alpha=0.3)
+            ax.legend()
+            ax.set_title(f"DNN: {task} in the {plane[0]}-{plane[1]} plane")
+            _save(fig, out_dir, f"dnn_plane_{task}", figures)
+    if "feedback_input" in dnn.labels:
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        ax.plot(dnn.t, dnn.column("feedback_input"), **DESIRED)
+        if "feedback_learned" in dnn.labels:
+            ax.plot(dnn.t, dnn.column("feedback_learned"), color="tab:orange", label="learned")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("feedback input")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        ax.set_title("DNN: feedback input, desired vs learned")
+        _save(fig, out_dir, "dnn_feedback", figures)
+    others = [label for label in dnn.labels if not label.startswith(("desired.", "learned."))
+              and label not in ("feedback_input", "feedback_learned")]
+    if others:
+        fig, axes = plt.subplots(len(others), 1, figsize=(8, 1.8 * len(others) + 0.6), sharex=True, squeeze=False)
+        for ax, label in zip(axes[:, 0], others, strict=True):
+            ax.plot(dnn.t, dnn.column(label))
+            ax.set_ylabel(label, fontsize=8)
+            ax.grid(True, alpha=0.3)
+        axes[0, 0].set_title("DNN signals")
+        axes[-1, 0].set_xlabel("time [s]")
+        _save(fig, out_dir, "dnn_signals", figures)
+
+
+def plot_run(bag: str | Path | RunData, out_dir: str | Path) -> list[Path]:
+    """Draw every figure the recording has data for into ``out_dir``; returns the PNG paths."""
+    data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    figures: list[Path] = []
+    for draw in (plot_tasks, plot_com, plot_torso, plot_joints, plot_diagnostics, plot_walking, plot_dnn):
+        draw(data, out, figures)
+    return figures
