@@ -40,3 +40,23 @@ def test_bad_values_name_the_key(values, key):
 
 def test_flatten_nested_yaml():
     assert flatten({"a": {"b": 1, "c": {"d": [1, 2]}}, "e": "x"}) == {"a.b": 1, "a.c.d": [1, 2], "e": "x"}
+
+
+def test_an_empty_yaml_list_declares_as_an_empty_list(tmp_path):
+    """rclpy reads `[]` from a parameter file as an untyped (NOT_SET) override, which it cannot declare."""
+    import rclpy
+
+    from nd_common.node import NdNode
+    from nd_common.params import Param
+
+    params_file = tmp_path / "params.yaml"
+    params_file.write_text("/**:\n  ros__parameters:\n    names: []\n    gains: []\n")
+    context = rclpy.Context()
+    rclpy.init(args=["test", "--ros-args", "--params-file", str(params_file)], context=context)
+    try:
+        node = NdNode("empty_lists", [Param("names", ["a"], "names", kind="str[]"),
+                                      Param("gains", [1.0], "gains", kind="float[]")], context=context)
+        assert node.params["names"] == [] and node.params["gains"] == []
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

@@ -193,6 +193,14 @@ class Schema:
             if param is None:
                 known = ", ".join(sorted(self.params))
                 raise ConfigError(f"{self.node_name}.{key}", f"unknown parameter; known: {known}")
+            if value is None and param.kind.endswith("[]"):
+                # YAML `[]` reaches rclpy untyped (NOT_SET), which it cannot declare: give it the list type
+                from rclpy.parameter import Parameter
+
+                array_type = {"bool[]": Parameter.Type.BOOL_ARRAY, "int[]": Parameter.Type.INTEGER_ARRAY,
+                              "float[]": Parameter.Type.DOUBLE_ARRAY, "str[]": Parameter.Type.STRING_ARRAY}
+                node._parameter_overrides[key] = Parameter(key, array_type[param.kind], [])
+                value = []
             raw[key] = value
         names = [n for n in self.params if not self.params[n].is_pattern] + [
             k for k in raw if self.params.get(k) is None

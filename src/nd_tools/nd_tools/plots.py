@@ -153,20 +153,25 @@ def plot_joints(data: RunData, out_dir: Path, figures: list[Path]) -> None:
             axes[0].set_title(f"joint {kind}: desired vs measured")
             _save(fig, out_dir, f"joint_{kind}{suffix}", figures)
     commands = data.joint_commands
-    if commands is not None and np.isfinite(commands.effort).any():
-        for part, chunk in enumerate(_chunks(commands.names)):
-            suffix = f"_{part + 1}" if len(commands.names) > MAX_JOINTS_PER_FIGURE else ""
-            fig, axes = _joint_grid(chunk)
-            for ax, name in zip(axes, chunk, strict=False):
+    has_commands = commands is not None and np.isfinite(commands.effort).any()
+    has_applied = states is not None and np.isfinite(states.effort).any()
+    if not (has_commands or has_applied):
+        return
+    names = commands.names if has_commands else states.names
+    for part, chunk in enumerate(_chunks(names)):
+        suffix = f"_{part + 1}" if len(names) > MAX_JOINTS_PER_FIGURE else ""
+        fig, axes = _joint_grid(chunk)
+        for ax, name in zip(axes, chunk, strict=False):
+            if has_commands and name in commands.names:
                 ax.plot(commands.t, commands.effort[:, commands.names.index(name)], color="tab:red", label="commanded")
-                if states is not None and name in states.names:
-                    ax.plot(states.t, states.effort[:, states.names.index(name)], color="tab:gray", alpha=0.7,
-                            label="applied")
-                ax.set_ylabel(f"{name} [N m]", fontsize=8)
-                ax.grid(True, alpha=0.3)
-            axes[0].legend(loc="upper right", fontsize=8)
-            axes[0].set_title("joint efforts")
-            _save(fig, out_dir, f"joint_efforts{suffix}", figures)
+            if has_applied and name in states.names:
+                ax.plot(states.t, states.effort[:, states.names.index(name)], color="tab:gray", alpha=0.7,
+                        label="applied")
+            ax.set_ylabel(f"{name} [N m]", fontsize=8)
+            ax.grid(True, alpha=0.3)
+        axes[0].legend(loc="upper right", fontsize=8)
+        axes[0].set_title("joint efforts")
+        _save(fig, out_dir, f"joint_efforts{suffix}", figures)
 
 
 def plot_diagnostics(data: RunData, out_dir: Path, figures: list[Path]) -> None:

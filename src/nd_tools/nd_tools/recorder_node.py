@@ -3,10 +3,11 @@ rosbag2 bag (``nd_tools.bag_writer``).
 
 Topic selection: an explicit ``topics`` list and/or a ``regex`` (``re.search``, as rosbag2's
 ``--regex``), or every discovered topic when both are empty; ``exclude_regex`` removes topics;
-``expected_topics`` are always recorded. Hidden topics (a ``/_`` segment) and the recorder's own
+``expected_topics`` are always recorded; ``expected_nodes`` names nodes whose every publication must be
+matched before ready. Hidden topics (a ``/_`` segment) and the recorder's own
 ``ready_topic`` / ``progress_topic`` are skipped. Topics are re-discovered periodically, so late
 publishers are recorded too; a topic is subscribed once it has a publisher, with the QoS that
-matches every publisher (reliable / transient-local only if all offer it) and a deep reader queue.
+matches every publisher (reliable / transient-local only if all offer it) and a keep-all reader queue.
 
 Lock-step protocol with the orchestrator and the bridge:
 
@@ -22,7 +23,7 @@ Lock-step protocol with the orchestrator and the bridge:
 Times written to the bag: with a ``/clock`` topic recorded ("sim" clock), log time = a fixed
 epoch offset (the wall-clock time the recorder started, ns) + the message's own header stamp for
 types that start with a std_msgs/Header (or the clock value for /clock), or + the latest /clock
-received for the other types (and for a zero stamp); publish time = the header stamp where the
+received for the other types; publish time = the header stamp where the
 type has one, else the log time. Without /clock ("wall" clock): log time = receive wall time. The
 offset and the clock kind are stored in the bag's ``custom_data`` (``nd.log_time_offset_ns``,
 ``nd.clock``), so sim time = log time - offset.
@@ -35,6 +36,7 @@ stdout. After a SIGKILL the file is readable up to its last closed chunk (see ``
 
 from __future__ import annotations
 
+import faulthandler
 import re
 import signal
 import sys
@@ -61,6 +63,7 @@ from nd_common.qos import LATCHED_QOS
 from nd_tools import msgdefs
 from nd_tools.bag_format import DEFAULT_CHUNK_SIZE_BYTES, BagError, stamp_ns_from_cdr
 from nd_tools.bag_writer import BagSummary, BagWriter
+from nd_tools.fastdds import use_project_profile
 from nd_tools.ros_qos import record_from_rclpy, request_for_offers
 
 CLOCK_TOPIC = "/clock"
@@ -91,7 +94,9 @@ RECORDER_PARAMS = (
           "bridge's recorder window)", minimum=1),
     Param("ready_settle_s", 0.3, "wait after matching the expected topics before publishing ready", minimum=0.0),
     Param("discovery_period_s", 0.5, "re-discover topics this often once ready (wall time)", minimum=0.01),
-    Param("queue_depth", 1000, "reader history depth of every subscription (absorbs bursts)", minimum=1),
+    Param("queue_depth", 0, "reader history depth of every subscription; 0 = keep all (never overwrite a "
+          "message not yet recorded: a recorder that falls behind shows as DDS lost messages, never silently)",
+          minimum=0),
     Param("include_hidden_topics", False, "also record hidden topics (a segment starting with '_')"),
     Param("duration_s", 0.0, "stop by itself after this many wall seconds once ready (0: run until stopped)",
           minimum=0.0),
@@ -130,6 +135,8 @@ class RecorderNode(NdNode):
         self.received: Counter[str] = Counter()
         self.lost: Counter[str] = Counter()
         self._recorded_subs: dict[str, Any] = {}
+        self._callbacks: dict[str, Any] = {}
+        self.swept: Counter[str] = Counter()
         self._skipped: set[str] = set()
         self._last_message_wall = time.monotonic()
         self._progress_stamp_ns: int | None = None
@@ -188,7 +195,7 @@ class RecorderNode(NdNode):
             self._skipped.add(topic)
             return
         offers = [record_from_rclpy(i.qos_profile) for i in publishers]
-        qos = request_for_offers(offers, self.params["queue_depth"])
+        qos = request_for_offers(offers, self.params["queue_depth"], keep_all=self.params["queue_depth"] == 0)
         stamped = msgdefs.has_leading_stamp(type_name)
         if topic == CLOCK_TOPIC:
             self._sim_clock = True
@@ -196,6 +203,7 @@ class RecorderNode(NdNode):
         events = SubscriptionEventCallbacks(message_lost=lambda info, t=topic: self._on_lost(t, info))
         self._recorded_subs[topic] = self.create_subscription(msg_class, topic, callback, qos, raw=True,
                                                               event_callbacks=events)
+        self._callbacks[topic] = callback
         self.get_logger().debug(f"recording {topic} [{type_name}]")
 
     def _make_callback(self, topic: str, channel_id: int, stamped: bool):
@@ -213,7 +221,7 @@ class RecorderNode(NdNode):
                 if is_clock:
                     self._sim_now_ns = stamp
                 if stamped:
-                    write(channel_id, data, offset + (stamp or self._sim_now_ns), stamp, count)
+                    write(channel_id, data, offset + stamp, stamp, count)
                 else:
                     write(channel_id, data, offset + self._sim_now_ns, None, count)
             else:
@@ -228,6 +236,26 @@ class RecorderNode(NdNode):
                     self.publish_progress()
 
         return on_message
+
+    def sweep(self) -> int:
+        """Take whatever the subscriptions still hold. The Jazzy EventsExecutor can miss a "new
+        message" event (a burst arriving while it is busy), which would leave messages in a reader's
+        queue until the next one arrives; this hands them to the recorder. Returns how many."""
+        taken = 0
+        for topic, sub in list(self._recorded_subs.items()):
+            callback = self._callbacks[topic]
+            while True:
+                try:
+                    with sub.handle:
+                        result = sub.handle.take_message(sub.msg_type, True)
+                except Exception:  # destroyed during shutdown
+                    break
+                if result is None:
+                    break
+                callback(result[0])
+                taken += 1
+                self.swept[topic] += 1
+        return taken
 
     def _on_lost(self, topic: str, info: Any) -> None:
         change = int(getattr(info, "total_count_change", 0))
@@ -288,6 +316,7 @@ class RecorderNode(NdNode):
         self._progress_last_wall = time.monotonic()
 
     def _housekeeping(self) -> None:
+        self.sweep()
         self.writer.flush_if_due()
         if self._progress_pending and time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]:
             self.publish_progress()
@@ -314,6 +343,7 @@ class RecorderNode(NdNode):
             "recorded": recorded,
             "lost": {topic: int(self.lost.get(topic, 0)) for topic in recorded},
             "lost_total": int(sum(self.lost.values())),
+            "taken_by_sweep": dict(self.swept),
             "message_count": int(sum(recorded.values())),
             "clock": "sim" if self._sim_clock else "wall",
             "log_time_offset_ns": self.log_time_offset_ns,
@@ -364,11 +394,13 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
     """Run one recorder until SIGINT/SIGTERM, ``duration_s`` or the end of the ROS context; finalise
     the bag, write the statistics, print the counts. Returns the process exit code."""
     ensure_loopback_discovery()
+    use_project_profile()
     stop = _StopFlag()
     previous: dict[int, Any] = {}
     if install_signal_handlers:
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous[signum] = signal.signal(signum, stop)
+        faulthandler.register(signal.SIGUSR1)  # `kill -USR1 <pid>` prints where a stuck recorder is
     context = rclpy.Context()
     rclpy.init(args=list(args) if args is not None else sys.argv, context=context,
                signal_handler_options=SignalHandlerOptions.NO)
@@ -411,6 +443,7 @@ def _drain(executor: Any, node: RecorderNode, context: rclpy.Context) -> None:
     deadline = time.monotonic() + node.params["drain_max_s"]
     while context.ok() and node.quiet_for_s < quiet_s and time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.01)
+    node.sweep()
 
 
 def main() -> None:

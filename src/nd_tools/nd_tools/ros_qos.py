@@ -36,13 +36,15 @@ def record_from_rclpy(profile: QoSProfile) -> QosProfile:
     )
 
 
-def request_for_offers(offers: Sequence[QosProfile], depth: int) -> QoSProfile:
+def request_for_offers(offers: Sequence[QosProfile], depth: int, keep_all: bool = False) -> QoSProfile:
     """Subscription QoS compatible with every offer: reliable / transient-local only when every
-    publisher offers it (as rosbag2 does), keep-last ``depth``."""
+    publisher offers it (as rosbag2 does); keep-last ``depth``, or keep-all (a reader that never
+    overwrites what it has not handed to the application: a slow reader then shows up as DDS
+    "message lost" events instead of silent overwrites)."""
     reliable = bool(offers) and all(o.reliability == "reliable" for o in offers)
     latched = bool(offers) and all(o.durability == "transient_local" for o in offers)
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
+        history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
         depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,

@@ -16,6 +16,7 @@ from typing import Any
 
 from nd_common.env import DISCOVERY_RANGE_VAR, DOMAIN_ID_VAR, DomainLease, held_domains
 from nd_tools.bag_format import BagError
+from nd_tools.fastdds import use_project_profile
 
 RUN_LABEL_PREFIX = "nd run"
 
@@ -57,6 +58,7 @@ class RosSession:
         from rclpy.signals import SignalHandlerOptions
 
         os.environ.setdefault(DISCOVERY_RANGE_VAR, "LOCALHOST")
+        use_project_profile()
         domain, self._lease, how = choose_domain(self.requested_domain)
         os.environ[DOMAIN_ID_VAR] = str(domain)
         if self.verbose:

@@ -9,7 +9,7 @@ Tick k (sim time t = k * period_s) publishes: ``/clock``; ``/joint_states`` (q =
 task error, filtered error); ``/joint_commands`` (effort = sin t); every 20th tick ``/nd/markers``.
 ``/nd_trajectory/support_foot`` (latched String) is published once.
 
-``python -m nd_tools.traffic --ticks N [--rate HZ | --lockstep]`` waits for the recorder's ready
+``python -m nd_tools.traffic --ticks N [--rate HZ] [--lockstep WINDOW]`` waits for the recorder's ready
 topic (``--wait-ready``), publishes, and prints the published count per topic as JSON.
 """
 
@@ -19,6 +19,7 @@ import argparse
 import json
 import math
 import sys
+import threading
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
+from nd_tools.fastdds import use_project_profile
 
 DIAGNOSTIC_TOPICS = ("/nd_ik/condition_number", "/nd_ik/mzn_residual", "/nd_ik/task_error",
                      "/nd_control/filtered_error")
@@ -93,12 +95,14 @@ def _task_msg(stamp: Time, x: float, y: float, vx: float, vy: float) -> MultiDOF
 class TrafficNode(Node):
     """Publishes one synthetic lock-step tick per ``publish_tick`` call and counts what it sent."""
 
-    def __init__(self, spec: TrafficSpec = TrafficSpec(), **kwargs) -> None:
+    def __init__(self, spec: TrafficSpec = TrafficSpec(), depth: int = 10, **kwargs) -> None:
         super().__init__("nd_traffic", **kwargs)
         self.spec = spec
         self.published: Counter[str] = Counter()
-        self._pubs = {topic: self.create_publisher(self._type_of(topic), topic, CLOCK_QOS if topic == "/clock" else DATA_QOS)
-                      for topic in (*TICK_TOPICS, MARKER_TOPIC)}
+        qos = {topic: CLOCK_QOS if topic == "/clock" else DATA_QOS for topic in (*TICK_TOPICS, MARKER_TOPIC)}
+        if depth != 10:  # a deeper writer history than the contract's, for unpaced bursts
+            qos = {topic: QoSProfile(depth=depth) for topic in qos}
+        self._pubs = {topic: self.create_publisher(self._type_of(topic), topic, qos[topic]) for topic in qos}
         self._support = self.create_publisher(String, SUPPORT_TOPIC, LATCHED_QOS)
         self.ready = False
         self.match_wait_s = 0.0
@@ -193,15 +197,17 @@ def _spin_until(executor, predicate, timeout_s: float) -> bool:
 
 
 def run_traffic(ticks: int, rate_hz: float = 0.0, lockstep_window: int = 0, wait_ready_s: float = 0.0,
-                spec: TrafficSpec = TrafficSpec(), resend_every: int = 0, linger_s: float = 0.5) -> dict[str, int]:
+                spec: TrafficSpec = TrafficSpec(), resend_every: int = 0, linger_s: float = 0.5, depth: int = 10,
+                final_wait_s: float = 0.0, context=None) -> dict[str, int]:
     """Publish ``ticks`` ticks (at ``rate_hz`` if > 0, else as fast as possible; with
     ``lockstep_window`` > 0, never more than that many ticks ahead of the recorder's progress).
     ``resend_every`` > 0 publishes every such tick twice (what a lock-step resend looks like).
-    The publishers stay alive ``linger_s`` after the last tick so reliable delivery completes."""
+    ``final_wait_s`` > 0: after the last tick, wait (that long at most) until the recorder's progress
+    reached it. The publishers stay alive ``linger_s`` more so reliable delivery completes."""
     from rclpy.experimental import EventsExecutor
 
-    node = TrafficNode(spec)
-    executor = EventsExecutor()
+    node = TrafficNode(spec, depth, context=context)
+    executor = EventsExecutor(context=context)
     executor.add_node(node)
     try:
         if wait_ready_s > 0:
@@ -227,17 +233,44 @@ def run_traffic(ticks: int, rate_hz: float = 0.0, lockstep_window: int = 0, wait
             if resend_every > 0 and k % resend_every == 0:
                 node.publish_tick(k)
             executor.spin_once(timeout_sec=0.0)
-        if lockstep_window > 0:
+        if lockstep_window > 0 or final_wait_s > 0:
             last = node.tick_stamp_ns(ticks - 1)
-            _spin_until(executor, lambda: node.progress_ns >= last, 10.0)
+            _spin_until(executor, lambda: node.progress_ns >= last, final_wait_s or 10.0)
         end = time.monotonic() + linger_s
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
-        print(f"traffic: writers matched {node.match_wait_s:.3f} s after ready", file=sys.stderr)
         return dict(node.published)
     finally:
         executor.shutdown()
         node.destroy_node()
+
+
+class TrafficThread(threading.Thread):
+    """run_traffic in a background thread with its own rclpy context."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(daemon=True)
+        self.kwargs = kwargs
+        self.published: dict[str, int] | None = None
+        self.error: BaseException | None = None
+
+    def run(self) -> None:
+        context = rclpy.Context()
+        rclpy.init(context=context)
+        try:
+            self.published = run_traffic(context=context, **self.kwargs)
+        except BaseException as error:  # reported by result()
+            self.error = error
+        finally:
+            rclpy.try_shutdown(context=context)
+
+    def result(self, timeout_s: float = 60.0) -> dict[str, int]:
+        self.join(timeout_s)
+        if self.error is not None:
+            raise self.error
+        if self.published is None:
+            raise TimeoutError(f"traffic did not finish within {timeout_s} s")
+        return self.published
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -249,13 +282,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--wait-ready", type=float, default=0.0, metavar="S")
     parser.add_argument("--joints", type=int, default=3)
     parser.add_argument("--resend-every", type=int, default=0)
+    parser.add_argument("--depth", type=int, default=10, help="writer history depth (the contract's is 10)")
+    parser.add_argument("--final-wait", type=float, default=0.0, metavar="S",
+                        help="after the last tick, wait up to S s for the recorder's progress to reach it")
     parser.add_argument("--linger", type=float, default=0.5, help="seconds to keep the publishers after the end")
     args = parser.parse_args(argv)
     ensure_loopback_discovery()
+    use_project_profile()
     rclpy.init()
     try:
         counts = run_traffic(args.ticks, args.rate, args.lockstep, args.wait_ready, TrafficSpec(joints=args.joints),
-                             args.resend_every, args.linger)
+                             args.resend_every, args.linger, args.depth, args.final_wait)
     except TimeoutError as error:
         print(f"traffic: {error}", file=sys.stderr)
         return 1

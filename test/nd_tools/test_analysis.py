@@ -1,0 +1,186 @@
+"""Analysis, metrics and plots from recordings: hand-made bags with known content (rosbags'
+serializer, no ROS processes), and the session's recording of synthetic graph traffic."""
+
+import math
+
+import numpy as np
+import pytest
+from rosbags.typesys import Stores, get_typestore
+
+from nd_tools import analysis, metrics, plots
+from nd_tools.bag_writer import BagWriter
+
+STORE = get_typestore(Stores.ROS2_JAZZY)
+T = STORE.types
+OFFSET = 1_800_000_000_000_000_000
+MS = 1_000_000
+
+
+def cdr(msg, type_name: str) -> bytes:
+    return bytes(STORE.serialize_cdr(msg, type_name))
+
+
+def header(k_ms: int, frame: str = "base_link"):
+    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=k_ms // 1000, nanosec=(k_ms % 1000) * MS),
+                                    frame_id=frame)
+
+
+def joint_state(k, q):
+    return cdr(T["sensor_msgs/msg/JointState"](header=header(k), name=["j1", "j2"], position=np.array(q, dtype=float),
+                                               velocity=np.array([0.5 * k, -1.0]), effort=np.array([3.0, -4.0])),
+               "sensor_msgs/msg/JointState")
+
+
+def joint_reference(k, q):
+    point = T["trajectory_msgs/msg/JointTrajectoryPoint"](
+        positions=np.array(q, dtype=float), velocities=np.zeros(2), accelerations=np.zeros(2), effort=np.array([], dtype=float),
+        time_from_start=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=0))
+    return cdr(T["trajectory_msgs/msg/JointTrajectory"](header=header(k), joint_names=["j1", "j2"], points=[point]),
+               "trajectory_msgs/msg/JointTrajectory")
+
+
+def task_message(k, x, y, yaw=0.0, preview=False):
+    q = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+
+    def point(px):
+        return T["trajectory_msgs/msg/MultiDOFJointTrajectoryPoint"](
+            transforms=[T["geometry_msgs/msg/Transform"](translation=T["geometry_msgs/msg/Vector3"](x=px, y=y, z=0.0),
+                                                         rotation=q)],
+            velocities=[], accelerations=[], time_from_start=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=0))
+
+    points = [point(x)] + ([point(x + 100.0)] if preview else [])  # a via-point preview must be ignored
+    return cdr(T["trajectory_msgs/msg/MultiDOFJointTrajectory"](header=header(k), joint_names=["ee"], points=points),
+               "trajectory_msgs/msg/MultiDOFJointTrajectory")
+
+
+def float64(v):
+    return cdr(T["std_msgs/msg/Float64"](data=float(v)), "std_msgs/msg/Float64")
+
+
+@pytest.fixture
+def arm_bag(tmp_path):
+    """20 ticks (1 ms): task error 0.03 m along x, joint error (0.01, -0.02) rad, orientation 10 deg;
+    ticks 5 and 12 re-sent (duplicate stamps) with different content that must be ignored."""
+    writer = BagWriter(tmp_path / "bag", custom_data={"nd.log_time_offset_ns": str(OFFSET)})
+    ch = {topic: writer.add_topic(topic, type_name) for topic, type_name in (
+        ("/joint_states", "sensor_msgs/msg/JointState"), ("/nd_ik/joint_reference", "trajectory_msgs/msg/JointTrajectory"),
+        ("/nd_trajectory/reference", "trajectory_msgs/msg/MultiDOFJointTrajectory"),
+        ("/nd_ik/task_state", "trajectory_msgs/msg/MultiDOFJointTrajectory"),
+        ("/nd_ik/condition_number", "std_msgs/msg/Float64"))}
+    for k in range(20):
+        sends = 2 if k in (5, 12) else 1
+        for copy in range(sends):
+            junk = 50.0 * copy  # a resend with other content: the first one counts
+            q_d = [0.1 * k, 0.2]
+            writer.write(ch["/nd_ik/joint_reference"], joint_reference(k, q_d), OFFSET + k * MS)
+            writer.write(ch["/joint_states"], joint_state(k, [q_d[0] - 0.01 + junk, q_d[1] + 0.02]), OFFSET + k * MS)
+            writer.write(ch["/nd_trajectory/reference"], task_message(k, 0.5 + 0.01 * k, 0.2, preview=True), OFFSET + k * MS)
+            writer.write(ch["/nd_ik/task_state"], task_message(k, 0.53 + 0.01 * k + junk, 0.2, yaw=math.radians(10)),
+                         OFFSET + k * MS)
+            writer.write(ch["/nd_ik/condition_number"], float64(10.0 + k + junk), OFFSET + k * MS)
+    writer.close()
+    return tmp_path / "bag"
+
+
+def test_series_are_deduplicated_and_timed_by_stamp(arm_bag):
+    data = analysis.load_run(arm_bag)
+    assert data.duplicates == {topic: 2 for topic in ("/joint_states", "/nd_ik/joint_reference", "/nd_trajectory/reference",
+                                                      "/nd_ik/task_state", "/nd_ik/condition_number")}
+    assert data.joint_states.t.tolist() == pytest.approx([k * 1e-3 for k in range(20)])
+    assert data.joint_states.names == ["j1", "j2"]
+    assert data.scalar("/nd_ik/condition_number").value.tolist() == [10.0 + k for k in range(20)]
+    assert data.task_desired.position[:, 0, 0].tolist() == pytest.approx([0.5 + 0.01 * k for k in range(20)])  # points[0]
+
+
+def test_metrics_equal_the_errors_put_in(arm_bag):
+    result = metrics.compute(arm_bag)
+    ee = result["tasks"]["ee"]
+    assert ee["position_rms_m"] == pytest.approx(0.03) and ee["position_max_m"] == pytest.approx(0.03)
+    assert ee["orientation_rms_deg"] == pytest.approx(10.0) and ee["samples"] == 20
+    joints = result["joints"]
+    assert joints["tracking_rms_rad"] == pytest.approx({"j1": 0.01, "j2": 0.02})
+    assert joints["tracking_rms_rad_all"] == pytest.approx(math.sqrt((0.01**2 + 0.02**2) / 2))
+    assert joints["max_abs_velocity_rad_s"] == pytest.approx({"j1": 0.5 * 19, "j2": 1.0})
+    assert result["condition_number"]["max"] == 29.0 and result["condition_number"]["median"] == pytest.approx(19.5)
+    assert result["effort"]["max_abs_applied_nm"] == {"j1": 3.0, "j2": 4.0}
+    assert result["recording"]["duplicate_stamps"]["/joint_states"] == 2
+    assert "walking" not in result and result["mzn_residual"] is None
+
+
+def test_metrics_use_the_nodes_statistics(arm_bag):
+    stats = {"nd_sim_bridge": {"real_time_factor": 3.5, "rejected_commands_total": 2,
+                               "saturation_counts": {"j1": 4, "j2": 0}, "published": {"/joint_states": 22}},
+             "nd_ik": {"published": {"/nd_ik/joint_reference": 25}}}
+    result = metrics.compute(arm_bag, stats)
+    assert result["real_time_factor"] == 3.5 and result["rejected_commands"] == 2
+    assert result["effort"]["saturation_total"] == 4
+    assert result["recording"]["published_minus_recorded"] == {"/nd_ik/joint_reference": 3}
+    assert result["recording"]["complete"] is False
+
+
+def test_walking_metrics(tmp_path):
+    writer = BagWriter(tmp_path / "walk")
+    pose = writer.add_topic("/nd_sim/base_pose", "geometry_msgs/msg/PoseStamped")
+    foot = writer.add_topic("/nd_trajectory/support_foot", "std_msgs/msg/String")
+    heights = [0.9] * 10 + [0.3] * 3 + [0.9] * 5 + [0.2] * 2  # two falls
+    for k, z in enumerate(heights):
+        msg = T["geometry_msgs/msg/PoseStamped"](header=header(k, "world"), pose=T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=0.05 * k, y=0.0, z=z),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+        writer.write(pose, cdr(msg, "geometry_msgs/msg/PoseStamped"), OFFSET + k * MS)
+    for k, side in enumerate(["left", "left", "right", "left", "right"]):
+        writer.write(foot, cdr(T["std_msgs/msg/String"](data=side), "std_msgs/msg/String"), OFFSET + k * 4 * MS)
+    writer.close()
+    walking = metrics.compute(tmp_path / "walk")["walking"]
+    assert walking["support_switches"] == 3 and walking["steps"] == 3
+    assert walking["distance_m"] == pytest.approx(0.05 * 19)
+    assert walking["falls"] == 2
+
+
+def test_match_times_and_quaternion_angle():
+    ia, ib = analysis.match_times(np.array([0.0, 1.0, 2.0, 3.0]), np.array([1.0, 3.0, 4.0]))
+    assert ia.tolist() == [1, 3] and ib.tolist() == [0, 1]
+    q = np.array([[0.0, 0.0, math.sin(0.25), math.cos(0.25)]])
+    assert metrics.quaternion_angle_deg(np.array([[0, 0, 0, 1.0]]), q)[0] == pytest.approx(math.degrees(0.5))
+    assert metrics.quaternion_angle_deg(q, -q)[0] == pytest.approx(0.0, abs=1e-6)  # q and -q: the same rotation
+
+
+def test_plots_draw_what_is_there(arm_bag, tmp_path):
+    names = {p.name for p in plots.plot_run(arm_bag, tmp_path / "plots")}
+    assert {"task_ee_time.png", "joint_positions.png", "joint_velocities.png", "joint_efforts.png",
+            "condition_number.png"} <= names
+    assert "com_xyz.png" not in names and "dnn_time.png" not in names
+    assert all((tmp_path / "plots" / n).stat().st_size > 1000 for n in names)
+
+
+def test_dnn_figures_from_labelled_columns(tmp_path):
+    writer = BagWriter(tmp_path / "dnn")
+    channel = writer.add_topic("/nd_trajectory/dnn", "std_msgs/msg/Float64MultiArray")
+    labels = "x1,x2,phase,feedback_input,feedback_learned,desired.ee.x,desired.ee.y,learned.ee.x,learned.ee.y"
+    layout = T["std_msgs/msg/MultiArrayLayout"](dim=[T["std_msgs/msg/MultiArrayDimension"](label=labels, size=9, stride=9)],
+                                                data_offset=0)
+    for k in range(50):
+        t = 0.1 * k
+        values = [math.sin(t), math.cos(t), t, 0.1, 0.11, math.cos(t), math.sin(t), 1.01 * math.cos(t), math.sin(t)]
+        msg = T["std_msgs/msg/Float64MultiArray"](layout=layout, data=np.array(values))
+        writer.write(channel, cdr(msg, "std_msgs/msg/Float64MultiArray"), OFFSET + k * 100 * MS)
+    writer.close()
+    data = analysis.load_run(tmp_path / "dnn")
+    assert data.dnn.labels[:3] == ["x1", "x2", "phase"] and data.dnn.values.shape == (50, 9)
+    names = {p.name for p in plots.plot_run(data, tmp_path / "plots")}
+    assert names == {"dnn_time.png", "dnn_plane_ee.png", "dnn_feedback.png", "dnn_signals.png"}
+
+
+@pytest.mark.ros
+def test_metrics_of_the_recorded_synthetic_graph(recorded_run, tmp_path):
+    spec = recorded_run.spec
+    result = metrics.compute(recorded_run.bag, {"nd_traffic": {"published": recorded_run.published},
+                                                "nd_recorder": recorded_run.stats})
+    assert result["recording"]["complete"] is True and result["recording"]["lost"] == 0
+    assert result["tasks"]["ee"]["position_rms_m"] == pytest.approx(spec.task_offset_m)
+    assert result["joints"]["tracking_rms_rad_all"] == pytest.approx(spec.joint_offset_rad)
+    t_end = (recorded_run.ticks - 1) * spec.period_s
+    assert result["condition_number"]["max"] == pytest.approx(2.0 + math.sin(t_end))
+    assert result["sim_duration_s"] == pytest.approx(t_end)
+    figures = {p.name for p in plots.plot_run(recorded_run.bag, tmp_path / "plots")}
+    assert {"task_ee_time.png", "task_ee_plane.png", "condition_number.png", "diagnostics.png"} <= figures
