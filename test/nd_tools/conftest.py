@@ -34,6 +34,7 @@ class RecordedRun:
 
 def recorder_params(bag: Path, stats: Path, **extra) -> dict:
     params = {"output_dir": str(bag), "stats_path": str(stats), "expected_topics": list(RECORDED_TOPICS),
+              "topics": list(RECORDED_TOPICS),
               "exclude_regex": "^/(rosout|parameter_events)$", "mode": "realtime", **extra}
     return {"/**": {"ros__parameters": params}}
 
@@ -44,7 +45,7 @@ def traffic_process(*args: str, timeout_s: float = 90.0) -> dict[str, int]:
     result = subprocess.run([sys.executable, "-m", "nd_tools.traffic", *args], capture_output=True, text=True,
                             timeout=timeout_s)
     assert result.returncode == 0, result.stderr
-    return json.loads(result.stdout.strip().splitlines()[-1])
+    return json.loads(result.stdout.strip().splitlines()[-1])["published"]
 
 
 @pytest.fixture

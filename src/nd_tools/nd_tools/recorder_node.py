@@ -146,8 +146,10 @@ class RecorderNode(NdNode):
         self.summary: BagSummary | None = None
         self.ready = False
         self._matched_since: float | None = None
+        self._last_waiting_log = time.monotonic()
         self._started_wall = time.monotonic()
         self._ready_wall: float | None = None
+        self._ready_cpu: float | None = None
         self._ready_pub = self.create_publisher(Bool, p["ready_topic"], LATCHED_QOS)
         self._progress_pub = self.create_publisher(Clock, p["progress_topic"], QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -290,14 +292,19 @@ class RecorderNode(NdNode):
 
     def _check_ready(self) -> None:
         now = time.monotonic()
-        if self.unmatched_expected():
+        missing = self.unmatched_expected()
+        if missing:
             self._matched_since = None
+            if now - self._last_waiting_log >= 5.0:
+                self._last_waiting_log = now
+                self.get_logger().info(f"waiting for publishers of: {', '.join(missing)}")
             return
         if self._matched_since is None:
             self._matched_since = now
         if now - self._matched_since >= self.params["ready_settle_s"]:
             self.ready = True
             self._ready_wall = now
+            self._ready_cpu = time.process_time()
             self._ready_pub.publish(Bool(data=True))
             self._discovery_timer.cancel()
             self._discovery_timer = self.create_timer(self.params["discovery_period_s"], self._discover_and_check)
@@ -351,6 +358,7 @@ class RecorderNode(NdNode):
             "ready_after_s": None if self._ready_wall is None else self._ready_wall - self._started_wall,
             "wall_time_s": elapsed,
             "cpu_time_s": time.process_time(),
+            "cpu_time_since_ready_s": None if self._ready_cpu is None else time.process_time() - self._ready_cpu,
         }
 
     def report_lines(self) -> list[str]:

@@ -94,10 +94,12 @@ class RosSession:
                 self._lease.release()
 
 
-def discover_topics(session: RosSession, settle_s: float = 0.3, max_s: float = 2.0,
+def discover_topics(session: RosSession, settle_s: float = 0.3, max_s: float = 5.0, min_s: float = 3.0,
                     include_hidden: bool = False) -> dict[str, list[str]]:
-    """Topic -> types, once the list has not changed for ``settle_s`` (at most ``max_s``)."""
-    end = time.monotonic() + max_s
+    """Topic -> types, once at least ``min_s`` passed (remote participants take a moment to be
+    discovered) and the list has not changed for ``settle_s`` (at most ``max_s``)."""
+    start = time.monotonic()
+    end = start + max(max_s, min_s)
     last: dict[str, list[str]] = {}
     stable_since = time.monotonic()
     while time.monotonic() < end:
@@ -107,7 +109,7 @@ def discover_topics(session: RosSession, settle_s: float = 0.3, max_s: float = 2
         if current != last:
             last = current
             stable_since = time.monotonic()
-        elif last and time.monotonic() - stable_since >= settle_s:
+        elif time.monotonic() - start >= min_s and time.monotonic() - stable_since >= settle_s:
             break
     return dict(sorted(last.items()))
 

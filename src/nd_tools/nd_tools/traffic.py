@@ -10,7 +10,7 @@ task error, filtered error); ``/joint_commands`` (effort = sin t); every 20th ti
 ``/nd_trajectory/support_foot`` (latched String) is published once.
 
 ``python -m nd_tools.traffic --ticks N [--rate HZ] [--lockstep WINDOW]`` waits for the recorder's ready
-topic (``--wait-ready``), publishes, and prints the published count per topic as JSON.
+topic (``--wait-ready``), publishes, and prints as JSON the count published per topic and the wall times.
 """
 
 from __future__ import annotations
@@ -196,9 +196,18 @@ def _spin_until(executor, predicate, timeout_s: float) -> bool:
     return True
 
 
+@dataclass
+class TrafficResult:
+    """What one run of the generator published, and how long it took (wall time)."""
+
+    published: dict[str, int]
+    loop_wall_s: float  # first tick to last tick
+    until_recorded_wall_s: float | None  # first tick to the recorder's progress reaching the last tick
+
+
 def run_traffic(ticks: int, rate_hz: float = 0.0, lockstep_window: int = 0, wait_ready_s: float = 0.0,
                 spec: TrafficSpec = TrafficSpec(), resend_every: int = 0, linger_s: float = 0.5, depth: int = 10,
-                final_wait_s: float = 0.0, context=None) -> dict[str, int]:
+                final_wait_s: float = 0.0, context=None) -> TrafficResult:
     """Publish ``ticks`` ticks (at ``rate_hz`` if > 0, else as fast as possible; with
     ``lockstep_window`` > 0, never more than that many ticks ahead of the recorder's progress).
     ``resend_every`` > 0 publishes every such tick twice (what a lock-step resend looks like).
@@ -233,13 +242,16 @@ def run_traffic(ticks: int, rate_hz: float = 0.0, lockstep_window: int = 0, wait
             if resend_every > 0 and k % resend_every == 0:
                 node.publish_tick(k)
             executor.spin_once(timeout_sec=0.0)
+        loop_wall_s = time.perf_counter() - start
+        recorded_wall_s = None
         if lockstep_window > 0 or final_wait_s > 0:
             last = node.tick_stamp_ns(ticks - 1)
-            _spin_until(executor, lambda: node.progress_ns >= last, final_wait_s or 10.0)
+            if _spin_until(executor, lambda: node.progress_ns >= last, final_wait_s or 10.0):
+                recorded_wall_s = time.perf_counter() - start
         end = time.monotonic() + linger_s
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
-        return dict(node.published)
+        return TrafficResult(dict(node.published), loop_wall_s, recorded_wall_s)
     finally:
         executor.shutdown()
         node.destroy_node()
@@ -251,26 +263,26 @@ class TrafficThread(threading.Thread):
     def __init__(self, **kwargs) -> None:
         super().__init__(daemon=True)
         self.kwargs = kwargs
-        self.published: dict[str, int] | None = None
+        self.outcome: TrafficResult | None = None
         self.error: BaseException | None = None
 
     def run(self) -> None:
         context = rclpy.Context()
         rclpy.init(context=context)
         try:
-            self.published = run_traffic(context=context, **self.kwargs)
+            self.outcome = run_traffic(context=context, **self.kwargs)
         except BaseException as error:  # reported by result()
             self.error = error
         finally:
             rclpy.try_shutdown(context=context)
 
-    def result(self, timeout_s: float = 60.0) -> dict[str, int]:
+    def result(self, timeout_s: float = 60.0) -> TrafficResult:
         self.join(timeout_s)
         if self.error is not None:
             raise self.error
-        if self.published is None:
+        if self.outcome is None:
             raise TimeoutError(f"traffic did not finish within {timeout_s} s")
-        return self.published
+        return self.outcome
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -291,14 +303,15 @@ def main(argv: list[str] | None = None) -> int:
     use_project_profile()
     rclpy.init()
     try:
-        counts = run_traffic(args.ticks, args.rate, args.lockstep, args.wait_ready, TrafficSpec(joints=args.joints),
+        result = run_traffic(args.ticks, args.rate, args.lockstep, args.wait_ready, TrafficSpec(joints=args.joints),
                              args.resend_every, args.linger, args.depth, args.final_wait)
     except TimeoutError as error:
         print(f"traffic: {error}", file=sys.stderr)
         return 1
     finally:
         rclpy.try_shutdown()
-    print(json.dumps(counts, sort_keys=True), flush=True)
+    print(json.dumps({"published": result.published, "loop_wall_s": result.loop_wall_s,
+                      "until_recorded_wall_s": result.until_recorded_wall_s}, sort_keys=True), flush=True)
     return 0
 
 

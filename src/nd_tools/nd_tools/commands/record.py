@@ -42,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
     os.environ[DOMAIN_ID_VAR] = str(domain)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"nd record: ROS_DOMAIN_ID={domain} ({how}) -> {output}", file=sys.stderr, flush=True)
+    # Explicit topics are waited for, so `-d S` records S seconds of them (discovery takes a moment).
     overrides = {"output_dir": str(output), "topics": [] if args.all else topics, "regex": args.regex,
+                 "expected_topics": [] if args.all else topics,
                  "exclude_regex": args.exclude, "compression": args.compression,
                  "chunk_size_bytes": args.chunk_size, "duration_s": float(args.duration),
                  "include_hidden_topics": args.include_hidden_topics, "mode": "realtime"}

@@ -11,7 +11,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(NAME, help="list the topics of the running graph")
     parser.add_argument("-t", "--show-types", action="store_true", help="also print each topic's type")
     parser.add_argument("--include-hidden-topics", action="store_true")
-    parser.add_argument("--spin-time", type=float, default=2.0, metavar="S", help="longest wait for discovery")
+    parser.add_argument("--spin-time", type=float, default=3.0, metavar="S",
+                        help="how long to listen for discovery (here it takes up to about 2.5 s)")
     parser.add_argument("--domain", type=int, help="ROS domain to inspect (default: the running nd run's)")
     return parser
 
@@ -20,7 +21,8 @@ def run(args: argparse.Namespace) -> int:
     from nd_tools.ros_session import RosSession, discover_topics
 
     with RosSession("nd_topics", args.domain) as session:
-        topics = discover_topics(session, max_s=args.spin_time, include_hidden=args.include_hidden_topics)
+        topics = discover_topics(session, max_s=args.spin_time + 2.0, min_s=args.spin_time,
+                                 include_hidden=args.include_hidden_topics)
     for name, types in topics.items():
         print(f"{name} [{', '.join(types)}]" if args.show_types else name)
     return 0
