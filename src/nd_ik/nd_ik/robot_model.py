@@ -63,6 +63,7 @@ class RobotModel:
         self.effort_limit = self.model.effortLimit[self.v_index].copy()
         self.velocity_limit = self.model.velocityLimit[self.v_index].copy()
         self._neutral = pin.neutral(self.model)
+        self._frame_ids: dict[str, int] = {}
 
     @property
     def n_joints(self) -> int:
@@ -73,10 +74,14 @@ class RobotModel:
         return float(pin.computeTotalMass(self.model))
 
     def frame_id(self, name: str) -> int:
+        cached = self._frame_ids.get(name)
+        if cached is not None:
+            return cached
         if not self.model.existFrame(name):
             known = sorted({f.name for f in self.model.frames})
             raise ModelError("unknown frame", frame=name, known=known)
-        return self.model.getFrameId(name)
+        self._frame_ids[name] = self.model.getFrameId(name)
+        return self._frame_ids[name]
 
     def full_q(self, q_joints: np.ndarray, base_pose: pin.SE3 | None = None) -> np.ndarray:
         """Pinocchio configuration vector from the actuated joint positions (and base pose)."""
@@ -96,8 +101,8 @@ class RobotModel:
         return v
 
     def configuration(self, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
-                      base_pose: pin.SE3 | None = None) -> Configuration:
-        return Configuration(self, q_joints, v_joints, base_pose)
+                      base_pose: pin.SE3 | None = None, data: pin.Data | None = None) -> Configuration:
+        return Configuration(self, q_joints, v_joints, base_pose, data)
 
     # Joint-space dynamics of a fixed-base robot (the arm): M(q) q'' + C(q, q') q' + g(q) = tau.
     def mass_matrix(self, q_joints: np.ndarray) -> np.ndarray:
@@ -121,16 +126,20 @@ class RobotModel:
 
 
 class Configuration:
-    """Forward kinematics of one joint configuration, computed once and queried many times."""
+    """Forward kinematics of one joint configuration, computed once and queried many times.
+
+    ``data``: an optional pinocchio.Data to compute into instead of a fresh one (saves its
+    allocation in tight loops); the caller must not use an older Configuration on the same data.
+    """
 
     def __init__(self, robot: RobotModel, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
-                 base_pose: pin.SE3 | None = None) -> None:
+                 base_pose: pin.SE3 | None = None, data: pin.Data | None = None) -> None:
         self.robot = robot
         self.q_joints = np.asarray(q_joints, dtype=float).copy()
         self.v_joints = None if v_joints is None else np.asarray(v_joints, dtype=float).copy()
         self.q = robot.full_q(self.q_joints, base_pose)
         self.v = robot.full_v(self.v_joints)
-        self._data = robot.model.createData()
+        self._data = robot.model.createData() if data is None else data
         pin.forwardKinematics(robot.model, self._data, self.q, self.v)
         pin.updateFramePlacements(robot.model, self._data)
         pin.computeJointJacobians(robot.model, self._data, self.q)
