@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from ik_helpers import arm, position_task, square_task
+
 from nd_ik.apf import wrap
 from nd_ik.errors import IkError
 from nd_ik.singularity_map import SingularityMapper, singularity_map

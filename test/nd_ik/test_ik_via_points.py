@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from ik_helpers import arm, circle_sample, position_task
+
 from nd_ik.errors import IkError
 from nd_ik.via_points import PathSegment, ViaPointPlanner
 
@@ -70,7 +70,7 @@ def test_baseline_fails_and_apf_pipeline_does_not_on_the_designed_start():
     results = {}
     for method in ("linear", "apf"):
         planner = ViaPointPlanner(robot, stack, method)
-        times, samples = drive(planner, q0, 34)
+        _, samples = drive(planner, q0, 34)
         qs = np.array([s[0] for s in samples])
         results[method] = (max(cond(robot, stack, q) for q in qs[::5]), np.abs([s[1] for s in samples]).max(), planner)
     lin_cond, lin_qdot, _ = results["linear"]
