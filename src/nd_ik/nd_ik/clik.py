@@ -40,7 +40,7 @@ from nd_ik.inverses import (
     VariableDamping,
     dls_residual,
 )
-from nd_ik.jacobian_rate import METHODS, jacobian_rate
+from nd_ik.jacobian_rate import METHODS, analytic_supported, jacobian_rate
 from nd_ik.mzn import MZnn, diverged
 from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import TaskStack
@@ -97,7 +97,7 @@ class ClikSolver:
     """CLIK for any TaskStack; one ``step`` per IK tick, from the previous to the current reference."""
 
     def __init__(self, robot: RobotModel, stack: TaskStack, inverse: InverseProvider, gain_per_s: float | np.ndarray,
-                 *, jacobian_rate_method: str = "directional", divergence_bound: float = 0.05,
+                 *, jacobian_rate_method: str = "auto", divergence_bound: float = 0.05,
                  growth_factor: float = 10.0, growth_floor: float = 1e-6,
                  max_joint_speed: float | np.ndarray | None = None, clamp_joint_limits: bool = True) -> None:
         gain = np.broadcast_to(np.asarray(gain_per_s, dtype=float), (stack.dim,)).copy() if np.ndim(gain_per_s) == 0 \
@@ -113,6 +113,8 @@ class ClikSolver:
         self.stack = stack
         self.inverse = inverse
         self.gain = gain
+        if jacobian_rate_method == "auto":
+            jacobian_rate_method = "analytic" if analytic_supported(robot, stack) else "directional"
         self.jacobian_rate_method = jacobian_rate_method
         self.divergence_bound = float(divergence_bound)
         self.growth_factor = float(growth_factor)
@@ -153,28 +155,37 @@ class ClikSolver:
         if self.q is None:
             raise IkError("ClikSolver.step before reset")
         segment = HermiteSegment(previous, current, dt_s)
+        end = segment.sample(dt_s)
         q_new, x_new = self._rk4(segment, dt_s, self.inverse)
+        final = None
         reset = False
-        if self.inverse.is_dynamic and self._step_diverged(q_new, x_new, dt_s):
-            q_new, _ = self._rk4(segment, dt_s, self._fallback)
-            x_new = self.inverse.inverse(self.stack.jacobian(self.robot.configuration(q_new, data=self._data)))
-            self._last_residual = 0.0
-            self.divergence_resets += 1
-            reset = True
+        if self.inverse.is_dynamic:
+            final = self._evaluate(q_new, x_new, end, self.inverse, checked=True)
+            if final is None or self._step_diverged(q_new, x_new, final.jacobian, dt_s):
+                q_new, _ = self._rk4(segment, dt_s, self._fallback)
+                x_new = self.inverse.inverse(self.stack.jacobian(self.robot.configuration(q_new, data=self._data)))
+                self._last_residual = 0.0
+                self.divergence_resets += 1
+                reset, final = True, None
         clamped = 0
         if self.clamp_joint_limits:
             limited = np.clip(q_new, self.robot.lower, self.robot.upper)
             clamped = int(np.count_nonzero(limited != q_new))
-            self.limit_clamps += clamped
-            q_new = limited
+            if clamped:
+                self.limit_clamps += clamped
+                q_new, final = limited, None
         self.q, self.x = q_new, x_new
-        final = self._evaluate(self.q, self.x, segment.sample(dt_s), self.inverse)
+        if final is None:
+            final = self._evaluate(self.q, self.x, end, self.inverse)
         self._cache = (self.q, self.x, final.targets, final)
         return self._output(final, reset=reset, clamped=clamped)
 
     # --- internals ------------------------------------------------------------------------------
     def _evaluate(self, q: np.ndarray, x: np.ndarray | None, targets: dict[str, TaskSample],
-                  provider: InverseProvider) -> _Eval:
+                  provider: InverseProvider, checked: bool = False) -> _Eval | None:
+        """Right-hand side at (q, X); ``checked``: return None instead of computing on non-finite input."""
+        if checked and not (np.all(np.isfinite(q)) and (x is None or np.all(np.isfinite(x)))):
+            return None
         if self._cache is not None and provider is self.inverse:
             cached_q, cached_x, cached_targets, cached = self._cache
             if q is cached_q and x is cached_x and _same_targets(targets, cached_targets):
@@ -203,10 +214,9 @@ class ClikSolver:
         x_new = None if x is None else x + dt_s / 6.0 * (k1.xdot + 2.0 * k2.xdot + 2.0 * k3.xdot + k4.xdot)
         return q_new, x_new
 
-    def _step_diverged(self, q_new: np.ndarray, x_new: np.ndarray, dt_s: float) -> bool:
-        if not np.all(np.isfinite(q_new)) or np.any(np.abs(q_new - self.q) > self.max_joint_speed * dt_s):
+    def _step_diverged(self, q_new: np.ndarray, x_new: np.ndarray, jacobian: np.ndarray, dt_s: float) -> bool:
+        if np.any(np.abs(q_new - self.q) > self.max_joint_speed * dt_s):
             return True
-        jacobian = self.stack.jacobian(self.robot.configuration(q_new, data=self._data))
         bad, residual = diverged(x_new, jacobian, self.inverse, self.divergence_bound)
         floor = self.growth_floor * max(float(np.linalg.norm(jacobian)), 1e-12)
         if not bad and residual > floor and residual > self.growth_factor * self._last_residual:

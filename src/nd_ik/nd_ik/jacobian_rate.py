@@ -17,7 +17,15 @@ from nd_ik.errors import IkError
 from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import FrameTask, TaskStack
 
-METHODS = ("directional", "tensor", "analytic")
+METHODS = ("auto", "directional", "tensor", "analytic")
+
+
+def analytic_supported(robot: RobotModel, stack: TaskStack) -> bool:
+    """True if ``analytic`` applies: a fixed-base robot and frame tasks in world-fixed base frames."""
+    if robot.floating_base:
+        return False
+    return all(isinstance(t, FrameTask) and robot.model.frames[robot.frame_id(t.base_frame)].parentJoint == 0
+               for t in stack.tasks)
 
 
 def jacobian_tensor(robot: RobotModel, stack: TaskStack, q: np.ndarray, delta: float = 1e-7,
@@ -39,12 +47,13 @@ def jacobian_rate_tensor(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdo
     return jacobian_tensor(robot, stack, q, delta, jacobian) @ np.asarray(qdot, dtype=float)
 
 
-def jacobian_rate_analytic(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+def jacobian_rate_analytic(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray,
+                           data: pin.Data | None = None) -> np.ndarray:
     """dJ/dt from pinocchio.computeJointJacobiansTimeVariation (frame tasks, world-fixed base frame)."""
     model = robot.model
     if robot.floating_base:
         raise IkError("analytic dJ/dt is implemented for fixed-base robots only; use 'directional'")
-    data = model.createData()
+    data = model.createData() if data is None else data
     pin.computeJointJacobiansTimeVariation(model, data, robot.full_q(q), robot.full_v(qdot))
     pin.updateFramePlacements(model, data)
     blocks = []
@@ -77,11 +86,14 @@ def jacobian_rate_directional(robot: RobotModel, stack: TaskStack, q: np.ndarray
 
 def jacobian_rate(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray, method: str = "directional",
                   jacobian: np.ndarray | None = None, data: pin.Data | None = None) -> np.ndarray:
-    """dJ/dt of ``stack`` at (q, qdot) by ``method`` (one of METHODS); ``data``: scratch pinocchio.Data."""
+    """dJ/dt of ``stack`` at (q, qdot) by ``method`` (one of METHODS; ``auto``: analytic where supported,
+    else directional); ``data``: scratch pinocchio.Data."""
+    if method == "auto":
+        method = "analytic" if analytic_supported(robot, stack) else "directional"
     if method == "directional":
         return jacobian_rate_directional(robot, stack, q, qdot, jacobian, data=data)
     if method == "tensor":
         return jacobian_rate_tensor(robot, stack, q, qdot, jacobian=jacobian)
     if method == "analytic":
-        return jacobian_rate_analytic(robot, stack, q, qdot)
+        return jacobian_rate_analytic(robot, stack, q, qdot, data)
     raise IkError("unknown jacobian_rate method", method=method, known=METHODS)

@@ -43,7 +43,8 @@ def power_sigmoid(e: np.ndarray, p: int = 3, zeta: float = 4.0) -> np.ndarray:
          = tanh(zeta e / 2) / tanh(zeta / 2);   odd, increasing, continuous at |e| = 1.
     """
     e = np.asarray(e, dtype=float)
-    out = np.tanh(0.5 * zeta * e) / np.tanh(0.5 * zeta)
+    out = np.tanh((0.5 * zeta) * e)
+    out *= 1.0 / np.tanh(0.5 * zeta)
     big = np.abs(e) >= 1.0
     if big.any():
         out[big] = e[big] ** p
@@ -120,8 +121,11 @@ class MZnn(InverseProvider):
     def rate(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
         """Xdot from eq. 6.19, matrix form: one LU solve with the M x M matrix M (eq. 8.6)."""
         m = self.damped_gram(a)
-        rhs = a_dot.T - self.gamma * self.activation(x @ m - a.T) - x @ self.gram_rate(a, a_dot)
-        return np.linalg.solve(m, rhs.T).T  # Xdot M = rhs  <=>  M Xdot^T = rhs^T (M symmetric)
+        return np.linalg.solve(m, self._rhs(x, a, a_dot, m).T).T  # Xdot M = rhs <=> M Xdot^T = rhs^T (M symmetric)
+
+    def _rhs(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, m: np.ndarray) -> np.ndarray:
+        """Adot^T - gamma F(X M - A^T) - X G: the right-hand side of eq. 6.19."""
+        return a_dot.T - self.gamma * self.activation(x @ m - a.T) - x @ self.gram_rate(a, a_dot)
 
     inverse_rate = rate
 
@@ -137,19 +141,51 @@ class MZnn(InverseProvider):
 
     # --- integration ------------------------------------------------------------------------
     def step(self, x: np.ndarray, jacobian_at: Callable[[float], tuple[np.ndarray, np.ndarray]], dt_s: float) -> np.ndarray:
-        """One classical RK4 step of eq. 6.19; ``jacobian_at(s)`` gives (A, Adot) at s in [0, dt]."""
+        """One classical RK4 step of eq. 6.19; ``jacobian_at(s)`` gives (A, Adot) at s in [0, dt].
+
+        Three M x M factorisations (s = 0, dt/2, dt; the two midpoint stages share one) and four
+        right-hand sides; never an NM x NM matrix.
+        """
         a0, ad0 = jacobian_at(0.0)
         am, adm = jacobian_at(0.5 * dt_s)
         a1, ad1 = jacobian_at(dt_s)
-        k1 = self.rate(x, a0, ad0)
-        k2 = self.rate(x + 0.5 * dt_s * k1, am, adm)
-        k3 = self.rate(x + 0.5 * dt_s * k2, am, adm)
-        k4 = self.rate(x + dt_s * k3, a1, ad1)
+        m0, mm, m1 = self.damped_gram(a0), self.damped_gram(am), self.damped_gram(a1)
+        mm_inv = np.linalg.inv(mm)
+        k1 = np.linalg.solve(m0, self._rhs(x, a0, ad0, m0).T).T
+        k2 = self._rhs(x + 0.5 * dt_s * k1, am, adm, mm) @ mm_inv
+        k3 = self._rhs(x + 0.5 * dt_s * k2, am, adm, mm) @ mm_inv
+        k4 = np.linalg.solve(m1, self._rhs(x + dt_s * k3, a1, ad1, m1).T).T
         return x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
-    def step_linear(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, dt_s: float) -> np.ndarray:
-        """RK4 step with A(s) = A + s Adot over the step (what a node has: J and dJ/dt at a sample)."""
-        return self.step(x, lambda s: (a + s * a_dot, a_dot), dt_s)
+    def step_linear(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, dt_s: float,
+                    factorise_once: bool = False) -> np.ndarray:
+        """RK4 step with a first-order hold A(s) = A + s Adot (only J and dJ/dt at one sample known).
+
+        M(s) = A A^T + lambda^2 I + s G_0 + s^2 Adot Adot^T and G(s) = G_0 + 2 s Adot Adot^T follow from
+        three products computed once; ``factorise_once`` inverts M(dt/2) once for all four stages.
+        Less accurate than ``step`` near singularities: the hold misses (dt^2 / 2) Addot per step,
+        an error in E that X = A^dagger + E M^-1 amplifies by up to 1 / lambda^2 (README, accuracy
+        table); CLIK therefore integrates X with the stage Jacobians J(q_stage).
+        """
+        p0 = self.damped_gram(a)
+        p1 = a_dot @ a.T
+        g0 = p1 + p1.T
+        p2 = a_dot @ a_dot.T
+        a_t, a_dot_t = a.T, a_dot.T
+        gamma = self.gamma
+        inverse = np.linalg.inv(p0 + 0.5 * dt_s * g0 + 0.25 * dt_s * dt_s * p2) if factorise_once else None
+
+        def rate(xs: np.ndarray, s: float) -> np.ndarray:
+            m = p0 + s * g0 + (s * s) * p2
+            rhs = a_dot_t - gamma * self.activation(xs @ m - (a_t + s * a_dot_t)) - xs @ (g0 + (2.0 * s) * p2)
+            return rhs @ inverse if inverse is not None else np.linalg.solve(m, rhs.T).T
+
+        half = 0.5 * dt_s
+        k1 = rate(x, 0.0)
+        k2 = rate(x + half * k1, half)
+        k3 = rate(x + half * k2, half)
+        k4 = rate(x + dt_s * k3, dt_s)
+        return x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
     def linearised_rates(self, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
         """Eigenvalues mu of the X-dynamics linearised at E = 0: mu = -(gamma f'(0) + g_i),
