@@ -125,7 +125,7 @@ def bench_clik(quick: bool) -> list[tuple]:
     stack = TaskStack([FrameTask("ee", "ee_link", "base_link", ("x", "y"))])
     q0 = np.array([-0.107, -0.55, 2.107])
     rows = []
-    steps = 200 if not quick else 60
+    steps = 2000  # more than any timing loop takes: the reference never jumps back
     references = [{"ee": circle_sample(k * 1e-3)} for k in range(steps + 1)]
     for label, kind, params in (("ours: CLIK RK4 + M-ZNN", "mzn", {"gamma": 10.0, "damping": 0.05}),
                                 ("ours: CLIK RK4 + DLS", "dls", {"damping": 0.05}),
@@ -135,7 +135,7 @@ def bench_clik(quick: bool) -> list[tuple]:
         counter = iter(range(1, 10 ** 9))
 
         def one_step(solver=solver, counter=counter):
-            k = next(counter) % steps + 1
+            k = next(counter)
             solver.step(references[k - 1], references[k], 1e-3)
 
         rows.append((label, median_time(one_step, inner=20, samples=9 if quick else 15)))
@@ -218,7 +218,7 @@ def bench_chains(quick: bool) -> list[tuple]:
             q0 = np.full(n, 0.6 / n * 3)
             start = stack.measure(robot.configuration(q0))["ee"]
             references = []
-            for k in range(101):
+            for k in range(401):
                 t = k * 1e-3
                 offset = 0.05 * np.array([np.sin(2 * np.pi * t), np.cos(2 * np.pi * t) - 1, 0.0])
                 velocity = 0.05 * 2 * np.pi * np.array([np.cos(2 * np.pi * t), -np.sin(2 * np.pi * t), 0.0])
@@ -228,7 +228,7 @@ def bench_chains(quick: bool) -> list[tuple]:
             counter = iter(range(1, 10 ** 9))
 
             def one_step(solver=solver, counter=counter, references=references):
-                k = next(counter) % 100 + 1
+                k = next(counter)
                 solver.step(references[k - 1], references[k], 1e-3)
 
             t_clik = median_time(one_step, inner=5 if n > 30 else 10, samples=7 if quick else 11)
