@@ -1,0 +1,156 @@
+"""The trajectory node: the dynamic neural network (or the analytic curves it learned) as a
+task reference.
+
+On every /clock stamp the node advances its source to that time and publishes all tasks in one
+MultiDOFJointTrajectory (velocities and accelerations are exact: the chain rule through the
+networks and the oscillator, or the curves' analytic derivatives). With ``via.per_cycle`` > 0
+the message also carries the next via point (chapter-5 planners), computed ahead on a copy of
+the source. ``/nd_trajectory/dnn`` carries the oscillator state, the feedback input and the
+ideal curve at the current phase, for the thesis's desired-vs-learned figures.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from nd_common.errors import ConfigError
+from nd_common.msgs import task_reference_to_msg
+from nd_common.node import NdNode, main_for
+from nd_common.params import Param
+from nd_common.qos import CLOCK_QOS, LATCHED_QOS
+from nd_common.records import TaskReference, ViaPoint
+from nd_common.stamps import seconds, to_ns
+from nd_trajectory.dnn import DnnOutput
+from nd_trajectory.sources import AnalyticSource, DnnSource, ReferenceSource
+from nd_trajectory.spec import SPEC_PARAMS, DnnSpec
+from nd_trajectory.task_pose import COORDINATES, pose_sample
+
+PARAMS = (
+    Param("source", "dnn", "dnn: the trained network; analytic: the curves themselves at phase omega t",
+          choices=("dnn", "analytic")),
+    Param("frame_id", "base_link", "frame the tasks are expressed in"),
+    Param("support_foot", "", "published once on /nd_trajectory/support_foot (latched); '' = not published"),
+    Param("output.*.coordinates", ["x", "y"], f"what the task's curve components are, in order; from {COORDINATES}"),
+    Param("via.per_cycle", 0, "via points per cycle announced ahead for via-point planners; 0 = none", minimum=0),
+    Param("cache_dir", "~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec"),
+    Param("weights_path", "", "if set, the trained network is also saved here (.npz, no pickle)"),
+    *SPEC_PARAMS,
+)
+
+
+def dnn_params(params) -> dict:
+    """The spec's own keys out of the node's parameter snapshot."""
+    names = {p.name for p in SPEC_PARAMS}
+    patterns = [p.name.split("*")[0] for p in SPEC_PARAMS if "*" in p.name]
+    return {k: v for k, v in params.items() if k in names or any(k.startswith(prefix) for prefix in patterns)}
+
+
+class TrajectoryNode(NdNode):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("nd_trajectory", PARAMS, **kwargs)
+        params = self.params
+        self.spec = DnnSpec.from_mapping(dnn_params(params))
+        self.task_names = tuple(t.name for t in self.spec.tasks)
+        outputs = params.group("output")
+        self.coordinates: dict[str, tuple[str, ...]] = {}
+        for task in self.task_names:
+            coords = tuple(outputs.get(task, {}).get("coordinates", ()))
+            dimension = self.spec.task(task).curve.dimension
+            if len(coords) != dimension:
+                raise ConfigError(f"nd_trajectory.output.{task}.coordinates",
+                                  f"needs {dimension} names (the curve's components), got {list(coords)}")
+            unknown = [c for c in coords if c not in COORDINATES]
+            if unknown:
+                raise ConfigError(f"nd_trajectory.output.{task}.coordinates", f"unknown {unknown}; known {COORDINATES}")
+            self.coordinates[task] = coords
+        self.source: ReferenceSource
+        if params["source"] == "dnn":
+            cache = Path(params["cache_dir"]).expanduser()
+            self.source = DnnSource.trained(self.spec, cache, self.get_logger())
+            if params["weights_path"]:
+                self.source.dnn.save(params["weights_path"])
+        else:
+            self.source = AnalyticSource(self.spec)
+        self.period_s = 2 * math.pi / self.spec.oscillator.omega_rad_s
+        self.via_per_cycle = params["via.per_cycle"]
+        self.last_stamp: int | None = None
+        self.reference_msg: MultiDOFJointTrajectory | None = None
+        self.diagnostics_msg: Float64MultiArray | None = None
+        self._via: ViaPoint | None = None
+        self.reference_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_trajectory/reference")
+        self.dnn_pub = self.counted_publisher(Float64MultiArray, "/nd_trajectory/dnn")
+        if params["support_foot"]:
+            self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS).publish(
+                String(data=params["support_foot"]))
+        self.create_subscription(Clock, "/clock", self._on_clock, CLOCK_QOS)
+        self.get_logger().info(f"{params['source']} source, tasks {list(self.task_names)}, "
+                               f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}")
+
+    # -- the step ---------------------------------------------------------------------------------
+    def _on_clock(self, msg: Clock) -> None:
+        stamp = to_ns(msg.clock)
+        if self.last_stamp is not None and stamp <= self.last_stamp:
+            if stamp == self.last_stamp and self.lockstep:  # a re-sent state: answer again, do not advance
+                self.reference_pub.publish(self.reference_msg)
+                self.dnn_pub.publish(self.diagnostics_msg)
+            return
+        if self.last_stamp is None:
+            output = self.source.start(seconds(stamp))
+        else:
+            output = self.source.advance(seconds(stamp - self.last_stamp))
+        self.last_stamp = stamp
+        reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
+        self.reference_msg = task_reference_to_msg(reference)
+        self.diagnostics_msg = self._diagnostics(output)
+        self.reference_pub.publish(self.reference_msg)
+        self.dnn_pub.publish(self.diagnostics_msg)
+
+    def _samples(self, output: DnnOutput) -> dict:
+        return {task: pose_sample(task, self.coordinates[task], *output.tasks[task]) for task in self.task_names}
+
+    def _via_point(self, stamp_ns: int) -> ViaPoint | None:
+        """The next via point after ``stamp_ns``, computed on a copy of the source run ahead."""
+        if not self.via_per_cycle:
+            return None
+        interval_s = self.period_s / self.via_per_cycle
+        t_s = seconds(stamp_ns)
+        index = math.floor(t_s / interval_s + 1e-9) + 1
+        via_time_ns = round(index * interval_s * 1e9)
+        if self._via is None or self._via.time_ns != via_time_ns:
+            ahead = copy.deepcopy(self.source)
+            output = ahead.advance(seconds(via_time_ns - stamp_ns))
+            self._via = ViaPoint(via_time_ns, self._samples(output))
+        return self._via
+
+    def _diagnostics(self, output: DnnOutput) -> Float64MultiArray:
+        labels = ["x1", "x2", "x3", "phase", "feedback_input", "relay_input"]
+        values = [*output.oscillator_state.tolist(), output.phase_rad, output.feedback_input, output.relay_input]
+        for task in self.task_names:
+            desired = np.atleast_1d(output.desired[task])
+            for coord, value in zip(self.coordinates[task], desired, strict=True):
+                labels.append(f"desired.{task}.{coord}")
+                values.append(float(value))
+        msg = Float64MultiArray(data=[float(v) for v in values])
+        msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(values), stride=len(values))]
+        return msg
+
+    def statistics(self) -> dict:
+        return {"source": self.params["source"], "period_s": self.period_s, **self.source.statistics()}
+
+
+NODE_CLASS = TrajectoryNode
+
+
+def main() -> None:
+    main_for(TrajectoryNode)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,83 @@
+"""Where the trajectory node's reference comes from (ROS-free): the trained DNN, or the analytic
+curves the DNN learns, evaluated at the phase omega t (the chapter-5 baseline)."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from nd_trajectory.dnn import DnnOutput, DynamicNeuralNetwork
+from nd_trajectory.spec import DnnSpec
+from nd_trajectory.training import load_or_train
+
+
+class ReferenceSource(Protocol):
+    def start(self, t_s: float) -> DnnOutput: ...
+    def advance(self, dt_s: float) -> DnnOutput: ...
+    def statistics(self) -> dict[str, Any]: ...
+
+
+class DnnSource:
+    """The DNN stepped in time; ``start`` resets it to its initial state (theta = 0 at t = 0)."""
+
+    def __init__(self, dnn: DynamicNeuralNetwork, load_s: float = 0.0) -> None:
+        self.dnn = dnn
+        self.load_s = load_s
+        self.steps = 0
+
+    @classmethod
+    def trained(cls, spec: DnnSpec, cache_dir: Path, logger=None) -> DnnSource:
+        start = time.perf_counter()
+        dnn = load_or_train(spec, cache_dir)
+        elapsed = time.perf_counter() - start
+        if logger is not None:
+            logger.info(f"DNN ready in {elapsed:.2f} s (cache {cache_dir})")
+        return cls(dnn, elapsed)
+
+    def start(self, t_s: float) -> DnnOutput:
+        self.dnn.reset()
+        return self.dnn.step(t_s) if t_s > 0 else self.dnn.output()
+
+    def advance(self, dt_s: float) -> DnnOutput:
+        self.steps += 1
+        return self.dnn.step(dt_s)
+
+    def statistics(self) -> dict[str, Any]:
+        return {"dnn_load_or_train_s": self.load_s, "dnn_steps": self.steps}
+
+
+class AnalyticSource:
+    """The spec's curves at theta = omega t, with exact rates omega dy/dtheta and accelerations
+    omega^2 d2y/dtheta2; the oscillator fields hold the ideal cycle x3 = A cos theta."""
+
+    def __init__(self, spec: DnnSpec) -> None:
+        self.spec = spec
+        self.omega = spec.oscillator.omega_rad_s
+        self.t_s = 0.0
+
+    def start(self, t_s: float) -> DnnOutput:
+        self.t_s = t_s
+        return self._output()
+
+    def advance(self, dt_s: float) -> DnnOutput:
+        self.t_s += dt_s
+        return self._output()
+
+    def _output(self) -> DnnOutput:
+        theta = self.omega * self.t_s
+        tasks: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        for task in self.spec.tasks:
+            value, d_theta, d2_theta = (np.asarray(a, dtype=float).reshape(-1) for a in task.curve.evaluate(theta))
+            tasks[task.name] = (value, self.omega * d_theta, self.omega**2 * d2_theta)
+        amplitude = self.spec.oscillator.amplitude
+        state = amplitude * np.array([-self.omega**2 * math.cos(theta), -self.omega * math.sin(theta), math.cos(theta)])
+        relay = -math.copysign(1.0, state[2])
+        return DnnOutput(self.t_s, tasks, state, relay, relay, theta % (2 * math.pi),
+                         {name: values[0].copy() for name, values in tasks.items()})
+
+    def statistics(self) -> dict[str, Any]:
+        return {}
