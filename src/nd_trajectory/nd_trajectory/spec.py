@@ -1,0 +1,323 @@
+"""The DNN's configuration: flat ROS 2 parameter keys -> a validated :class:`DnnSpec`.
+
+Keys (``SPEC_PARAMS`` declares them, with defaults, for the node; ``*`` is a task name):
+
+| key | default | meaning |
+|---|---|---|
+| ``oscillator.omega_rad_s`` | π | cycle frequency (rad/s) = the frequency of every task curve |
+| ``oscillator.amplitude`` | 1.0 | x3 amplitude A (the shaping input is normalised by it) |
+| ``oscillator.relay_d`` | 1.0 | relay level d (eq. 4.2; only K d matters) |
+| ``oscillator.relay_sharpness`` | 50.0 | r of f*(z) = tanh(r z / 2), r >> 2 |
+| ``oscillator.calibrate`` | true | calibrate plant ω and K on the simulated cycle (false: eq. 4.1 as printed) |
+| ``oscillator.substep_s`` | 0.001 | largest RK4 substep (s); calibration and training use exactly this |
+| ``feedback.enabled`` | true | close the loop with the feedback FFNN (false: the relay drives the RNN) |
+| ``feedback.task`` | "" | shaping task the feedback net reads ("" = the first non-constant task) |
+| ``feedback.hidden`` | [10] | hidden layer sizes of the feedback net |
+| ``feedback.activation`` | tanh | hidden activation (tanh = MATLAB tansig, logsig), or one per layer: "tanh,logsig" |
+| ``feedback.inputs`` | position_velocity | ``position`` (y) or ``position_velocity`` (y, y'/ω) |
+| ``feedback.output`` | relay | ``relay``: e = f*(net), net ≈ w_RN x3; ``linear``: e = net ≈ f*(w_RN x3) (thesis) |
+| ``training.seed`` | 0 | seed of the weight initialisation |
+| ``training.method`` | lm | ``lm`` Levenberg-Marquardt or ``gd`` gradient descent with momentum |
+| ``training.max_iterations`` | 300 | iterations per network |
+| ``training.restarts`` | 1 | initialisations per network (seed, seed+1, ...); the lowest loss wins |
+| ``training.samples_per_cycle`` | 400 | training samples on the settled cycle, uniform in time |
+| ``training.rate_weight`` | 0.1 | weight of the velocity residuals (per radian of phase) in the shaping loss |
+| ``training.acceleration_weight`` | 0.01 | weight of the acceleration residuals (per radian²) |
+| ``training.learning_rate`` | 0.05 | ``gd`` only |
+| ``tasks`` | [ee] | task names, in publishing order |
+| ``task.*.curve`` | (required) | circle, figure_eight, sinusoid, constant, piecewise |
+| ``task.*.hidden`` | [10] | hidden layer sizes of the shaping net |
+| ``task.*.activation`` | tanh | hidden activation(s), as for the feedback net |
+| ``task.*.phase_offset_rad`` | 0.0 | the curve is evaluated at θ + offset |
+| ``task.*.center`` | [0, 0] | circle, figure_eight: centre (a third value is held constant) |
+| ``task.*.diameter`` | 0.5 | circle (m) |
+| ``task.*.direction`` | ccw | circle: ccw or cw |
+| ``task.*.amplitude`` | [0.5, 0.5] | figure_eight: (ax, ay); sinusoid: per component (required) |
+| ``task.*.mean`` | — | sinusoid: per component (required), value = mean + amplitude cos θ |
+| ``task.*.value`` | — | constant (required) |
+| ``task.*.keyframe_phases_rad`` | — | piecewise: K increasing phases in [0, 2π) (required) |
+| ``task.*.keyframes`` | — | piecewise: K x n values, row-major (required) |
+
+Keys outside these groups are ignored (the node validates its own); a key inside them that
+is unknown, malformed, or not used by the task's curve raises ConfigError naming it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from nd_common.errors import ConfigError
+from nd_common.params import Param, Schema
+from nd_trajectory.curves import (
+    CURVE_KINDS,
+    Circle,
+    Constant,
+    Curve,
+    FigureEight,
+    PiecewiseCurve,
+    Sinusoid,
+    curve_to_dict,
+)
+from nd_trajectory.dnn import FEEDBACK_INPUTS, FEEDBACK_OUTPUTS
+from nd_trajectory.errors import TrajectoryError
+from nd_trajectory.ffnn import ACTIVATIONS
+from nd_trajectory.fit import METHODS
+
+
+def _check_activation(text: str) -> str | None:
+    bad = [name for name in text.split(",") if name.strip() not in ACTIVATIONS]
+    return f"unknown activation(s) {bad}; known: {', '.join(ACTIVATIONS)}" if bad else None
+
+
+def _activations(key: str, text: str, n_hidden: int) -> tuple[str, ...]:
+    names = tuple(name.strip() for name in text.split(","))
+    if len(names) == 1:
+        return names * n_hidden
+    if len(names) != n_hidden:
+        raise ConfigError(key, f"gives {len(names)} activations for {n_hidden} hidden layers")
+    return names
+
+
+SPEC_PARAMS: tuple[Param, ...] = (
+    Param("oscillator.omega_rad_s", math.pi, "RNN cycle frequency (rad/s); every task curve has this period", minimum=1e-3),
+    Param("oscillator.amplitude", 1.0, "x3 amplitude A of the cycle", minimum=1e-6),
+    Param("oscillator.relay_d", 1.0, "relay output level d (eq. 4.2)", minimum=1e-9),
+    Param("oscillator.relay_sharpness", 50.0, "r of f*(z) = tanh(r z / 2), r >> 2", minimum=2.0),
+    Param("oscillator.calibrate", True, "calibrate plant omega and K on the simulated cycle (false: eq. 4.1 as printed)"),
+    Param("oscillator.substep_s", 0.001, "largest RK4 substep (s)", minimum=1e-6, maximum=0.1),
+    Param("feedback.enabled", True, "close the loop with the feedback FFNN instead of the relay"),
+    Param("feedback.task", "", "shaping task the feedback FFNN reads ('' = first non-constant task)"),
+    Param("feedback.hidden", [10], "hidden layer sizes of the feedback FFNN", kind="int[]", minimum=1),
+    Param("feedback.activation", "tanh", "hidden activation(s) of the feedback FFNN: one, or one per layer ('tanh,logsig')",
+          check=_check_activation),
+    Param("feedback.inputs", "position_velocity", "feedback FFNN input: position or position_velocity", choices=FEEDBACK_INPUTS),
+    Param("feedback.output", "relay", "relay: e = f*(net), net ~ w_RN x3; linear: e = net ~ f*(w_RN x3)",
+          choices=FEEDBACK_OUTPUTS),
+    Param("training.seed", 0, "seed of the weight initialisation", minimum=0),
+    Param("training.method", "lm", "lm (Levenberg-Marquardt) or gd (gradient descent)", choices=METHODS),
+    Param("training.max_iterations", 300, "training iterations per network", minimum=1),
+    Param("training.restarts", 1, "initialisations per network; the lowest loss wins", minimum=1),
+    Param("training.samples_per_cycle", 400, "training samples on the settled cycle", minimum=16),
+    Param("training.rate_weight", 0.1, "weight of velocity residuals in the shaping loss", minimum=0.0),
+    Param("training.acceleration_weight", 0.01, "weight of acceleration residuals in the shaping loss", minimum=0.0),
+    Param("training.learning_rate", 0.05, "gradient-descent step size", minimum=0.0),
+    Param("tasks", ["ee"], "task names, in publishing order", kind="str[]"),
+    Param("task.*.curve", "circle", "task curve", choices=CURVE_KINDS),
+    Param("task.*.hidden", [10], "hidden layer sizes of the shaping FFNN", kind="int[]", minimum=1),
+    Param("task.*.activation", "tanh", "hidden activation(s) of the shaping FFNN: one, or one per layer",
+          check=_check_activation),
+    Param("task.*.phase_offset_rad", 0.0, "curve evaluated at phase + offset"),
+    Param("task.*.center", [0.0, 0.0], "circle / figure_eight centre", kind="float[]"),
+    Param("task.*.diameter", 0.5, "circle diameter (m)", minimum=0.0),
+    Param("task.*.direction", "ccw", "circle direction", choices=("ccw", "cw")),
+    Param("task.*.amplitude", [0.5, 0.5], "figure_eight (ax, ay) or sinusoid amplitude per component", kind="float[]"),
+    Param("task.*.mean", [0.0], "sinusoid mean per component", kind="float[]"),
+    Param("task.*.value", [0.0], "constant value", kind="float[]"),
+    Param("task.*.keyframe_phases_rad", [0.0, 2.0, 4.0], "piecewise keyframe phases", kind="float[]"),
+    Param("task.*.keyframes", [0.0, 0.0, 0.0], "piecewise keyframes, row-major", kind="float[]"),
+)
+
+_SCHEMA = Schema("dnn", SPEC_PARAMS)
+_GROUPS = ("oscillator.", "feedback.", "training.", "task.")
+_COMMON_TASK_KEYS = {"curve", "hidden", "activation", "phase_offset_rad"}
+_CURVE_KEYS = {
+    "circle": ({"center", "diameter", "direction"}, set()),
+    "figure_eight": ({"center", "amplitude"}, set()),
+    "sinusoid": ({"mean", "amplitude"}, {"mean", "amplitude"}),
+    "constant": ({"value"}, {"value"}),
+    "piecewise": ({"keyframe_phases_rad", "keyframes"}, {"keyframe_phases_rad", "keyframes"}),
+}  # (allowed, required)
+
+
+@dataclass(frozen=True)
+class OscillatorSpec:
+    omega_rad_s: float
+    amplitude: float
+    relay_d: float
+    relay_sharpness: float
+    calibrate: bool
+    substep_s: float
+
+
+@dataclass(frozen=True)
+class FeedbackSpec:
+    enabled: bool
+    task: str
+    hidden: tuple[int, ...]
+    activation: tuple[str, ...]  # one per hidden layer
+    inputs: str
+    output: str
+
+
+@dataclass(frozen=True)
+class TrainingSpec:
+    seed: int
+    method: str
+    max_iterations: int
+    restarts: int
+    samples_per_cycle: int
+    rate_weight: float
+    acceleration_weight: float
+    learning_rate: float
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    name: str
+    curve: Curve
+    hidden: tuple[int, ...]
+    activation: tuple[str, ...]  # one per hidden layer
+
+
+@dataclass(frozen=True)
+class DnnSpec:
+    """Everything that determines a trained DNN (and its cache key)."""
+
+    oscillator: OscillatorSpec
+    feedback: FeedbackSpec
+    training: TrainingSpec
+    tasks: tuple[TaskSpec, ...]
+
+    @classmethod
+    def from_mapping(cls, params: Mapping[str, Any]) -> DnnSpec:
+        """Parse flat dotted keys (ROS 2 parameter style); see the module docstring."""
+        values: dict[str, Any] = {}
+        for key, raw in params.items():
+            if key != "tasks" and not key.startswith(_GROUPS):
+                continue
+            param = _SCHEMA.lookup(key)
+            if param is None:
+                raise ConfigError(key, "unknown DNN parameter")
+            values[key] = param.coerce(key, raw)
+
+        def get(key: str) -> Any:
+            if key in values:
+                return values[key]
+            param = _SCHEMA.lookup(key)
+            assert param is not None
+            return param.coerce(key, param.default)
+
+        names = list(get("tasks"))
+        if not names:
+            raise ConfigError("tasks", "needs at least one task name")
+        if len(set(names)) != len(names):
+            raise ConfigError("tasks", "task names must be unique", tasks=names)
+        for name in names:
+            if not name or "." in name:
+                raise ConfigError("tasks", f"bad task name {name!r}")
+        for key in values:
+            if key.startswith("task.") and key.split(".")[1] not in names:
+                raise ConfigError(key, "names a task that is not in 'tasks'", tasks=names)
+
+        osc = OscillatorSpec(get("oscillator.omega_rad_s"), get("oscillator.amplitude"), get("oscillator.relay_d"),
+                             get("oscillator.relay_sharpness"), get("oscillator.calibrate"), get("oscillator.substep_s"))
+        training = TrainingSpec(get("training.seed"), get("training.method"), get("training.max_iterations"),
+                                get("training.restarts"), get("training.samples_per_cycle"), get("training.rate_weight"),
+                                get("training.acceleration_weight"), get("training.learning_rate"))
+        tasks = tuple(_task_spec(name, values, get) for name in names)
+
+        enabled = get("feedback.enabled")
+        task = get("feedback.task")
+        moving = [t.name for t in tasks if not t.curve.is_constant]
+        if enabled:
+            if not task:
+                if not moving:
+                    raise ConfigError("feedback.enabled", "feedback needs a non-constant task to read")
+                task = moving[0]
+            elif task not in names:
+                raise ConfigError("feedback.task", f"{task!r} is not in 'tasks'", tasks=names)
+            elif task not in moving:
+                raise ConfigError("feedback.task", f"{task!r} is a constant task; the feedback needs a moving one")
+        hidden = tuple(get("feedback.hidden"))
+        if not hidden:
+            raise ConfigError("feedback.hidden", "needs at least one hidden layer")
+        feedback = FeedbackSpec(enabled, task if enabled else "", hidden,
+                                _activations("feedback.activation", get("feedback.activation"), len(hidden)),
+                                get("feedback.inputs"), get("feedback.output"))
+        return cls(osc, feedback, training, tasks)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Canonical, JSON-able form (curves as their parameters)."""
+        return {
+            "oscillator": asdict(self.oscillator), "feedback": asdict(self.feedback), "training": asdict(self.training),
+            "tasks": [{"name": t.name, "curve": curve_to_dict(t.curve), "hidden": list(t.hidden),
+                       "activation": list(t.activation)} for t in self.tasks],
+        }
+
+    def digest(self, code_version: str) -> str:
+        """Hash of the spec and the training code version: the cache key."""
+        text = json.dumps({"spec": self.to_dict(), "code_version": code_version}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def task(self, name: str) -> TaskSpec:
+        return next(t for t in self.tasks if t.name == name)
+
+
+def _task_spec(name: str, values: Mapping[str, Any], get) -> TaskSpec:
+    prefix = f"task.{name}."
+    kind_key = prefix + "curve"
+    if kind_key not in values:
+        raise ConfigError(kind_key, "is required (one of " + ", ".join(CURVE_KINDS) + ")")
+    kind = values[kind_key]
+    allowed, required = _CURVE_KEYS[kind]
+    given = {key[len(prefix):] for key in values if key.startswith(prefix)}
+    for sub in sorted(given - allowed - _COMMON_TASK_KEYS):
+        raise ConfigError(prefix + sub, f"is not used by curve {kind!r} (it uses: {', '.join(sorted(allowed))})")
+    for sub in sorted(required - given):
+        raise ConfigError(prefix + sub, f"is required for curve {kind!r}")
+    hidden = tuple(get(prefix + "hidden"))
+    if not hidden:
+        raise ConfigError(prefix + "hidden", "needs at least one hidden layer")
+    offset = get(prefix + "phase_offset_rad")
+    try:
+        curve = _build_curve(kind, prefix, get, offset)
+    except TrajectoryError as exc:
+        raise ConfigError(prefix + "curve", exc.message, **exc.context) from exc
+    return TaskSpec(name, curve, hidden, _activations(prefix + "activation", get(prefix + "activation"), len(hidden)))
+
+
+def _build_curve(kind: str, prefix: str, get, offset: float) -> Curve:
+    if kind in ("circle", "figure_eight"):
+        center = tuple(get(prefix + "center"))
+        if len(center) not in (2, 3):
+            raise ConfigError(prefix + "center", f"needs 2 or 3 values, got {len(center)}")
+        if kind == "circle":
+            diameter = get(prefix + "diameter")
+            if diameter <= 0.0:
+                raise ConfigError(prefix + "diameter", "must be positive")
+            return Circle(center, diameter, 1 if get(prefix + "direction") == "ccw" else -1, offset)
+        amplitude = tuple(get(prefix + "amplitude"))
+        if len(amplitude) != 2:
+            raise ConfigError(prefix + "amplitude", f"figure_eight needs 2 values (ax, ay), got {len(amplitude)}")
+        return FigureEight(center, (amplitude[0], amplitude[1]), offset)
+    if kind == "sinusoid":
+        mean, amplitude = tuple(get(prefix + "mean")), tuple(get(prefix + "amplitude"))
+        if not 1 <= len(mean) <= 3:
+            raise ConfigError(prefix + "mean", f"needs 1-3 values, got {len(mean)}")
+        if len(amplitude) != len(mean):
+            raise ConfigError(prefix + "amplitude", f"needs {len(mean)} values like 'mean', got {len(amplitude)}")
+        if not any(amplitude):
+            raise ConfigError(prefix + "amplitude", "is all zero: use curve 'constant'")
+        return Sinusoid(mean, amplitude, offset)
+    if kind == "constant":
+        value = tuple(get(prefix + "value"))
+        if not 1 <= len(value) <= 3:
+            raise ConfigError(prefix + "value", f"needs 1-3 values, got {len(value)}")
+        return Constant(value, offset)
+    phases = np.asarray(get(prefix + "keyframe_phases_rad"), dtype=float)
+    frames = np.asarray(get(prefix + "keyframes"), dtype=float)
+    if phases.size < 3:
+        raise ConfigError(prefix + "keyframe_phases_rad", "needs at least 3 phases")
+    if frames.size == 0 or frames.size % phases.size or not 1 <= frames.size // phases.size <= 3:
+        raise ConfigError(prefix + "keyframes", f"needs K x n values (K = {phases.size} phases, n = 1-3), got {frames.size}")
+    try:
+        return PiecewiseCurve(phases, frames.reshape(phases.size, -1), offset)
+    except TrajectoryError as exc:
+        raise ConfigError(prefix + "keyframe_phases_rad", exc.message, **exc.context) from exc
