@@ -202,6 +202,18 @@ class PiecewiseCurve(Curve):
     def dimension(self) -> int:
         return self.keyframes.shape[1]
 
+    def value_at(self, theta: float) -> np.ndarray:
+        t, k = self.phases_rad, self.phases_rad.size
+        th = (theta + self.phase_offset_rad - t[0]) % TWO_PI + t[0]
+        i = min(max(int(np.searchsorted(t, th, side="right")) - 1, 0), k - 1)
+        ip = (i + 1) % k
+        h = self._h[i]
+        s = th - t[i]
+        r = h - s
+        mi, mp = self._m[i], self._m[ip]
+        return (mi * r**3 + mp * s**3) / (6 * h) + (self.keyframes[i] / h - mi * h / 6) * r + (
+            self.keyframes[ip] / h - mp * h / 6) * s
+
     def _evaluate(self, theta):
         t, y, m, h = self.phases_rad, self.keyframes, self._m, self._h
         k = t.size

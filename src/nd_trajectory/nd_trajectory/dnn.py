@@ -202,6 +202,11 @@ class DynamicNeuralNetwork:
             desired[task.name] = task.curve.value_at(phase)
         return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase, desired)
 
+    def with_relay(self) -> DynamicNeuralNetwork:
+        """The same oscillator and shaping nets driven by the relay (the open-loop DNN of ch. 4.1)."""
+        return DynamicNeuralNetwork(self.oscillator, self.substep_s, self.cycle_amplitude, self.cycle_omega_rad_s,
+                                    self.initial_state, self.phase_map, self.tasks, None, self.info)
+
     def run(self, duration_s: float, dt_s: float) -> list[DnnOutput]:
         """Step for ``duration_s`` from the current state; the outputs after each step."""
         return [self.step(dt_s) for _ in range(round(duration_s / dt_s))]

@@ -40,6 +40,7 @@ class Samples:
     target_accelerations: np.ndarray | None = None
     rate_scale: float = 0.0
     acceleration_scale: float = 0.0
+    weights: np.ndarray | None = None  # per-sample weight of the squared residuals (N,)
 
     @property
     def order(self) -> int:
@@ -85,6 +86,7 @@ class _Problem:
         self.y = (y - self.out_offset) / self.out_scale
         self.v = self.w = self.yd = self.ydd = None
         self.scales = [1.0, samples.rate_scale, samples.acceleration_scale]
+        self.root_weights = None if samples.weights is None else np.sqrt(np.asarray(samples.weights, float))[:, None]
         if self.order >= 1:
             self.v = np.asarray(samples.input_rates, float) / self.in_scale
             self.yd = np.asarray(samples.target_rates, float) / self.out_scale
@@ -101,6 +103,8 @@ class _Problem:
             res.append(self.scales[1] * (jet.rate - self.yd))
         if self.order >= 2:
             res.append(self.scales[2] * (jet.acceleration - self.ydd))
+        if self.root_weights is not None:
+            res = [r * self.root_weights for r in res]
         return res
 
     def jacobian(self, jet: Jet) -> np.ndarray:
@@ -111,7 +115,7 @@ class _Problem:
         for channel in range(self.order + 1):
             for k in range(m):
                 onehot = zero.copy()
-                onehot[:, k] = self.scales[channel]
+                onehot[:, k] = self.scales[channel] * (1.0 if self.root_weights is None else self.root_weights[:, 0])
                 grads: list[np.ndarray | None] = [zero] * channel + [onehot] + [None] * (2 - channel)
                 blocks.append(self.net.backprop(jet, grads[0], grads[1], grads[2], per_sample=True))
         return np.concatenate(blocks, axis=0)
@@ -126,7 +130,8 @@ class _Problem:
 
     def gradient(self, jet: Jet, residuals: list[np.ndarray]) -> np.ndarray:
         """d(Σ r²/2)/dθ by one summed backprop pass."""
-        grads: list[np.ndarray | None] = [r * s for r, s in zip(residuals, self.scales, strict=False)]
+        w = 1.0 if self.root_weights is None else self.root_weights
+        grads: list[np.ndarray | None] = [r * s * w for r, s in zip(residuals, self.scales, strict=False)]
         grads += [None] * (3 - len(grads))
         return self.net.backprop(jet, grads[0], grads[1], grads[2])
 

@@ -16,9 +16,12 @@ Keys (``SPEC_PARAMS`` declares them, with defaults, for the node; ``*`` is a tas
 | ``feedback.activation`` | tanh | hidden activation (tanh = MATLAB tansig, logsig), or one per layer: "tanh,logsig" |
 | ``feedback.inputs`` | position_velocity | ``position`` (y) or ``position_velocity`` (y, y'/ω) |
 | ``feedback.output`` | relay | ``relay``: e = f*(net), net ≈ w_RN x3; ``linear``: e = net ≈ f*(w_RN x3) (thesis) |
+| ``feedback.tube`` | 0.3 | also train on relay transients from cycle states scaled by 1 ± tube (0: cycle only) |
+| ``feedback.cycle_weight`` | 10.0 | loss weight of a cycle sample relative to an off-cycle (tube) one |
+| ``feedback.switch_weight`` | 100.0 | relay output: samples weighted by 1 + switch_weight (f*'(z)/f*'(0))², z = w_RN x3 |
 | ``training.seed`` | 0 | seed of the weight initialisation |
 | ``training.method`` | lm | ``lm`` Levenberg-Marquardt or ``gd`` gradient descent with momentum |
-| ``training.max_iterations`` | 300 | iterations per network |
+| ``training.max_iterations`` | 200 | iterations per network |
 | ``training.restarts`` | 1 | initialisations per network (seed, seed+1, ...); the lowest loss wins |
 | ``training.samples_per_cycle`` | 400 | training samples on the settled cycle, uniform in time |
 | ``training.rate_weight`` | 0.1 | weight of the velocity residuals (per radian of phase) in the shaping loss |
@@ -100,9 +103,13 @@ SPEC_PARAMS: tuple[Param, ...] = (
     Param("feedback.inputs", "position_velocity", "feedback FFNN input: position or position_velocity", choices=FEEDBACK_INPUTS),
     Param("feedback.output", "relay", "relay: e = f*(net), net ~ w_RN x3; linear: e = net ~ f*(w_RN x3)",
           choices=FEEDBACK_OUTPUTS),
+    Param("feedback.tube", 0.3, "off-cycle training states: relay transients from cycle states scaled by 1 +- tube",
+          minimum=0.0, maximum=0.9),
+    Param("feedback.cycle_weight", 10.0, "loss weight of a cycle sample relative to an off-cycle one", minimum=0.0),
+    Param("feedback.switch_weight", 100.0, "relay output: extra loss weight (f*'(z)/f*'(0))² at the switch", minimum=0.0),
     Param("training.seed", 0, "seed of the weight initialisation", minimum=0),
     Param("training.method", "lm", "lm (Levenberg-Marquardt) or gd (gradient descent)", choices=METHODS),
-    Param("training.max_iterations", 300, "training iterations per network", minimum=1),
+    Param("training.max_iterations", 200, "training iterations per network", minimum=1),
     Param("training.restarts", 1, "initialisations per network; the lowest loss wins", minimum=1),
     Param("training.samples_per_cycle", 400, "training samples on the settled cycle", minimum=16),
     Param("training.rate_weight", 0.1, "weight of velocity residuals in the shaping loss", minimum=0.0),
@@ -154,6 +161,9 @@ class FeedbackSpec:
     activation: tuple[str, ...]  # one per hidden layer
     inputs: str
     output: str
+    tube: float
+    cycle_weight: float
+    switch_weight: float
 
 
 @dataclass(frozen=True)
@@ -240,7 +250,8 @@ class DnnSpec:
             raise ConfigError("feedback.hidden", "needs at least one hidden layer")
         feedback = FeedbackSpec(enabled, task if enabled else "", hidden,
                                 _activations("feedback.activation", get("feedback.activation"), len(hidden)),
-                                get("feedback.inputs"), get("feedback.output"))
+                                get("feedback.inputs"), get("feedback.output"), get("feedback.tube"),
+                                get("feedback.cycle_weight"), get("feedback.switch_weight"))
         return cls(osc, feedback, training, tasks)
 
     def to_dict(self) -> dict[str, Any]:

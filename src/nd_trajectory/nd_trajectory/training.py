@@ -5,8 +5,12 @@
    Shaping inputs o = N x with exact o', o'' from the state derivative under the relay.
 3. Shaping nets (one per non-constant task): targets curve(θ_i), ω curve'(θ_i), ω² curve''(θ_i);
    loss = MSE of positions + rate_weight·(velocity/ω)² + acceleration_weight·(acceleration/ω²)².
-4. Feedback net (ch. 4.2.1): inputs = the *learned* outputs of its task on the samples (and y'/ω),
-   target w_RN x3 (``relay`` output) or e_d = f*(w_RN x3) (``linear`` output).
+4. Feedback net (ch. 4.2.1): inputs = the *learned* outputs of its task (and y'/ω), target w_RN x3
+   (``relay`` output) or e_d = f*(w_RN x3) (``linear`` output), on the cycle samples and on relay-loop
+   transients near the cycle (``feedback.tube``), so that off the cycle it acts like the relay and pulls
+   the closed loop back. Weights: ``feedback.cycle_weight`` for cycle samples; in ``relay`` mode every
+   sample also gets 1 + switch_weight (f*'(z)/f*'(0))²: the error in e is f*'(z) times the error in z,
+   so the switch, where the timing of the cycle is decided, dominates the loss.
 5. Evaluate: run the DNN for a few cycles and record frequency, amplitude and phase-aligned RMS.
 
 ``train`` writes ``dnn-<hash>.npz`` (weights, no pickle) and ``dnn-<hash>.json`` (the training
@@ -29,6 +33,7 @@ from nd_trajectory.errors import TrajectoryError
 from nd_trajectory.ffnn import FeedForwardNetwork
 from nd_trajectory.fit import FitResult, Samples, fit_network
 from nd_trajectory.limit_cycle import Calibration, PhaseMap, calibrate, measure_cycles, shaping_input_matrix
+from nd_trajectory.oscillator import relay_activation
 from nd_trajectory.spec import DnnSpec, TrainingSpec
 
 TRAINING_CODE_VERSION = "1"  # bump when calibration, sampling or training changes the result
@@ -50,6 +55,26 @@ def cycle_samples(cal: Calibration, n_samples: int) -> dict[str, np.ndarray]:
         "o_rate": np.c_[zeros, states[:, 0], states[:, 1]] @ n.T,  # x3'' = x1, x2' = x1, x3' = x2
         "o_acc": np.c_[zeros, rates[:, 0], rates[:, 1]] @ n.T,
     }
+
+
+def tube_states(cal: Calibration, spread: float, n_samples: int, n_scales: int = 4, n_phases: int = 4) -> np.ndarray:
+    """States near the cycle: relay-loop transients over one period from cycle states scaled by 1 ± spread
+    (n_scales scales, n_phases start phases), n_samples in total. The feedback net learns the relay there too,
+    so the closed loop is pulled back to the cycle like the relay loop (a net trained on the cycle alone
+    extrapolates arbitrarily off it)."""
+    cycle, osc = cal.cycle, cal.oscillator
+    h = float(cycle.times_s[1] - cycle.times_s[0])
+    scales = np.concatenate([np.linspace(1 - spread, 1, n_scales // 2, endpoint=False),
+                             np.linspace(1 + spread, 1, n_scales - n_scales // 2, endpoint=False)])
+    runs = len(scales) * n_phases
+    per_run = max(n_samples // runs, 4)
+    out = []
+    for scale in scales:
+        for j in range(n_phases):
+            start = cycle.states[j * len(cycle.states) // n_phases] * scale
+            states = osc.simulate_relay(start, len(cycle.states), h)
+            out.append(states[np.linspace(0, len(states) - 1, per_run).astype(int)])
+    return np.vstack(out)
 
 
 def _fit_best(sizes: list[int], activation: tuple[str, ...], samples: Samples, training: TrainingSpec, salt: int) -> FitResult:
@@ -92,16 +117,30 @@ def build_dnn(spec: DnnSpec) -> tuple[DynamicNeuralNetwork, dict[str, Any]]:
     if fb.enabled:
         shaping = next(t for t in tasks if t.name == fb.task)
         assert shaping.network is not None
-        jet = shaping.network.jet(data["o"], data["o_rate"])
+        n = shaping_input_matrix(cal.cycle.amplitude, omega)
+        states = data["states"]
+        if fb.tube > 0.0:
+            states = np.vstack([states, tube_states(cal, fb.tube, tr.samples_per_cycle)])
+        zeros = np.zeros(len(states))
+        jet = shaping.network.jet(states @ n.T, np.c_[zeros, states[:, 0], states[:, 1]] @ n.T)
         features = feedback_features(fb.inputs, jet.value, jet.rate, omega)
-        w_rn_x3 = cal.oscillator.w_rn * data["states"][:, 2]
-        target = w_rn_x3 if fb.output == "relay" else data["relay_input"]
-        result = _fit_best([features.shape[1], *fb.hidden, 1], fb.activation, Samples(features, target[:, None]), tr,
-                           salt=0)
+        w_rn_x3 = cal.oscillator.w_rn * states[:, 2]
+        target = w_rn_x3 if fb.output == "relay" else relay_activation(w_rn_x3, o_spec.relay_sharpness)
+        weights = np.ones(len(states))
+        weights[: len(data["states"])] = fb.cycle_weight
+        if fb.output == "relay":  # the e error is f*'(z) times the z error: weight the switch
+            slope = 1.0 - np.tanh(0.5 * o_spec.relay_sharpness * w_rn_x3) ** 2
+            weights *= 1.0 + fb.switch_weight * slope**2
+        samples = Samples(features, target[:, None], weights=weights)
+        result = _fit_best([features.shape[1], *fb.hidden, 1], fb.activation, samples, tr, salt=0)
         feedback = FeedbackNetwork(result.network, fb.task, fb.inputs, fb.output, o_spec.relay_sharpness, omega)
         learned = feedback.input(features)
+        relay = relay_activation(w_rn_x3, o_spec.relay_sharpness)
+        on_cycle = slice(0, len(data["states"]))
         entry = result.report()
-        entry["feedback_input_rms"] = float(np.sqrt(np.mean((learned - data["relay_input"]) ** 2)))
+        entry["samples"] = {"cycle": len(data["states"]), "tube": len(states) - len(data["states"])}
+        entry["feedback_input_rms_cycle"] = float(np.sqrt(np.mean((learned[on_cycle] - relay[on_cycle]) ** 2)))
+        entry["feedback_input_rms"] = float(np.sqrt(np.mean((learned - relay) ** 2)))
         report["networks"]["feedback"] = entry
     trained = time.perf_counter()
 
