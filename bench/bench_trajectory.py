@@ -97,9 +97,10 @@ def accuracy(cycles: int) -> None:
                     dnn, report = build_dnn(DnnSpec.from_mapping(params))
                     closed = evaluate(dnn, cycles)
                     fe = closed.get("frequency_error", math.nan)
+                    fit = report["networks"]["feedback"]["feedback_input_rms_cycle"]
                     print(f"  {curve:<12} {sizes_label:<13} {inputs:<17} {output:<6}: RMS "
                           f"{closed['tasks']['ee']['position_rms'] * 1e3:9.4f} mm, frequency {fe:+.3%}, "
-                          f"cycles {closed['cycles']}, e fit RMS {report['networks']['feedback']['feedback_input_rms']:.1e}")
+                          f"cycles {closed['cycles']}, e RMS on the cycle {fit:.1e}")
 
 
 def main() -> None:

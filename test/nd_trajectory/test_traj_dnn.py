@@ -30,7 +30,7 @@ CYCLES = {"circle": 20, "figure_eight": 20, "circle_2pi": 20, "com_z": 3}
 
 @pytest.fixture(scope="module")
 def trained():
-    return {name: build_dnn(DnnSpec.from_mapping(params)) for name, params in SPECS.items()}
+    return {name: build_dnn(DnnSpec.from_mapping(params), evaluation_cycles=0) for name, params in SPECS.items()}
 
 
 def _run(dnn: DynamicNeuralNetwork, cycles: float):

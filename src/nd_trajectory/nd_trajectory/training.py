@@ -89,8 +89,9 @@ def _fit_best(sizes: list[int], activation: tuple[str, ...], samples: Samples, t
     return best
 
 
-def build_dnn(spec: DnnSpec) -> tuple[DynamicNeuralNetwork, dict[str, Any]]:
-    """Calibrate, train every network and evaluate; returns the DNN and the training report."""
+def build_dnn(spec: DnnSpec, evaluation_cycles: float = EVALUATION_CYCLES) -> tuple[DynamicNeuralNetwork, dict[str, Any]]:
+    """Calibrate, train every network and evaluate (``evaluation_cycles``, 0 to skip); returns the DNN and the
+    training report."""
     started = time.perf_counter()
     o_spec, tr = spec.oscillator, spec.training
     cal = calibrate(o_spec.omega_rad_s, o_spec.amplitude, o_spec.relay_d, o_spec.relay_sharpness, o_spec.substep_s,
@@ -148,7 +149,8 @@ def build_dnn(spec: DnnSpec) -> tuple[DynamicNeuralNetwork, dict[str, Any]]:
     dnn = DynamicNeuralNetwork(cal.oscillator, o_spec.substep_s, cal.cycle.amplitude, omega, cal.cycle.initial_state,
                                PhaseMap.from_cycle(cal.cycle, shaping_input_matrix(cal.cycle.amplitude, omega)),
                                tasks, feedback, info)
-    report["evaluation"] = evaluate(dnn, EVALUATION_CYCLES)
+    if evaluation_cycles > 0:
+        report["evaluation"] = evaluate(dnn, evaluation_cycles)
     dnn.reset()
     report["timing_s"] = {"calibration": calibrated - started, "training": trained - calibrated,
                           "evaluation": time.perf_counter() - trained}
