@@ -65,6 +65,7 @@ def test_shaping_alone_relay_loop(trained, name):
     assert abs(summary["frequency_error"]) < 1e-6
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(SPECS))
 def test_feedback_loop_keeps_the_limit_cycle(trained, name):
     dnn = trained[name][0]

@@ -54,6 +54,7 @@ def test_digest_changes_with_the_spec_and_the_code_version():
     ({"feedback.activation": "relu"}, "feedback.activation"),
     ({"feedback.activation": "tanh,logsig"}, "feedback.activation"),  # 2 names, 1 hidden layer
     ({"feedback.task": "arm"}, "feedback.task"),
+    ({"feedback.tube": 1.5}, "feedback.tube"),
     ({"training.method": "adam"}, "training.method"),
     ({"training.max_iterations": 0}, "training.max_iterations"),
     ({"task.ee.diameter": -0.5}, "task.ee.diameter"),

@@ -52,8 +52,8 @@ def cycle_samples(cal: Calibration, n_samples: int) -> dict[str, np.ndarray]:
     return {
         "states": states, "relay_input": relay, "phases_rad": cycle.phases_rad[idx],
         "o": states @ n.T,
-        "o_rate": np.c_[zeros, states[:, 0], states[:, 1]] @ n.T,  # x3'' = x1, x2' = x1, x3' = x2
-        "o_acc": np.c_[zeros, rates[:, 0], rates[:, 1]] @ n.T,
+        "o_rate": np.c_[zeros, states[:, 0], states[:, 1]] @ n.T,  # x2' = x1, x3' = x2 (N ignores x1)
+        "o_acc": np.c_[zeros, rates[:, 0], rates[:, 1]] @ n.T,  # x2'' = x1', x3'' = x1
     }
 
 
