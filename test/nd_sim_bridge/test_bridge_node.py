@@ -131,5 +131,8 @@ def test_realtime_goes_to_the_safe_state_after_the_command_timeout(ros, tmp_path
                                      **{"run.duration_s": 1.5, "realtime.command_timeout_s": 0.05,
                                         "realtime.safe_damping_n_m_s": 50.0})
     assert code == 0
-    assert stats["safe_state_ticks"] > 500
-    assert stats["accepted_commands"] >= 100
+    # no handshake in realtime: commands sent before the subscription matched are lost, so only
+    # "most of them arrived" holds; after the controller went silent the bridge held the safe state
+    assert 50 <= stats["accepted_commands"] <= 100
+    # each command holds for at most the 50 ms timeout: at most ~100 + 50 ticks (plus scheduling lag) are not safe
+    assert stats["safe_state_ticks"] >= stats["ticks"] - 400, stats
