@@ -148,5 +148,13 @@ def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
     return scenario
 
 
+class _QuotingDumper(yaml.SafeDumper):
+    """Quotes every string: rcl's YAML parser reads bare y/n/on/off as booleans (YAML 1.1)."""
+
+
+_QuotingDumper.add_representer(str, lambda dumper, value: dumper.represent_scalar("tag:yaml.org,2002:str", value,
+                                                                                  style='"'))
+
+
 def write_params(document: Mapping[str, Any], path: Path) -> None:
-    path.write_text(yaml.safe_dump(dict(document), sort_keys=False))
+    path.write_text(yaml.dump(dict(document), Dumper=_QuotingDumper, sort_keys=False))
