@@ -26,10 +26,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from nd_common.records import TaskSample
+from nd_common.records import TaskReference, TaskSample
 from nd_ik.errors import IkError
 from nd_ik.interpolation import HermiteSegment
 from nd_ik.inverses import (
@@ -54,8 +55,16 @@ INVERSE_KINDS = {
 }
 
 
-def make_inverse(kind: str, **params: float) -> InverseProvider:
-    """Inverse provider by config name: mzn, pinv, inverse, dls, variable_dls (unknown keys raise)."""
+def make_inverse(kind: str | Mapping[str, Any], **params: float) -> InverseProvider:
+    """Inverse provider by config name: mzn, pinv, inverse, dls, variable_dls (unknown keys raise).
+
+    ``kind`` may also be the node's parameter snapshot: then ``inverse.kind`` names the provider and
+    the ``inverse.<kind>.*`` keys are its parameters (``nd_ik.ik_params``).
+    """
+    if isinstance(kind, Mapping):
+        snapshot, kind = kind, kind["inverse.kind"]
+        prefix = f"inverse.{kind}."
+        params = {key[len(prefix):]: value for key, value in snapshot.items() if key.startswith(prefix)} | params
     if kind not in INVERSE_KINDS:
         raise IkError("unknown inverse kind", kind=kind, known=sorted(INVERSE_KINDS))
     cls, allowed = INVERSE_KINDS[kind]
@@ -134,6 +143,29 @@ class ClikSolver:
         self._cache: tuple[np.ndarray, np.ndarray | None, dict[str, TaskSample], _Eval] | None = None
         self._data = robot.model.createData()  # scratch kinematics: no Configuration outlives a call
         self._data_shifted = robot.model.createData()
+
+    @classmethod
+    def from_params(cls, robot: RobotModel, stack: TaskStack, inverse: InverseProvider,
+                    params: Mapping[str, Any]) -> ClikSolver:
+        """From the node's parameter snapshot (``clik.*`` keys of ``nd_ik.ik_params``)."""
+        gains = [float(g) for g in params["clik.gain_per_s"]]
+        gain = gains[0] if len(gains) == 1 else np.array(gains)
+        return cls(robot, stack, inverse, gain, jacobian_rate_method=params["clik.jacobian_rate"],
+                   divergence_bound=params["clik.divergence_bound"], growth_factor=params["clik.growth_factor"],
+                   growth_floor=params["clik.growth_floor"], clamp_joint_limits=params["clik.clamp_joint_limits"])
+
+    # --- node interface (nd_ik.node): whole task references, stamps in seconds -------------------
+    def start(self, q0: np.ndarray, reference: TaskReference, t_s: float) -> ClikResult:
+        """First stamp: ``reset`` at the measured joints."""
+        return self.reset(q0, reference.tasks)
+
+    def advance(self, previous: TaskReference, reference: TaskReference, t_s: float, dt_s: float) -> ClikResult:
+        """Every later stamp: ``step`` from the previous reference to this one."""
+        return self.step(previous.tasks, reference.tasks, dt_s)
+
+    def statistics(self) -> dict[str, Any]:
+        return {"inverse": self.inverse.describe(), "divergence_resets": self.divergence_resets,
+                "limit_clamps": self.limit_clamps, "jacobian_rate": self.jacobian_rate_method}
 
     # --- public API -----------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, reference: Mapping[str, TaskSample]) -> ClikResult:

@@ -33,11 +33,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from nd_common.records import TaskSample
+from nd_common.records import TaskReference, TaskSample
+from nd_common.stamps import seconds
 from nd_ik.apf import ApfPlanner, ApfSettings, SuperquadricRepulsion
+from nd_ik.clik import ClikResult
 from nd_ik.errors import IkError
 from nd_ik.inverses import dls_inverse
 from nd_ik.robot_model import RobotModel
@@ -152,7 +155,8 @@ class ViaPointPlanner:
     def __init__(self, robot: RobotModel, stack: TaskStack, method: str = "linear", *, ik: str | None = None,
                  singularities: Sequence[SingularConfiguration] | None = None, buffer_width_rad: float = 0.3,
                  repulsion_gain: float = 1e-3, repulsion_alpha: float = 4.0, repulsion_beta_n: float = 1.0,
-                 apf: ApfSettings | None = None, ik_settings: IkSettings | None = None, keep_reports: bool = True) -> None:
+                 apf: ApfSettings | None = None, ik_settings: IkSettings | None = None, keep_reports: bool = True,
+                 map_resolution: int = 24) -> None:
         if method not in METHODS:
             raise IkError("unknown via-point planning method", method=method, known=METHODS)
         ik = ik or ("pinv" if method == "linear" else "aware")
@@ -162,7 +166,8 @@ class ViaPointPlanner:
         self.ik_settings = ik_settings or IkSettings()
         self.repulsions: list[SuperquadricRepulsion] = []
         if method == "apf" or ik == "aware":
-            found = list(singularities) if singularities is not None else singularity_map(robot, stack)
+            found = list(singularities) if singularities is not None else \
+                singularity_map(robot, stack, resolution=map_resolution)
             self.singularities = found
             self.repulsions = [s.repulsion(buffer_width_rad, gain=repulsion_gain, alpha=repulsion_alpha,
                                            beta_n=repulsion_beta_n) for s in found]
@@ -175,6 +180,51 @@ class ViaPointPlanner:
         self.q_last: np.ndarray | None = None
         self.t_last: float | None = None
         self.totals = PlannerTotals()
+
+    @classmethod
+    def from_params(cls, robot: RobotModel, stack: TaskStack, params: Mapping[str, Any]) -> ViaPointPlanner:
+        """From the node's parameter snapshot (``via.*`` keys of ``nd_ik.ik_params``)."""
+        apf = ApfSettings(kappa=params["via.apf.kappa"], eta=params["via.apf.eta"], max_step_rad=params["via.apf.max_step_rad"],
+                          tolerance_rad=params["via.apf.tolerance_rad"], max_iterations=params["via.apf.max_iterations"])
+        ik = IkSettings(tolerance=params["via.ik_tolerance"], max_iterations=params["via.ik_max_iterations"],
+                        damping=params["via.ik_damping"], null_gain=params["via.ik_null_gain"])
+        return cls(robot, stack, params["via.method"], ik=params["via.ik"] or None,
+                   buffer_width_rad=params["via.buffer_width_rad"], repulsion_gain=params["via.repulsion_gain"],
+                   repulsion_alpha=params["via.repulsion_alpha"], repulsion_beta_n=params["via.repulsion_beta_n"],
+                   apf=apf, ik_settings=ik, keep_reports=False, map_resolution=params["via.map_resolution"])
+
+    # --- node interface (nd_ik.node): via points arrive with the task reference ------------------------
+    def start(self, q0: np.ndarray, reference: TaskReference, t_s: float) -> ClikResult:
+        """First stamp: start at the measured joints, take the announced via point, sample."""
+        self.reset(q0, t_s)
+        self._take_via_point(reference)
+        return self._result(reference, t_s)
+
+    def advance(self, previous: TaskReference, reference: TaskReference, t_s: float, dt_s: float) -> ClikResult:
+        """Every later stamp: plan to a newly announced via point, then sample at t_s."""
+        self._take_via_point(reference)
+        return self._result(reference, t_s)
+
+    def statistics(self) -> dict[str, Any]:
+        return {"method": self.method, "ik": self.ik, **self.diagnostics}
+
+    def _take_via_point(self, reference: TaskReference) -> None:
+        via = reference.via_point
+        if via is not None and seconds(via.time_ns) > self.t_last + 1e-9:
+            self.add_via_point(seconds(via.time_ns), via.tasks)
+
+    def _result(self, reference: TaskReference, t_s: float) -> ClikResult:
+        q, qdot, qddot = self.sample(t_s)
+        configuration = self.robot.configuration(q, data=self._data)
+        singular_values = np.linalg.svd(self.stack.jacobian(configuration), compute_uv=False)
+        sigma_min = float(singular_values[-1])
+        diagnostics = {
+            "condition_number": float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
+            "sigma_min": sigma_min,
+            "task_error": float(np.linalg.norm(self.stack.error(configuration, reference.tasks))),
+            **self.diagnostics,
+        }
+        return ClikResult(q, qdot, qddot, diagnostics)
 
     # --- public API ---------------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, t0_s: float) -> None:
