@@ -1,31 +1,50 @@
-# PROPOSAL from the IK work (branch feat/ik), not yet a ROS 2 parameter file: the chapter-5
-# baseline scenario's numbers, for the lead to fold into the real per-node parameters.
-# Design and measured results: src/nd_ik/README.md ("Scenario design"). Units: m, s, rad, N m.
-proposal:
-  scenario: three_link_linear
-  robot.urdf: nd_sim_bridge/robots/three_link/three_link.urdf
-  sim.rate_hz: 1000
-  sim.duration_s: 50.0
-  # start configuration, to full precision: the baseline's failure depends on it (README); reset the
-  # planner with exactly these values (the lock-step state 0), not with a settled measurement
-  sim.initial_positions_rad: [-0.11698731249486194, -0.5258583983969117, 2.1025457108917736]
-  trajectory.source: analytic            # via points must be the exact circle (a DNN circle moves the event)
-  trajectory.frame_id: base_link
-  trajectory.task: ee                    # coordinates [x, y]
-  trajectory.curve: circle
-  trajectory.center_m: [1.45, 0.0]       # inner point (1.2, 0) lies on r = a1 + a2 - a3: singular arm (0, 0, pi)
-  trajectory.diameter_m: 0.5
-  trajectory.direction: ccw              # x = 1.45 + 0.25 cos(omega t), y = 0.25 sin(omega t); starts at (1.7, 0)
-  trajectory.phase_offset_rad: 0.0
-  trajectory.omega_rad_s: 6.283185307179586
-  trajectory.via_per_cycle: 20           # via point k at t_k = k / 20 s (announced when via k-1 is reached)
-  ik.mode: via_points
-  ik.task_rows: [x, y]                   # FrameTask("ee", "ee_link", "base_link", ("x", "y")): redundant 2 x 3
-  ik.planner: linear                     # ViaPointPlanner(robot, stack, "linear")
-  ik.via_ik: pinv                        # Newton q <- q + J^+ e, full steps (singularity-unaware)
-  ik.via_ik_tolerance: 1.0e-10
-  ik.via_ik_max_iterations: 100
-  control.type: computed_torque
-  control.kp: 2500.0                     # per joint, 1/s^2 (critically damped at 50 rad/s)
-  control.kd: 100.0                      # per joint, 1/s
-  # expected (numpy/Pinocchio check, README): max cond(J(q_d)) 2741, max |qdot_d| 47.7 rad/s at t = 1.55 s
+# Thesis ch. 5 baseline: via-point IK (Newton with the plain pseudo-inverse, singularity-unaware)
+# and linear joint interpolation between consecutive solutions, tracked by computed torque. From this
+# start the IK at a via point near the inner point lands on the singular arm (0, 0, pi) and then
+# changes branch: cond(J) and |qdot| spike (thesis figs. 5.6-5.13).
+nd_run:
+  ros__parameters:
+    description: "ch. 5 baseline: via-point IK + linear joint interpolation + computed torque (hits a singularity)"
+    nodes: [nd_sim_bridge, nd_trajectory, nd_ik, nd_control]
+    duration_s: 50.0
+nd_sim_bridge:
+  ros__parameters:
+    robot.urdf: three_link/three_link.urdf
+    robot.fixed_base: true
+    # start configuration to full precision: the baseline's failure depends on it (src/nd_ik/README.md)
+    robot.initial_joint_names: [joint1, joint2, joint3]
+    robot.initial_positions: [-0.11698731249486194, -0.5258583983969117, 2.1025457108917736]
+    physics.time_step_s: 0.001
+    physics.gravity_m_s2: [0.0, 0.0, -9.81]
+nd_trajectory:
+  ros__parameters:
+    # the analytic circle (the chapter-5 via points must lie exactly on it); `-p nd_trajectory.source:=dnn`
+    # switches to the DNN circle (ch. 4), which moves the baseline's failure event
+    source: analytic
+    frame_id: base_link
+    oscillator.omega_rad_s: 6.283185307179586
+    feedback.enabled: true
+    tasks: [ee]
+    task.ee.curve: circle
+    task.ee.center: [1.45, 0.0]        # inner point (1.2, 0): r = a1 + a2 - a3, where the arm (0, 0, pi) is singular
+    task.ee.diameter: 0.5
+    task.ee.direction: ccw             # x = 1.45 + 0.25 cos(2 pi t), y = 0.25 sin(2 pi t)
+    output.ee.coordinates: [x, y]
+    via.per_cycle: 20                  # via point k at t = k / 20 s, announced when via point k-1 is reached
+nd_ik:
+  ros__parameters:
+    robot.urdf: three_link/three_link.urdf
+    base_frame: base_link
+    tasks: [ee]
+    task.ee.kind: frame
+    task.ee.frame: ee_link
+    task.ee.rows: [x, y]               # the redundant 2 x 3 task: singular only with all links collinear
+    solver: via_points
+    via.method: linear
+    via.ik: pinv
+nd_control:
+  ros__parameters:
+    robot.urdf: three_link/three_link.urdf
+    controller.type: computed_torque
+    computed_torque.kp: [2500.0]       # 1/s^2: critically damped at 50 rad/s
+    computed_torque.kd: [100.0]        # 1/s
