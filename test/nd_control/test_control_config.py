@@ -13,8 +13,8 @@ from nd_control.computed_torque import ComputedTorqueController
 from nd_control.config import CONTROL_PARAMS, make_controller
 from nd_control.nac import NeuroAdaptiveController
 from nd_control.pd import PDController
-from nd_control.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 from nd_ik.robot_model import RobotModel
+from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 
 URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
 NAMES = ("joint1", "joint2", "joint3")

@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -62,6 +65,23 @@ class NdNode(Node):
         self.published: Counter[str] = Counter()
         self.finished = False
         self.exit_code = EXIT_OK
+        self._compute_s: list[float] = []
+
+    @contextmanager
+    def timed(self) -> Iterator[None]:
+        """Times one tick's work (the per-node cost in the stats file)."""
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self._compute_s.append(time.perf_counter() - start)
+
+    def timing(self) -> dict[str, float]:
+        if not self._compute_s:
+            return {}
+        ms = np.asarray(self._compute_s) * 1e3
+        return {"ticks_timed": int(ms.size), "compute_ms_mean": float(ms.mean()), "compute_ms_p50": float(np.median(ms)),
+                "compute_ms_p95": float(np.percentile(ms, 95)), "compute_ms_max": float(ms.max())}
 
     def counted_publisher(self, msg_type: type, topic: str, qos: QoSProfile = DATA_QOS) -> CountedPublisher:
         return CountedPublisher(self, msg_type, topic, qos)
@@ -86,7 +106,7 @@ class NdNode(Node):
         if not path:
             return
         payload = {"node": self.get_name(), "exit_code": self.exit_code,
-                   "published": dict(self.published), **self.statistics()}
+                   "published": dict(self.published), **self.timing(), **self.statistics()}
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(json.dumps(payload, indent=2, default=float))
 

@@ -72,6 +72,10 @@ class ControlNode(NdNode):
             self._answer(inputs["state"], inputs["reference"])
 
     def _answer(self, state: JointSample, reference: JointReference) -> None:
+        with self.timed():
+            self._compute_and_publish(state, reference)
+
+    def _compute_and_publish(self, state: JointSample, reference: JointReference) -> None:
         q = self.index.reorder(state.names, state.position)
         qdot = self.index.reorder(state.names, state.velocity)
         q_d = self.index.reorder(reference.names, reference.position)

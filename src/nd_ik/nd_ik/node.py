@@ -42,7 +42,9 @@ PARAMS = (
     Param("task.*.rows", ["x", "y", "rz"], "rows of the task: a subset of x, y, z, rx, ry, rz"),
     Param("solver", "clik", "clik: closed-loop IK; via_points: chapter-5 via-point planner",
           choices=("clik", "via_points")),
-    Param("markers.period_ticks", 20, "publish /nd/markers every this many ticks; 0 = never", minimum=0),
+    Param("rate_divisor", 1, "solve every n-th tick; in between the joint reference is extrapolated at constant "
+          "acceleration and diagnostics are not published", minimum=1),
+    Param("markers.period_ticks", 20, "publish /nd/markers every this many solved ticks; 0 = never", minimum=0),
     *IK_PARAMS,
 )
 
@@ -84,7 +86,10 @@ class IkNode(NdNode):
         self.cache = ReplyCache()
         self.previous: TaskReference | None = None
         self.latest_reference: TaskReference | None = None
+        self.last_result: JointReference | None = None
+        self.rate_divisor = params["rate_divisor"]
         self.ticks = 0
+        self.solved_ticks = 0
         self.joint_reference_pub = self.counted_publisher(JointTrajectory, "/nd_ik/joint_reference")
         self.task_state_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_ik/task_state")
         self.condition_pub = self.counted_publisher(Float64, "/nd_ik/condition_number")
@@ -122,6 +127,14 @@ class IkNode(NdNode):
 
     # -- the step -------------------------------------------------------------------------------
     def _answer(self, reference: TaskReference, state: JointSample) -> None:
+        with self.timed():
+            self._compute_and_publish(reference, state)
+
+    def _compute_and_publish(self, reference: TaskReference, state: JointSample) -> None:
+        self.ticks += 1
+        if self.last_result is not None and (self.ticks - 1) % self.rate_divisor:
+            self._publish_extrapolated(reference.stamp_ns)
+            return
         q_measured = self.index.reorder(state.names, state.position)
         qdot_measured = self.index.reorder(state.names, state.velocity)
         t_s = seconds(reference.stamp_ns)
@@ -133,10 +146,11 @@ class IkNode(NdNode):
                 return
             result = self.solver.advance(self.previous, reference, t_s, dt_s)
         self.previous = reference
-        self.ticks += 1
+        self.solved_ticks += 1
         stamp = from_ns(reference.stamp_ns)
         joint_reference = JointReference(reference.stamp_ns, self.robot.joint_names, result.q, result.qdot,
                                          result.qddot)
+        self.last_result = joint_reference
         measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         diagnostics = result.diagnostics
         self.cache.start(reference.stamp_ns)
@@ -147,8 +161,17 @@ class IkNode(NdNode):
         self.cache.send(self.residual_pub.publish, Float64(data=float(diagnostics.get("mzn_residual", 0.0))))
         self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics["task_error"])))
         period = self.params["markers.period_ticks"]
-        if period and (self.ticks - 1) % period == 0:
+        if period and (self.solved_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
+
+    def _publish_extrapolated(self, stamp_ns: int) -> None:
+        """Between solves: q_d + q_d' h + q_d'' h^2 / 2, q_d' + q_d'' h (h = time since the solve)."""
+        last = self.last_result
+        h = seconds(stamp_ns - last.stamp_ns)
+        extrapolated = JointReference(stamp_ns, last.names, last.position + h * last.velocity + 0.5 * h * h * last.acceleration,
+                                      last.velocity + h * last.acceleration, last.acceleration)
+        self.cache.start(stamp_ns)
+        self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(extrapolated, self.base_frame))
 
     def _markers(self, stamp, reference: TaskReference, measured) -> MarkerArray:
         """Desired task points as blue cubes, actual ones as green spheres (thesis fig. 8.8)."""
@@ -172,7 +195,8 @@ class IkNode(NdNode):
         return markers
 
     def statistics(self) -> dict:
-        return {"solver": self.params["solver"], "ticks": self.ticks, **self.solver.statistics()}
+        return {"solver": self.params["solver"], "ticks": self.ticks, "solved_ticks": self.solved_ticks,
+                **self.solver.statistics()}
 
 
 NODE_CLASS = IkNode

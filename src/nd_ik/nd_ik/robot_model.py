@@ -63,6 +63,7 @@ class RobotModel:
         self.effort_limit = self.model.effortLimit[self.v_index].copy()
         self.velocity_limit = self.model.velocityLimit[self.v_index].copy()
         self._neutral = pin.neutral(self.model)
+        self._fixed_frames: dict[str, bool] = {}
         self._frame_ids: dict[str, int] = {}
 
     @property
@@ -82,6 +83,13 @@ class RobotModel:
             raise ModelError("unknown frame", frame=name, known=known)
         self._frame_ids[name] = self.model.getFrameId(name)
         return self._frame_ids[name]
+
+    def is_fixed_frame(self, name: str) -> bool:
+        """True for a frame rigidly attached to the world (no joint between them)."""
+        fixed = self._fixed_frames.get(name)
+        if fixed is None:
+            fixed = self._fixed_frames[name] = self.model.frames[self.frame_id(name)].parentJoint == 0
+        return fixed
 
     def full_q(self, q_joints: np.ndarray, base_pose: pin.SE3 | None = None) -> np.ndarray:
         """Pinocchio configuration vector from the actuated joint positions (and base pose)."""
@@ -183,9 +191,12 @@ class Configuration:
                                 base_frame: str) -> np.ndarray:
         """3 x n Jacobian of a point's coordinates in ``base_frame``.
 
-        d/dt R_b^T (p - p_b) = R_b^T (v_p - v_b + (p - p_b) x w_b).
+        d/dt R_b^T (p - p_b) = R_b^T (v_p - v_b + (p - p_b) x w_b); v_b = w_b = 0 for a base frame
+        fixed to the world (the arm's base_link).
         """
         base = self.frame_pose(base_frame)
+        if self.robot.is_fixed_frame(base_frame):
+            return base.rotation.T @ point_jacobian
         jac_base = self.frame_jacobian(base_frame)
         offset = np.asarray(point_world) - base.translation
         return base.rotation.T @ (point_jacobian - jac_base[:3] + skew(offset) @ jac_base[3:])
@@ -196,6 +207,9 @@ class Configuration:
         pose = self.frame_pose(frame)
         jac = self.frame_jacobian(frame)
         linear = self.relative_point_jacobian(pose.translation, jac[:3], base_frame)
-        base = self.frame_pose(base_frame)
-        angular = base.rotation.T @ (jac[3:] - self.frame_jacobian(base_frame)[3:])
+        rotation_t = self.frame_pose(base_frame).rotation.T
+        if self.robot.is_fixed_frame(base_frame):
+            angular = rotation_t @ jac[3:]
+        else:
+            angular = rotation_t @ (jac[3:] - self.frame_jacobian(base_frame)[3:])
         return np.vstack([linear, angular])

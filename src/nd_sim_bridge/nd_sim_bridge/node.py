@@ -31,6 +31,7 @@ from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_sim_bridge.commands import CommandValidator, Rejection
 from nd_sim_bridge.robots import resolve_urdf
+from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
 
 EXIT_TIMEOUT = 3
@@ -57,6 +58,11 @@ PARAMS = (
     Param("harness.lower_by_m", 0.0, "how far the harness lowers the base", minimum=0.0),
     Param("harness.release_time_s", 2.0, "when the harness lets go", minimum=0.0),
     Param("harness.max_force_n", 5000.0, "harness constraint force limit", minimum=0.0),
+    Param("plant.mass_scale", 1.0, "model uncertainty: the simulated links' masses and inertias times this",
+          minimum=0.01),
+    Param("plant.payload_kg", 0.0, "model uncertainty: an unmodelled payload (solid sphere) on plant.payload_link",
+          minimum=0.0),
+    Param("plant.payload_link", "ee_link", "link that carries the payload"),
     Param("plant.viscous_friction_n_m_s", 0.0, "joint viscous friction of the simulated plant only", minimum=0.0),
     Param("plant.coulomb_friction_n_m", 0.0, "joint Coulomb friction of the simulated plant only", minimum=0.0),
     Param("run.duration_s", 0.0, "stop after this much simulated time; 0 = run until stopped", minimum=0.0),
@@ -95,9 +101,12 @@ class SimBridge(NdNode):
         self.tick_ns = round(self.dt_s * 1e9) * self.period_steps
         self.world: SimWorld | None = None
         joint_names: tuple[str, ...] = ()
+        self._temporary_urdf: Path | None = None
         if params["robot.urdf"]:
             self.world = SimWorld(self._world_spec())
             joint_names = self.world.joint_names
+            if self._temporary_urdf is not None:
+                self._temporary_urdf.unlink(missing_ok=True)  # PyBullet has read it
         self.validator = CommandValidator(joint_names)
         self.tick = 0
         self.last_command = np.zeros(len(joint_names))
@@ -150,8 +159,16 @@ class SimBridge(NdNode):
         initial = joint_map(_names(params["robot.initial_joint_names"]),
                             params["robot.initial_positions"] if _names(params["robot.initial_joint_names"]) else [],
                             "robot.initial_joint_names / robot.initial_positions")
+        urdf = resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")
+        if params["plant.mass_scale"] != 1.0 or params["plant.payload_kg"] > 0.0:
+            # the simulated plant differs from the URDF the other nodes model (friction: see FrictionSpec)
+            perturbation = PlantPerturbation(mass_scale=params["plant.mass_scale"], payload_kg=params["plant.payload_kg"],
+                                             payload_link=params["plant.payload_link"], damping_n_m_s=0.0,
+                                             friction_n_m=0.0)
+            urdf = self._temporary_urdf = write_perturbed_urdf(urdf, perturbation)
+            self.get_logger().info(f"plant differs from the model: {perturbation}")
         return WorldSpec(
-            urdf_path=str(resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")),
+            urdf_path=str(urdf),
             fixed_base=params["robot.fixed_base"],
             time_step_s=self.dt_s,
             gravity_m_s2=tuple(params["physics.gravity_m_s2"]),
@@ -230,6 +247,10 @@ class SimBridge(NdNode):
     # -- stepping -----------------------------------------------------------------------------
     def _advance(self, efforts: np.ndarray | None) -> None:
         """Apply ``efforts`` for one control period, step the physics, move to the next tick."""
+        with self.timed():
+            self._step_and_publish(efforts)
+
+    def _step_and_publish(self, efforts: np.ndarray | None) -> None:
         start = time.monotonic()
         if self.first_step_wall is None:
             self.first_step_wall = start

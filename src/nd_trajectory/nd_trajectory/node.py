@@ -101,14 +101,15 @@ class TrajectoryNode(NdNode):
                 self.reference_pub.publish(self.reference_msg)
                 self.dnn_pub.publish(self.diagnostics_msg)
             return
-        if self.last_stamp is None:
-            output = self.source.start(seconds(stamp))
-        else:
-            output = self.source.advance(seconds(stamp - self.last_stamp))
-        self.last_stamp = stamp
-        reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
-        self.reference_msg = task_reference_to_msg(reference)
-        self.diagnostics_msg = self._diagnostics(output)
+        with self.timed():
+            if self.last_stamp is None:
+                output = self.source.start(seconds(stamp))
+            else:
+                output = self.source.advance(seconds(stamp - self.last_stamp))
+            self.last_stamp = stamp
+            reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
+            self.reference_msg = task_reference_to_msg(reference)
+            self.diagnostics_msg = self._diagnostics(output)
         self.reference_pub.publish(self.reference_msg)
         self.dnn_pub.publish(self.diagnostics_msg)
 

@@ -22,10 +22,13 @@ class FrameTask(Task):
     def __init__(self, name: str, frame: str, base_frame: str, rows: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")) -> None:
         super().__init__(name, base_frame, rows)
         self.frame = frame
+        self._has_rotation_rows = any(r.startswith("r") for r in rows)
 
     def compute_error(self, configuration: Configuration, target: TaskSample) -> np.ndarray:
         pose = configuration.relative_pose(self.frame, self.base_frame)
         position_error = target.position - pose.translation
+        if not self._has_rotation_rows:
+            return self.select(np.concatenate([position_error, np.zeros(3)]))
         rotation_error = pin.log3(matrix_from_quaternion(target.quaternion_xyzw) @ pose.rotation.T)
         return self.select(np.concatenate([position_error, rotation_error]))
 

@@ -8,8 +8,8 @@ import pytest
 
 import nd_sim_bridge
 from nd_control.arm_model import three_link_arm
-from nd_control.urdf_perturb import PlantPerturbation, UrdfPerturbError, write_perturbed_urdf
 from nd_ik.robot_model import RobotModel
+from nd_sim_bridge.urdf_perturb import PlantPerturbation, UrdfPerturbError, write_perturbed_urdf
 
 URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
 
