@@ -60,7 +60,8 @@ def float64(v):
 @pytest.fixture
 def arm_bag(tmp_path):
     """20 ticks (1 ms): task error 0.03 m along x, joint error (0.01, -0.02) rad, orientation 10 deg;
-    ticks 5 and 12 re-sent (duplicate stamps) with different content that must be ignored."""
+    ticks 5 and 12 re-sent: stamped messages with other content (the first one counts), the
+    unstamped diagnostic with the same bytes (dropped); one extra diagnostic at the last tick."""
     writer = BagWriter(tmp_path / "bag", custom_data={"nd.log_time_offset_ns": str(OFFSET)})
     ch = {topic: writer.add_topic(topic, type_name) for topic, type_name in (
         ("/joint_states", "sensor_msgs/msg/JointState"), ("/nd_ik/joint_reference", "trajectory_msgs/msg/JointTrajectory"),
@@ -77,7 +78,9 @@ def arm_bag(tmp_path):
             writer.write(ch["/nd_trajectory/reference"], task_message(k, 0.5 + 0.01 * k, 0.2, preview=True), OFFSET + k * MS)
             writer.write(ch["/nd_ik/task_state"], task_message(k, 0.53 + 0.01 * k + junk, 0.2, yaw=math.radians(10)),
                          OFFSET + k * MS)
-            writer.write(ch["/nd_ik/condition_number"], float64(10.0 + k + junk), OFFSET + k * MS)
+            writer.write(ch["/nd_ik/condition_number"], float64(10.0 + k), OFFSET + k * MS)  # cached answer: same bytes
+    # a different diagnostic that the next /clock overtook: same log time, other bytes, kept
+    writer.write(ch["/nd_ik/condition_number"], float64(99.0), OFFSET + 19 * MS)
     writer.close()
     return tmp_path / "bag"
 
@@ -88,7 +91,7 @@ def test_series_are_deduplicated_and_timed_by_stamp(arm_bag):
                                                       "/nd_ik/task_state", "/nd_ik/condition_number")}
     assert data.joint_states.t.tolist() == pytest.approx([k * 1e-3 for k in range(20)])
     assert data.joint_states.names == ["j1", "j2"]
-    assert data.scalar("/nd_ik/condition_number").value.tolist() == [10.0 + k for k in range(20)]
+    assert data.scalar("/nd_ik/condition_number").value.tolist() == [10.0 + k for k in range(20)] + [99.0]
     assert data.task_desired.position[:, 0, 0].tolist() == pytest.approx([0.5 + 0.01 * k for k in range(20)])  # points[0]
 
 
@@ -101,9 +104,9 @@ def test_metrics_equal_the_errors_put_in(arm_bag):
     assert joints["tracking_rms_rad"] == pytest.approx({"j1": 0.01, "j2": 0.02})
     assert joints["tracking_rms_rad_all"] == pytest.approx(math.sqrt((0.01**2 + 0.02**2) / 2))
     assert joints["max_abs_velocity_rad_s"] == pytest.approx({"j1": 0.5 * 19, "j2": 1.0})
-    assert result["condition_number"]["max"] == 29.0 and result["condition_number"]["median"] == pytest.approx(19.5)
+    assert result["condition_number"]["max"] == 99.0 and result["condition_number"]["median"] == pytest.approx(20.0)
     assert result["effort"]["max_abs_applied_nm"] == {"j1": 3.0, "j2": 4.0}
-    assert result["recording"]["duplicate_stamps"]["/joint_states"] == 2
+    assert result["recording"]["duplicates_dropped"]["/joint_states"] == 2
     assert "walking" not in result and result["mzn_residual"] is None
 
 

@@ -84,6 +84,7 @@ def test_graph_type_hash_matches_ours(joint_state_publisher):
     assert str(info.topic_type_hash) == msgdefs.type_description_hash("sensor_msgs/msg/JointState")
 
 
+@pytest.mark.slow
 def test_record_command_records_a_live_topic(joint_state_publisher, tmp_path):
     result = nd("record", LIVE, "-o", str(tmp_path / "rec"), "-d", "1.5", "--compression", "zstd")
     assert result.returncode == 0, result.stderr

@@ -52,10 +52,11 @@ def test_log_and_publish_times_follow_sim_time(recorded_run):
     assert [m.publish_time_ns for m in states] == [k * period_ns for k in range(recorded_run.ticks)]
     assert all(m.log_time_ns == offset + m.publish_time_ns for m in states)
     assert min(m.log_time_ns for m in reader.messages()) >= offset > 0
-    # unstamped diagnostics are timed by the latest /clock: never ahead of it, at most a few ticks behind
-    clock_ns = sorted(m.publish_time_ns for m in reader.messages(["/clock"]))
-    for m in reader.messages(["/nd_ik/condition_number"]):
-        assert 0 <= m.log_time_ns - offset <= clock_ns[-1]
+    # unstamped messages get the /clock published just before them: the generator publishes tick k's
+    # diagnostics after /clock k, so each one lands exactly on its tick
+    ticks = [k * period_ns for k in range(recorded_run.ticks)]
+    assert sorted(m.log_time_ns - offset for m in reader.messages(["/nd_ik/condition_number"])) == ticks
+    assert sorted(m.log_time_ns - offset for m in reader.messages(["/nd/markers"])) == ticks[::20]
 
 
 def test_both_third_party_readers_decode_every_message(recorded_run):

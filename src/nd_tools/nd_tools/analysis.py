@@ -1,10 +1,15 @@
 """A recording as numpy time series, per topic of DESIGN.md section 2 (what metrics and plots use).
 
 Times are simulation seconds: the header stamp for stamped messages; for the unstamped
-std_msgs/Float64 diagnostics the recorder's log time minus its offset (the latest /clock the
-recorder had received, see ``recorder_node``). Lock-step resends (the bridge re-sends state k when a
-message is lost, every node re-sends its cached answer) put a stamp twice on a topic: each series
-keeps the first message of every time and drops the repeats (``duplicates`` counts them).
+std_msgs/Float64 diagnostics the recorder's log time minus its offset, i.e. the sim time of the
+/clock published last before the diagnostic was (see ``recorder_node``). A node that publishes a
+diagnostic after its main output can be overtaken by the next /clock, so such a sample may carry
+the time of a later tick: its time is then late by a tick or a few.
+
+Lock-step resends (the bridge re-sends state k when a message is lost, every node re-sends its
+cached answer) put a stamp twice on a topic: each stamped series keeps the first message of every
+stamp, each unstamped one drops a message whose bytes repeat at the same log time
+(``duplicates`` counts what was dropped).
 
 Missing topics give ``None`` series; nothing here assumes a particular robot or scenario.
 """
@@ -244,9 +249,15 @@ def load_run(bag: str | Path) -> RunData:
     dedup = _Dedup()
     decode = _Decoder(reader)
     for message in reader.messages(wanted):
-        # The stamp (or log time) decides about a resend before anything is decoded.
-        key = stamp_ns_from_cdr(message.data) if message.topic in stamped else message.log_time_ns - offset
-        if dedup.first(message.topic, key):
+        # The stamp decides about a resend before anything is decoded; an unstamped message is a
+        # resend only if its bytes repeat at the same log time (see the module docstring).
+        if message.topic in stamped:
+            key = stamp_ns_from_cdr(message.data)
+            first = dedup.first(message.topic, key)
+        else:
+            key = message.log_time_ns - offset
+            first = dedup.first(message.topic, hash((key, message.data)))
+        if first:
             rows[message.topic].append((key * 1e-9, decode(message)))
     for topic in rows:
         rows[topic].sort(key=lambda row: row[0])

@@ -136,7 +136,7 @@ def walking_metrics(data: RunData, fall_height_m: float | None = None) -> dict[s
 
 def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
     result: dict[str, Any] = {"bag": str(data.path), "finished_cleanly": data.finished_cleanly,
-                              "messages": int(sum(data.counts.values())), "duplicate_stamps": dict(data.duplicates)}
+                              "messages": int(sum(data.counts.values())), "duplicates_dropped": dict(data.duplicates)}
     published: dict[str, int] = {}
     for node, node_stats in stats.items():
         if node == RECORDER or not isinstance(node_stats, Mapping):

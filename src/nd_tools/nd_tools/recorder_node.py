@@ -22,11 +22,19 @@ Lock-step protocol with the orchestrator and the bridge:
 
 Times written to the bag: with a ``/clock`` topic recorded ("sim" clock), log time = a fixed
 epoch offset (the wall-clock time the recorder started, ns) + the message's own header stamp for
-types that start with a std_msgs/Header (or the clock value for /clock), or + the latest /clock
-received for the other types; publish time = the header stamp where the
-type has one, else the log time. Without /clock ("wall" clock): log time = receive wall time. The
-offset and the clock kind are stored in the bag's ``custom_data`` (``nd.log_time_offset_ns``,
-``nd.clock``), so sim time = log time - offset.
+types that start with a std_msgs/Header (or the clock value for /clock); the unstamped types (the
+std_msgs/Float64 diagnostics, markers) get the sim time of the /clock that was the latest one
+*published* when they were published (matched by the DDS source timestamps, so it does not depend
+on the order in which the recorder happens to take messages of different topics). Publish time =
+the header stamp where the type has one, else the log time. Without /clock ("wall" clock): log
+time = the DDS receive time. The offset is stored in the bag's ``custom_data``
+(``nd.log_time_offset_ns``), so sim time = log time - offset.
+
+Data path: the subscriptions belong to a second node that no executor runs; the recorder takes
+their messages itself (``take_all``), with their DDS message info, polling while the graph is
+active. (The Jazzy EventsExecutor cannot pass message info to a callback, and under load it misses
+"new message" events, which left messages in a reader's queue.) The node itself runs on an
+EventsExecutor for its timers and publishers.
 
 On SIGINT/SIGTERM (or when the ROS context shuts down, or after ``duration_s``) the recorder keeps
 taking messages until the graph is quiet for ``drain_quiet_s``, then finalises the bag (summary,
@@ -36,6 +44,7 @@ stdout. After a SIGKILL the file is readable up to its last closed chunk (see ``
 
 from __future__ import annotations
 
+import bisect
 import faulthandler
 import re
 import signal
@@ -43,12 +52,15 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.event_handler import QoSSubscriptionEventType, SubscriptionEventCallbacks, UnsupportedEventTypeError
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -102,7 +114,21 @@ RECORDER_PARAMS = (
           minimum=0.0),
     Param("drain_quiet_s", 0.2, "at shutdown, keep taking messages until none arrived for this long", minimum=0.0),
     Param("drain_max_s", 2.0, "... but no longer than this", minimum=0.0),
+    Param("pending_timeout_s", 0.2, "an unstamped message waits at most this long (wall time) for the /clock "
+          "that tells its sim time", minimum=0.0),
 )
+
+def _ignore(_msg: Any) -> None:
+    """Callback of the data subscriptions, which no executor runs (take_all takes their data)."""
+
+
+@dataclass
+class _Entry:
+    topic: str
+    subscription: Any
+    handler: Any
+    lost_event: Any
+
 
 def _hidden(topic: str) -> bool:
     return any(part.startswith("_") for part in topic.split("/") if part)
@@ -131,12 +157,15 @@ class RecorderNode(NdNode):
                                 custom_data={"nd.log_time_offset_ns": str(self.log_time_offset_ns),
                                              "nd.recorder": "nd_tools.recorder_node"})
         self._sim_clock = False
-        self._sim_now_ns = 0
         self.received: Counter[str] = Counter()
         self.lost: Counter[str] = Counter()
         self._recorded_subs: dict[str, Any] = {}
-        self._callbacks: dict[str, Any] = {}
-        self.swept: Counter[str] = Counter()
+        self._entries: list[_Entry] = []
+        self._pending: list[tuple[int, float, int, bytes, int]] = []
+        self._clock_source_ns: list[int] = []
+        self._clock_stamp_ns: list[int] = []
+        self._data_node = Node(f"{NODE_NAME}_data", context=self.context, start_parameter_services=False,
+                               enable_rosout=False)
         self._skipped: set[str] = set()
         self._last_message_wall = time.monotonic()
         self._progress_stamp_ns: int | None = None
@@ -189,78 +218,123 @@ class RecorderNode(NdNode):
         publishers = self.get_publishers_info_by_topic(topic)
         if not publishers:
             return  # known from a subscriber only; subscribe once somebody offers it
+        offers = [record_from_rclpy(i.qos_profile) for i in publishers]
         try:
             msg_class = msgdefs.message_class(type_name)
-            channel_id = self.writer.add_topic(topic, type_name, [record_from_rclpy(i.qos_profile) for i in publishers])
+            channel_id = self.writer.add_topic(topic, type_name, offers)
         except BagError as error:
             self.get_logger().warning(f"not recording {topic}: {error}")
             self._skipped.add(topic)
             return
-        offers = [record_from_rclpy(i.qos_profile) for i in publishers]
         qos = request_for_offers(offers, self.params["queue_depth"], keep_all=self.params["queue_depth"] == 0)
-        stamped = msgdefs.has_leading_stamp(type_name)
         if topic == CLOCK_TOPIC:
             self._sim_clock = True
-        callback = self._make_callback(topic, channel_id, stamped)
-        events = SubscriptionEventCallbacks(message_lost=lambda info, t=topic: self._on_lost(t, info))
-        self._recorded_subs[topic] = self.create_subscription(msg_class, topic, callback, qos, raw=True,
-                                                              event_callbacks=events)
-        self._callbacks[topic] = callback
+        # The data node is in no executor: only take_all() takes its messages (with their info).
+        sub = self._data_node.create_subscription(msg_class, topic, _ignore, qos, raw=True,
+                                                  event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        lost_event = None
+        try:
+            with sub.handle:
+                lost_event = _rclpy.EventHandle(sub.handle, QoSSubscriptionEventType.RCL_SUBSCRIPTION_MESSAGE_LOST)
+        except UnsupportedEventTypeError:
+            self.get_logger().warning(f"the RMW does not report lost messages on {topic}")
+        self._recorded_subs[topic] = sub
+        self._entries.append(_Entry(topic, sub, self._make_handler(topic, channel_id, msgdefs.has_leading_stamp(type_name)),
+                                    lost_event))
         self.get_logger().debug(f"recording {topic} [{type_name}]")
 
-    def _make_callback(self, topic: str, channel_id: int, stamped: bool):
+    def _make_handler(self, topic: str, channel_id: int, stamped: bool):
         write = self.writer.write
         received = self.received
+        pending = self._pending
         offset = self.log_time_offset_ns
         is_clock = topic == CLOCK_TOPIC
         is_progress = topic == self.params["progress_stamp_topic"]
 
-        def on_message(data: bytes) -> None:
+        def on_message(data: bytes, info: dict) -> None:
             count = received[topic] + 1
             received[topic] = count
-            stamp = stamp_ns_from_cdr(data) if stamped else 0
-            if self._sim_clock:
+            sequence = info.get("publication_sequence_number") or count
+            if not self._sim_clock:
+                now = info.get("received_timestamp") or time.time_ns()
+                write(channel_id, data, now, stamp_ns_from_cdr(data) if stamped else now, sequence)
+            elif stamped:
+                stamp = stamp_ns_from_cdr(data)
                 if is_clock:
-                    self._sim_now_ns = stamp
-                if stamped:
-                    write(channel_id, data, offset + stamp, stamp, count)
-                else:
-                    write(channel_id, data, offset + self._sim_now_ns, None, count)
+                    self._clock_source_ns.append(info.get("source_timestamp") or time.time_ns())
+                    self._clock_stamp_ns.append(stamp)
+                write(channel_id, data, offset + stamp, stamp, sequence)
+                if is_progress:
+                    self._progress_stamp_ns = stamp
+                    self._progress_pending += 1
+                    if (self._progress_pending >= self.params["progress_every_n"]
+                            or time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]):
+                        self.publish_progress()
             else:
-                now = time.time_ns()
-                write(channel_id, data, now, stamp if stamped else now, count)
-            self._last_message_wall = time.monotonic()
-            if is_progress and stamped:
-                self._progress_stamp_ns = stamp
-                self._progress_pending += 1
-                if (self._progress_pending >= self.params["progress_every_n"]
-                        or self._last_message_wall - self._progress_last_wall >= self.params["progress_period_s"]):
-                    self.publish_progress()
+                # timed by the /clock that was current when it was published (see resolve_pending)
+                pending.append((info.get("source_timestamp") or time.time_ns(), time.monotonic(), channel_id, data,
+                                sequence))
 
         return on_message
 
-    def sweep(self) -> int:
-        """Take whatever the subscriptions still hold. The Jazzy EventsExecutor can miss a "new
-        message" event (a burst arriving while it is busy), which would leave messages in a reader's
-        queue until the next one arrives; this hands them to the recorder. Returns how many."""
+    def take_all(self) -> int:
+        """Take every message the subscriptions hold (in topic order) and record it."""
         taken = 0
-        for topic, sub in list(self._recorded_subs.items()):
-            callback = self._callbacks[topic]
+        for entry in self._entries:
+            sub = entry.subscription
             while True:
                 try:
                     with sub.handle:
                         result = sub.handle.take_message(sub.msg_type, True)
-                except Exception:  # destroyed during shutdown
+                except Exception:  # the subscription is being destroyed at shutdown
                     break
                 if result is None:
                     break
-                callback(result[0])
+                entry.handler(result[0], result[1] or {})
                 taken += 1
-                self.swept[topic] += 1
+        if taken:
+            self._last_message_wall = time.monotonic()
+        if self._pending:
+            self.resolve_pending()
         return taken
 
+    def resolve_pending(self, force: bool = False) -> None:
+        """Write the unstamped messages whose /clock is known: a message published at source time s
+        belongs to the latest /clock published at or before s. It is known once a later /clock was
+        taken (one writer's messages arrive in order), after ``pending_timeout_s``, or at shutdown."""
+        if not self._pending:
+            return
+        clocks = self._clock_source_ns
+        latest = clocks[-1] if clocks else None
+        now = time.monotonic()
+        timeout = self.params["pending_timeout_s"]
+        keep = []
+        for item in self._pending:
+            source_ns, taken_at, channel_id, data, sequence = item
+            if force or (latest is not None and source_ns < latest) or now - taken_at >= timeout:
+                index = bisect.bisect_right(clocks, source_ns) - 1
+                sim_ns = self._clock_stamp_ns[index] if index >= 0 else 0
+                self.writer.write(channel_id, data, self.log_time_offset_ns + sim_ns, None, sequence)
+            else:
+                keep.append(item)
+        self._pending[:] = keep
+        if len(clocks) > 20000:  # nothing pending is that old
+            del clocks[:10000]
+            del self._clock_stamp_ns[:10000]
+
+    def poll_lost(self) -> None:
+        for entry in self._entries:
+            if entry.lost_event is None:
+                continue
+            try:
+                with entry.lost_event:
+                    status = entry.lost_event.take_event()
+            except Exception:
+                continue
+            self._on_lost(entry.topic, status)
+
     def _on_lost(self, topic: str, info: Any) -> None:
-        change = int(getattr(info, "total_count_change", 0))
+        change = int(getattr(info, "total_count_change", 0) or 0)
         if change:
             self.lost[topic] += change
             self.get_logger().warning(f"DDS reports {change} message(s) lost on {topic}")
@@ -323,7 +397,8 @@ class RecorderNode(NdNode):
         self._progress_last_wall = time.monotonic()
 
     def _housekeeping(self) -> None:
-        self.sweep()
+        self.poll_lost()
+        self.resolve_pending()
         self.writer.flush_if_due()
         if self._progress_pending and time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]:
             self.publish_progress()
@@ -339,7 +414,10 @@ class RecorderNode(NdNode):
 
     def on_shutdown(self) -> None:
         if self.summary is None and not self.writer.closed:
+            self.resolve_pending(force=True)
+            self.poll_lost()
             self.summary = self.writer.close()
+        self._data_node.destroy_node()
 
     def statistics(self) -> dict[str, Any]:
         recorded = self.writer.counts()
@@ -350,7 +428,6 @@ class RecorderNode(NdNode):
             "recorded": recorded,
             "lost": {topic: int(self.lost.get(topic, 0)) for topic in recorded},
             "lost_total": int(sum(self.lost.values())),
-            "taken_by_sweep": dict(self.swept),
             "message_count": int(sum(recorded.values())),
             "clock": "sim" if self._sim_clock else "wall",
             "log_time_offset_ns": self.log_time_offset_ns,
@@ -419,7 +496,7 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
         executor = EventsExecutor(context=context)
         executor.add_node(node)
         while context.ok() and not node.finished and not stop.requested:
-            executor.spin_once(timeout_sec=0.05)
+            _step(executor, node)
         _drain(executor, node, context)
         node.publish_progress()
     except NdError as error:
@@ -445,13 +522,23 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
     return exit_code
 
 
+def _step(executor: Any, node: RecorderNode) -> None:
+    """Take the data, then serve timers (discovery, progress, housekeeping). The data readers are
+    polled: 0.5 ms apart while messages flow, up to 5 ms apart when the graph has been idle for a
+    second (the Jazzy EventsExecutor cannot deliver message info, and misses events under load)."""
+    if node.take_all():
+        executor.spin_once(timeout_sec=0.0)
+    else:
+        executor.spin_once(timeout_sec=0.0005 if node.quiet_for_s < 1.0 else 0.005)
+
+
 def _drain(executor: Any, node: RecorderNode, context: rclpy.Context) -> None:
     """Take what is still queued after a stop request, until quiet (bounded)."""
     quiet_s = node.params["drain_quiet_s"]
     deadline = time.monotonic() + node.params["drain_max_s"]
     while context.ok() and node.quiet_for_s < quiet_s and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.01)
-    node.sweep()
+        _step(executor, node)
+    node.take_all()
 
 
 def main() -> None:
