@@ -31,8 +31,8 @@ time = the DDS receive time. The offset is stored in the bag's ``custom_data``
 (``nd.log_time_offset_ns``), so sim time = log time - offset.
 
 Data path: the subscriptions belong to a second node that no executor runs; the recorder takes
-their messages itself (``take_all``), with their DDS message info, polling while the graph is
-active. (The Jazzy EventsExecutor cannot pass message info to a callback, and under load it misses
+their messages itself (``take_all``), with their DDS message info, and waits for more in an rcl
+wait set on them. (The Jazzy EventsExecutor cannot pass message info to a callback, and under load it misses
 "new message" events, which left messages in a reader's queue.) The node itself runs on an
 EventsExecutor for its timers and publishers.
 
@@ -48,6 +48,7 @@ import bisect
 import faulthandler
 import re
 import signal
+import struct
 import sys
 import time
 from collections import Counter
@@ -114,9 +115,14 @@ RECORDER_PARAMS = (
           minimum=0.0),
     Param("drain_quiet_s", 0.2, "at shutdown, keep taking messages until none arrived for this long", minimum=0.0),
     Param("drain_max_s", 2.0, "... but no longer than this", minimum=0.0),
+    Param("batch_s", 0.001, "after a wake-up, wait this long for more messages before taking them (fewer "
+          "wake-ups; keep it well below the bridge's recorder window)", minimum=0.0),
     Param("pending_timeout_s", 0.2, "an unstamped message waits at most this long (wall time) for the /clock "
           "that tells its sim time", minimum=0.0),
 )
+
+_CLOCK_CDR = struct.Struct("<BBBBiI")
+
 
 def _ignore(_msg: Any) -> None:
     """Callback of the data subscriptions, which no executor runs (take_all takes their data)."""
@@ -161,6 +167,9 @@ class RecorderNode(NdNode):
         self.lost: Counter[str] = Counter()
         self._recorded_subs: dict[str, Any] = {}
         self._entries: list[_Entry] = []
+        self._wait_set: Any = None
+        self.last_spin = 0.0
+        self._wait_set_size = 0
         self._pending: list[tuple[int, float, int, bytes, int]] = []
         self._clock_source_ns: list[int] = []
         self._clock_stamp_ns: list[int] = []
@@ -277,6 +286,20 @@ class RecorderNode(NdNode):
 
         return on_message
 
+    def wait_for_data(self, timeout_s: float) -> None:
+        """Block until a data subscription has a message, or ``timeout_s``."""
+        if not self._entries:
+            time.sleep(timeout_s)
+            return
+        if self._wait_set is None or self._wait_set_size != len(self._entries):
+            self._wait_set = _rclpy.WaitSet(len(self._entries), 0, 0, 0, 0, 0, self.context.handle)
+            self._wait_set_size = len(self._entries)
+        wait_set = self._wait_set
+        wait_set.clear_entities()
+        for entry in self._entries:  # subscriptions are only destroyed after the loop has ended
+            wait_set.add_subscription(entry.subscription.handle)
+        wait_set.wait(int(timeout_s * 1e9))
+
     def take_all(self) -> int:
         """Take every message the subscriptions hold (in topic order) and record it."""
         taken = 0
@@ -388,10 +411,9 @@ class RecorderNode(NdNode):
         if self._progress_stamp_ns is None or self._progress_stamp_ns == self._progress_sent_ns:
             return
         sec, nanosec = divmod(self._progress_stamp_ns, 1_000_000_000)
-        msg = Clock()
-        msg.clock.sec = sec
-        msg.clock.nanosec = nanosec
-        self._progress_pub.publish(msg)
+        # rosgraph_msgs/Clock serialized by hand (CDR little endian: header, int32 sec, uint32 nanosec):
+        # half the CPU of publishing a message object
+        self._progress_pub.publish(_CLOCK_CDR.pack(0, 1, 0, 0, sec, nanosec))
         self._progress_sent_ns = self._progress_stamp_ns
         self._progress_pending = 0
         self._progress_last_wall = time.monotonic()
@@ -523,13 +545,16 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
 
 
 def _step(executor: Any, node: RecorderNode) -> None:
-    """Take the data, then serve timers (discovery, progress, housekeeping). The data readers are
-    polled: 0.5 ms apart while messages flow, up to 5 ms apart when the graph has been idle for a
-    second (the Jazzy EventsExecutor cannot deliver message info, and misses events under load)."""
-    if node.take_all():
+    """Take the data, then serve the node's timers (discovery, progress, housekeeping). With nothing
+    to take, block in an rcl wait set on the data subscriptions (at most 10 ms, so the timers stay
+    on time): no CPU while the graph is idle, an immediate wake-up when a message arrives."""
+    if not node.take_all():
+        node.wait_for_data(0.01)
+        time.sleep(node.params["batch_s"])  # let the rest of the tick arrive: one wake-up per tick, not per message
+    now = time.monotonic()
+    if now - node.last_spin >= 0.005:  # the node's timers run every 50 ms or slower
+        node.last_spin = now
         executor.spin_once(timeout_sec=0.0)
-    else:
-        executor.spin_once(timeout_sec=0.0005 if node.quiet_for_s < 1.0 else 0.005)
 
 
 def _drain(executor: Any, node: RecorderNode, context: rclpy.Context) -> None:
