@@ -117,7 +117,7 @@ RECORDER_PARAMS = (
     Param("drain_max_s", 2.0, "... but no longer than this", minimum=0.0),
     Param("batch_s", 0.001, "after a wake-up, wait this long for more messages before taking them (fewer "
           "wake-ups; keep it well below the bridge's recorder window)", minimum=0.0),
-    Param("pending_timeout_s", 0.2, "an unstamped message waits at most this long (wall time) for the /clock "
+    Param("pending_timeout_s", 1.0, "an unstamped message waits at most this long (wall time) for the /clock "
           "that tells its sim time", minimum=0.0),
 )
 
