@@ -57,6 +57,9 @@ CONTROL_PARAMS: tuple[Param, ...] = (
     Param("pd.kd", [50.0], "PD derivative gain per joint (N m s/rad); K_v for the NAC baseline",
           check=_positive_items),
     Param("pd.gravity_compensation", False, "add g(q) from the robot model to the PD law"),
+    Param("pd.gravity_model", "fixed_base", "fixed_base: g(q) of the model; load_shared: humanoid double support, "
+          "the weight shared between the feet (nd_control.load_sharing)", choices=("fixed_base", "load_shared")),
+    Param("pd.load_ramp_s", 0.3, "load_shared: the feet take the weight over this time once both touch", minimum=0.0),
     Param("computed_torque.kp", [100.0], "computed-torque K_p per joint (1/s^2)", check=_non_negative_items),
     Param("computed_torque.kd", [20.0], "computed-torque K_d per joint (1/s)", check=_positive_items),
     Param("computed_torque.model_urdf", "", "URDF of the controller's model; empty: the node's robot model"),
@@ -152,7 +155,12 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
     if kind == "pd":
         gravity = None
         if _value(snapshot, "pd.gravity_compensation"):
-            gravity = JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
+            if _value(snapshot, "pd.gravity_model") == "load_shared":
+                from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity
+
+                gravity = ContactRampedGravity(LoadSharedGravity(robot_model, joint_names), _value(snapshot, "pd.load_ramp_s"))
+            else:
+                gravity = JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
         return PDController(joint_names, limits, _gains(snapshot, "pd.kp", n), _gains(snapshot, "pd.kd", n), gravity)
     if kind == "computed_torque":
         model = robot_model

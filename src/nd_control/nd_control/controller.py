@@ -85,6 +85,11 @@ class Controller(ABC):
         self._error_norm = 0.0
         self._filtered_error_norm = 0.0
 
+    uses_contacts = False
+
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:  # noqa: B027 - optional hook
+        """Which contact links touch the ground (from the simulator); most controllers ignore it."""
+
     @property
     def n_joints(self) -> int:
         return len(self.joint_names)

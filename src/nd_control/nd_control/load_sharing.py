@@ -23,7 +23,7 @@ joint angles. ``gravity_torques(q, base_rotation=R)`` uses a measured base orien
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -175,3 +175,27 @@ class PdLoadSharedGravityController:
         over = np.abs(tau) > self.torque_limits_n_m
         self.saturations += int(over.sum())
         return np.clip(tau, -self.torque_limits_n_m, self.torque_limits_n_m)
+
+
+class ContactRampedGravity:
+    """Load-shared gravity for a harness start: the feet's share of the weight (the support
+    fraction) ramps from 0 to 1 over ``ramp_s`` once every foot touches the ground, so the legs
+    hang while the harness holds the pelvis and the release transfers almost no load."""
+
+    def __init__(self, gravity: LoadSharedGravity, ramp_s: float = 0.3) -> None:
+        if ramp_s < 0:
+            raise LoadSharingError("the load ramp must be >= 0 s", ramp_s=ramp_s)
+        self.gravity = gravity
+        self.joint_names = gravity.joint_names
+        self.ramp_s = float(ramp_s)
+        self.touchdown_s: float | None = None
+        self.support_fraction = 0.0
+
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None:
+        if self.touchdown_s is None and in_contact and all(in_contact.values()):
+            self.touchdown_s = t_s
+        if self.touchdown_s is not None:
+            self.support_fraction = 1.0 if self.ramp_s == 0 else min(1.0, (t_s - self.touchdown_s) / self.ramp_s)
+
+    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
+        return self.gravity.gravity_torques(q, None, self.support_fraction)

@@ -18,7 +18,7 @@ from nd_common.node import NdNode, main_for
 from nd_common.params import Param
 from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample
-from nd_common.stamps import from_ns, seconds
+from nd_common.stamps import from_ns, seconds, to_ns
 from nd_control.config import CONTROL_PARAMS, make_controller
 from nd_ik.robot_model import RobotModel
 from nd_sim_bridge.robots import resolve_urdf
@@ -39,7 +39,8 @@ class ControlNode(NdNode):
         self.robot = RobotModel(urdf, floating_base=self.params["robot.floating_base"], joint_names=names)
         self.controller = make_controller(self.params, self.robot, self.robot.joint_names)
         self.index = JointIndex(self.controller.joint_names)
-        self.join = StampJoin(["state", "reference"])
+        inputs = ["state", "reference"] + (["contacts"] if self.controller.uses_contacts else [])
+        self.join = StampJoin(inputs)
         self.cache = ReplyCache()
         self.latest_reference: JointReference | None = None
         self.command_pub = self.counted_publisher(JointState, "/joint_commands")
@@ -47,12 +48,17 @@ class ControlNode(NdNode):
         self.weight_norm_pub = self.counted_publisher(Float64, "/nd_control/weight_norm")
         self.create_subscription(JointState, "/joint_states", self._on_state, DATA_QOS)
         self.create_subscription(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS)
+        self.latest_contacts: dict[str, bool] = {}
+        if self.controller.uses_contacts:
+            self.create_subscription(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
         self.get_logger().info(f"{type(self.controller).__name__} on {len(self.controller.joint_names)} joints")
 
     def _on_state(self, msg: JointState) -> None:
         sample = joint_state_to_sample(msg)
         if not self.lockstep:
             if self.latest_reference is not None:
+                if self.controller.uses_contacts:
+                    self.controller.update_contacts(seconds(sample.stamp_ns), self.latest_contacts)
                 self._answer(sample, self.latest_reference)
             return
         self._offer("state", sample.stamp_ns, sample)
@@ -63,12 +69,21 @@ class ControlNode(NdNode):
         if self.lockstep:
             self._offer("reference", reference.stamp_ns, reference)
 
+    def _on_contacts(self, msg: JointState) -> None:
+        # /nd_sim/contacts: name = link, position = 1.0 in contact (see nd_sim_bridge.node)
+        contacts = {name: value > 0.5 for name, value in zip(msg.name, msg.position, strict=True)}
+        self.latest_contacts = contacts
+        if self.lockstep:
+            self._offer("contacts", to_ns(msg.header.stamp), contacts)
+
     def _offer(self, name: str, stamp_ns: int, value) -> None:
         verdict = self.join.offer(name, stamp_ns, value)
         if verdict == "repeat":
             self.cache.replay()
         elif verdict == "ready":
             inputs = self.join.take(stamp_ns)
+            if "contacts" in inputs:
+                self.controller.update_contacts(seconds(stamp_ns), inputs["contacts"])
             self._answer(inputs["state"], inputs["reference"])
 
     def _answer(self, state: JointSample, reference: JointReference) -> None:

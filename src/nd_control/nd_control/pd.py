@@ -25,6 +25,11 @@ class PDController(Controller):
         if np.any(self.kp < 0) or np.any(self.kd <= 0):
             raise ControlError("PD gains: kp must be >= 0 and kd > 0", kp=self.kp.tolist(), kd=self.kd.tolist())
         self.gravity_model = gravity_model
+        self.uses_contacts = hasattr(gravity_model, "update_contacts")
+
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
+        if self.uses_contacts:
+            self.gravity_model.update_contacts(t_s, in_contact)
 
     @classmethod
     def from_filtered_error_gains(cls, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, kv, lam,

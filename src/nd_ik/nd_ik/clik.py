@@ -39,7 +39,6 @@ from nd_ik.inverses import (
     InverseProvider,
     PseudoInverse,
     VariableDamping,
-    dls_residual,
 )
 from nd_ik.jacobian_rate import METHODS, analytic_supported, jacobian_rate
 from nd_ik.mzn import MZnn, diverged
@@ -108,7 +107,8 @@ class ClikSolver:
     def __init__(self, robot: RobotModel, stack: TaskStack, inverse: InverseProvider, gain_per_s: float | np.ndarray,
                  *, jacobian_rate_method: str = "auto", divergence_bound: float = 0.05,
                  growth_factor: float = 10.0, growth_floor: float = 1e-6,
-                 max_joint_speed: float | np.ndarray | None = None, clamp_joint_limits: bool = True) -> None:
+                 max_joint_speed: float | np.ndarray | None = None, clamp_joint_limits: bool = True,
+                 posture_gain_per_s: float = 0.0) -> None:
         gain = np.broadcast_to(np.asarray(gain_per_s, dtype=float), (stack.dim,)).copy() if np.ndim(gain_per_s) == 0 \
             else np.asarray(gain_per_s, dtype=float)
         if gain.shape != (stack.dim,) or np.any(gain < 0.0):
@@ -135,6 +135,11 @@ class ClikSolver:
             max_joint_speed = 10.0 * limit  # a step faster than 10x the URDF limit is garbage, not motion
         self.max_joint_speed = np.broadcast_to(np.asarray(max_joint_speed, dtype=float), (robot.n_joints,)).copy()
         self.clamp_joint_limits = clamp_joint_limits
+        if posture_gain_per_s < 0.0:
+            raise IkError("posture_gain_per_s must be >= 0", posture_gain_per_s=posture_gain_per_s)
+        # null-space posture: q' += (I - X J) k (q_posture - q); q_posture = the start configuration
+        self.posture_gain_per_s = float(posture_gain_per_s)
+        self.posture: np.ndarray | None = None
         self._fallback = DampedLeastSquares(inverse.damping) if inverse.damping > 0.0 else DampedLeastSquares(0.05)
         self.q: np.ndarray | None = None
         self.x: np.ndarray | None = None
@@ -174,6 +179,7 @@ class ClikSolver:
         if q0.shape != (self.robot.n_joints,) or not np.all(np.isfinite(q0)):
             raise IkError("q0 must be a finite vector with one entry per joint", expected=self.robot.n_joints, got=q0.shape)
         self.q = q0.copy()
+        self.posture = q0.copy()
         jacobian = self.stack.jacobian(self.robot.configuration(self.q))
         self.x = self.inverse.inverse(jacobian) if self.inverse.is_dynamic else None
         self._last_residual = 0.0
@@ -213,6 +219,10 @@ class ClikSolver:
         return self._output(final, reset=reset, clamped=clamped)
 
     # --- internals ------------------------------------------------------------------------------
+    def _posture_rate(self, q: np.ndarray, x: np.ndarray, jacobian: np.ndarray) -> np.ndarray:
+        pull = self.posture_gain_per_s * (self.posture - q)
+        return pull - x @ (jacobian @ pull)
+
     def _evaluate(self, q: np.ndarray, x: np.ndarray | None, targets: dict[str, TaskSample],
                   provider: InverseProvider, checked: bool = False) -> _Eval | None:
         """Right-hand side at (q, X); ``checked``: return None instead of computing on non-finite input."""
@@ -228,6 +238,8 @@ class ClikSolver:
         rate_term = self.stack.target_rate(targets) + self.gain * error
         x_used = x if provider.is_dynamic else provider.inverse(jacobian)
         qdot = x_used @ rate_term
+        if self.posture_gain_per_s:
+            qdot = qdot + self._posture_rate(q, x_used, jacobian)
         xdot = None
         if provider.is_dynamic:
             jacobian_dot = jacobian_rate(self.robot, self.stack, q, qdot, self.jacobian_rate_method, jacobian,
@@ -268,6 +280,14 @@ class ClikSolver:
         error_rate = self.stack.target_rate(final.targets) - final.jacobian @ qdot
         task_acceleration = self.stack.target_rate_derivative(final.targets) + self.gain * error_rate
         qddot = xdot @ final.rate_term + final.x_used @ task_acceleration
+        if self.posture_gain_per_s:
+            # d/dt (I - X J) k (q_p - q) = -(X' J + X J') k (q_p - q) - (I - X J) k q'
+            jacobian_dot = jacobian_rate(self.robot, self.stack, self.q, qdot, self.jacobian_rate_method, final.jacobian,
+                                         data=self._data_shifted)
+            pull = self.posture_gain_per_s * (self.posture - self.q)
+            projector = np.eye(self.robot.n_joints) - final.x_used @ final.jacobian
+            qddot = qddot - (xdot @ final.jacobian + final.x_used @ jacobian_dot) @ pull \
+                - self.posture_gain_per_s * projector @ qdot
         qdot, qddot = qdot.copy(), qddot.copy()
         if self.clamp_joint_limits:
             at_lower = (self.q <= self.robot.lower) & (qdot < 0.0)
@@ -279,7 +299,7 @@ class ClikSolver:
         diagnostics = {
             "condition_number": float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
             "sigma_min": sigma_min,
-            "mzn_residual": dls_residual(final.x_used, final.jacobian, provider.damping),
+            "mzn_residual": provider.residual(final.x_used, final.jacobian),
             "task_error": float(np.linalg.norm(final.error)),
             "divergence_resets": float(self.divergence_resets),
             "divergence_reset": float(reset),

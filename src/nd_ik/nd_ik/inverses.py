@@ -49,8 +49,47 @@ class InverseProvider:
         """dX/dt: the exact derivative of the formula (static) or the neuro-dynamics (dynamic)."""
         raise NotImplementedError
 
+    def residual(self, x: np.ndarray, jacobian: np.ndarray) -> float:
+        """||X (A A^T + lambda^2 I) - A^T||_F, the M-ZNN error (eq. 6.15) of the provider's formula."""
+        return dls_residual(x, jacobian, self.damping)
+
     def describe(self) -> dict[str, float | str]:
         return {"kind": self.name, "damping": self.damping}
+
+
+class WeightedInverse(InverseProvider):
+    """A weighted inverse from any provider: X = W^-1/2 base(A W^-1/2).
+
+    It minimises q'^T W q' among the solutions of the (damped) task equation, so heavily weighted
+    joints barely move (a humanoid's arms). The base provider, the M-ZNN included, runs unchanged on
+    the column-scaled Jacobian A W^-1/2 (and dA/dt W^-1/2: the weights are constant); its state and
+    residual live in the scaled coordinates, X~ = W^1/2 X.
+    """
+
+    def __init__(self, base: InverseProvider, weights: np.ndarray) -> None:
+        weights = np.asarray(weights, dtype=float)
+        if weights.ndim != 1 or not np.all(np.isfinite(weights)) or np.any(weights <= 0):
+            raise IkError("joint weights must be finite and positive", weights=weights.tolist())
+        self.base = base
+        self.name = f"weighted {base.name}"
+        self.is_dynamic = base.is_dynamic
+        self.damping = base.damping
+        self._inv_sqrt = 1.0 / np.sqrt(weights)
+        self._sqrt = np.sqrt(weights)
+
+    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+        return self._inv_sqrt[:, None] * self.base.inverse(jacobian * self._inv_sqrt)
+
+    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+        scaled = self.base.inverse_rate(self._sqrt[:, None] * x, jacobian * self._inv_sqrt,
+                                        jacobian_rate * self._inv_sqrt)
+        return self._inv_sqrt[:, None] * scaled
+
+    def residual(self, x: np.ndarray, jacobian: np.ndarray) -> float:
+        return self.base.residual(self._sqrt[:, None] * x, jacobian * self._inv_sqrt)
+
+    def describe(self) -> dict[str, float | str]:
+        return {**self.base.describe(), "kind": self.name}
 
 
 def _damped_rate(x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, damping: float, damping_sq_rate: float = 0.0) -> np.ndarray:
