@@ -157,7 +157,8 @@ class ClikSolver:
         gain = gains[0] if len(gains) == 1 else np.array(gains)
         return cls(robot, stack, inverse, gain, jacobian_rate_method=params["clik.jacobian_rate"],
                    divergence_bound=params["clik.divergence_bound"], growth_factor=params["clik.growth_factor"],
-                   growth_floor=params["clik.growth_floor"], clamp_joint_limits=params["clik.clamp_joint_limits"])
+                   growth_floor=params["clik.growth_floor"], clamp_joint_limits=params["clik.clamp_joint_limits"],
+                   posture_gain_per_s=params["clik.posture_gain_per_s"])
 
     # --- node interface (nd_ik.node): whole task references, stamps in seconds -------------------
     def start(self, q0: np.ndarray, reference: TaskReference, t_s: float) -> ClikResult:

@@ -28,6 +28,8 @@ IK_PARAMS = (
     Param("clik.divergence_bound", 0.05, "M-ZNN reset when ||X M - A^T||_F > bound * ||A||_F", minimum=1e-12),
     Param("clik.growth_factor", 10.0, "M-ZNN reset when the residual grows more than this in one step ...", minimum=1.0),
     Param("clik.growth_floor", 1e-6, "... once above growth_floor * ||A||_F", minimum=0.0),
+    Param("clik.posture_gain_per_s", 0.0, "null-space pull towards the start configuration (1/s); 0 = off",
+          minimum=0.0),
     Param("clik.clamp_joint_limits", True, "clamp the joint reference to the URDF limits (counted)"),
     Param("via.method", "linear", "joint paths between via points: linear (thesis baseline) or apf",
           choices=("linear", "apf")),

@@ -11,6 +11,7 @@ actual task poses from the measured joints, and markers for the visualisation.
 
 from __future__ import annotations
 
+import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
@@ -25,7 +26,9 @@ from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample, TaskReference
 from nd_common.stamps import from_ns, seconds
 from nd_ik.clik import ClikSolver, make_inverse
+from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import IK_PARAMS
+from nd_ik.inverses import WeightedInverse
 from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
 from nd_ik.via_points import ViaPointPlanner
@@ -36,6 +39,16 @@ PARAMS = (
     Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
     Param("joints", [""], "joints of the joint reference, in order; [''] = every actuated joint"),
     Param("base_frame", "base_link", "frame the tasks are expressed in (the support foot for humanoids)"),
+    Param("task_set", "tasks", "tasks: the task.* definitions below; humanoid: the thesis's humanoid task vector "
+          "(COM, torso, swing foot [, hands]) in the support foot's frame (nd_ik.humanoid)",
+          choices=("tasks", "humanoid")),
+    Param("humanoid.support_foot", "left", "support (base) foot", choices=("left", "right")),
+    Param("humanoid.torso_frame", "utorso", "frame whose orientation is the torso task"),
+    Param("humanoid.hands", [""], "sides whose hand x is a task (gait 2: [left, right]); [''] = none"),
+    Param("humanoid.hand_rows", ["x"], "rows of the hand tasks"),
+    Param("joint_weights.patterns", [""], "weighted IK: joint name patterns (first match wins); [''] = unweighted, "
+          "or the humanoid defaults (legs 1, back 4, arms 100, neck 100) for task_set humanoid"),
+    Param("joint_weights.values", [1.0], "weights of joint_weights.patterns", minimum=1e-9),
     Param("tasks", ["ee"], "task names, in the order of the task vector"),
     Param("task.*.kind", "frame", "frame: pose of a frame; com: centre of mass", choices=("frame", "com")),
     Param("task.*.frame", "", "the task's frame (kind frame)"),
@@ -67,6 +80,26 @@ def build_tasks(params, base_frame: str) -> TaskStack:
     return TaskStack(tasks)
 
 
+def humanoid_config(params) -> HumanoidTaskConfig:
+    values = {"support_foot": params["humanoid.support_foot"], "torso_frame": params["humanoid.torso_frame"],
+              "hands": tuple(h for h in params["humanoid.hands"] if h), "hand_rows": tuple(params["humanoid.hand_rows"])}
+    return HumanoidTaskConfig.from_params(values)
+
+
+def joint_weights(params, joint_names: tuple[str, ...]) -> np.ndarray | None:
+    """Weights of a weighted IK from name patterns, the humanoid defaults, or None (unweighted)."""
+    patterns = [p for p in params["joint_weights.patterns"] if p]
+    if patterns:
+        values = params["joint_weights.values"]
+        if len(values) != len(patterns):
+            raise ConfigError("nd_ik.joint_weights.values", "needs one value per pattern",
+                              patterns=len(patterns), values=len(values))
+        return JointWeights.from_patterns(joint_names, dict(zip(patterns, values, strict=True))).weights
+    if params["task_set"] == "humanoid":
+        return JointWeights.from_patterns(joint_names).weights
+    return None
+
+
 class IkNode(NdNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_ik", PARAMS, **kwargs)
@@ -74,12 +107,21 @@ class IkNode(NdNode):
         names = tuple(n for n in params["joints"] if n) or None
         urdf = resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf")
         self.robot = RobotModel(urdf, floating_base=params["robot.floating_base"], joint_names=names)
-        self.base_frame = params["base_frame"]
-        self.robot.frame_id(self.base_frame)
-        self.stack = build_tasks(params, self.base_frame)
+        if params["task_set"] == "humanoid":
+            self.humanoid = HumanoidTasks(self.robot, humanoid_config(params))
+            self.stack = self.humanoid.stack
+            self.base_frame = self.humanoid.base_frame
+        else:
+            self.base_frame = params["base_frame"]
+            self.robot.frame_id(self.base_frame)
+            self.stack = build_tasks(params, self.base_frame)
         self.index = JointIndex(self.robot.joint_names)
         if params["solver"] == "clik":
-            self.solver = ClikSolver.from_params(self.robot, self.stack, make_inverse(params), params)
+            inverse = make_inverse(params)
+            weights = joint_weights(params, self.robot.joint_names)
+            if weights is not None:
+                inverse = WeightedInverse(inverse, weights)
+            self.solver = ClikSolver.from_params(self.robot, self.stack, inverse, params)
         else:
             self.solver = ViaPointPlanner.from_params(self.robot, self.stack, params)
         self.join = StampJoin(["reference", "state"])

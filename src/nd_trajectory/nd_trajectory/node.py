@@ -12,6 +12,7 @@ ideal curve at the current phase, for the thesis's desired-vs-learned figures.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from pathlib import Path
 
@@ -38,6 +39,8 @@ PARAMS = (
     Param("frame_id", "base_link", "frame the tasks are expressed in"),
     Param("support_foot", "", "published once on /nd_trajectory/support_foot (latched); '' = not published"),
     Param("output.*.coordinates", ["x", "y"], f"what the task's curve components are, in order; from {COORDINATES}"),
+    Param("hold_until_s", 0.0, "publish the source's start (with zero rates) until this time, then run it "
+          "(e.g. a humanoid stands after its harness release before the motion starts)", minimum=0.0),
     Param("via.per_cycle", 0, "via points per cycle announced ahead for via-point planners; 0 = none", minimum=0),
     Param("cache_dir", "~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec"),
     Param("weights_path", "", "if set, the trained network is also saved here (.npz, no pickle)"),
@@ -50,6 +53,12 @@ def dnn_params(params) -> dict:
     names = {p.name for p in SPEC_PARAMS}
     patterns = [p.name.split("*")[0] for p in SPEC_PARAMS if "*" in p.name]
     return {k: v for k, v in params.items() if k in names or any(k.startswith(prefix) for prefix in patterns)}
+
+
+def held_still(output: DnnOutput) -> DnnOutput:
+    """The output with zero rates and accelerations (the reference waits at its start)."""
+    tasks = {name: (value, np.zeros_like(rate), np.zeros_like(acc)) for name, (value, rate, acc) in output.tasks.items()}
+    return dataclasses.replace(output, tasks=tasks)
 
 
 class TrajectoryNode(NdNode):
@@ -102,10 +111,17 @@ class TrajectoryNode(NdNode):
                 self.dnn_pub.publish(self.diagnostics_msg)
             return
         with self.timed():
+            hold_s = self.params["hold_until_s"]
+            t_s = seconds(stamp)
             if self.last_stamp is None:
-                output = self.source.start(seconds(stamp))
+                output = self.source.start(max(0.0, t_s - hold_s))
+                self._held = output
+            elif t_s <= hold_s:
+                output = self._held
             else:
-                output = self.source.advance(seconds(stamp - self.last_stamp))
+                output = self.source.advance(min(t_s - hold_s, seconds(stamp - self.last_stamp)))
+            if t_s < hold_s:
+                output = held_still(output)
             self.last_stamp = stamp
             reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
             self.reference_msg = task_reference_to_msg(reference)
