@@ -138,7 +138,8 @@ def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | N
         while rclpy.ok() and not any(node.finished for node in nodes):
             executor.spin_once(timeout_sec=0.05)
     except NdError as error:
-        name = nodes[-1].get_name() if nodes else "node"
+        failed = factories[len(nodes)] if len(nodes) < len(factories) else None
+        name = getattr(failed, "node_name", None) or (nodes[-1].get_name() if nodes else "node")
         print(f"[{name}] error: {error}", file=sys.stderr, flush=True)
         exit_code = EXIT_CONFIG if isinstance(error, ConfigError) else EXIT_FAILURE
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

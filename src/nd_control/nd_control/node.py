@@ -32,6 +32,8 @@ PARAMS = (
 
 
 class ControlNode(NdNode):
+    node_name = "nd_control"
+
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_control", PARAMS, **kwargs)
         names = tuple(n for n in self.params["joints"] if n) or None

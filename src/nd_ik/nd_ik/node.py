@@ -101,6 +101,8 @@ def joint_weights(params, joint_names: tuple[str, ...]) -> np.ndarray | None:
 
 
 class IkNode(NdNode):
+    node_name = "nd_ik"
+
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_ik", PARAMS, **kwargs)
         params = self.params

@@ -92,6 +92,8 @@ def _names(values: list[str]) -> tuple[str, ...]:
 
 class SimBridge(NdNode):
     """Owns the PyBullet world; publishes the state and applies validated effort commands."""
+    node_name = "nd_sim_bridge"
+
 
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_sim_bridge", PARAMS, **kwargs)

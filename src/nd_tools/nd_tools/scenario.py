@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -46,6 +47,29 @@ RUN_PARAMS = (
     Param("compare_with", [""], "other scenarios whose recordings the plots may overlay (e.g. cond(J) of ch. 5/7)"),
 )
 RUN_SCHEMA = Schema(RUN_SECTION, RUN_PARAMS)
+
+
+class _Yaml12FloatLoader(yaml.SafeLoader):
+    """SafeLoader that also reads 1e-05 (no dot) as a float, as YAML 1.2 and rcl's parser do."""
+
+
+_Yaml12FloatLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                   |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                   |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                   |[-+]?\.(?:inf|Inf|INF)
+                   |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def read_yaml(text: str):
+    """Like yaml.safe_load (same constructors), with the YAML 1.2 float rule."""
+    loader = _Yaml12FloatLoader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
 
 
 class ScenarioError(NdError):
@@ -85,7 +109,7 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     if "." not in key:
         raise ConfigError(key, "an override must name the node: node.param:=value")
     node, param = key.split(".", 1)
-    return node, param, yaml.safe_load(value) if value else ""
+    return node, param, read_yaml(value) if value else ""
 
 
 def node_schema(node: str) -> Schema:
@@ -113,7 +137,11 @@ class Scenario:
 
     def validate(self) -> None:
         for node, values in self.sections.items():
-            node_schema(node).validate(values)
+            snapshot = node_schema(node).validate(values)
+            module = importlib.import_module(NODE_MODULES[node]) if node in NODE_MODULES else None
+            check = getattr(module, "preflight", None)
+            if check is not None:
+                check(snapshot)  # deeper, node-specific checks (e.g. the DNN spec), raising ConfigError
         for node in self.nodes:
             if node not in NODE_MODULES:
                 raise ConfigError(f"{RUN_SECTION}.nodes", f"unknown node {node!r}; known: {sorted(NODE_MODULES)}")
@@ -130,7 +158,7 @@ class Scenario:
 def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
     path = find_scenario(name)
     try:
-        document = yaml.safe_load(path.read_text()) or {}
+        document = read_yaml(path.read_text()) or {}
     except yaml.YAMLError as error:
         raise ScenarioError(f"scenario file is not valid YAML: {error}", path=str(path)) from error
     if not isinstance(document, dict):

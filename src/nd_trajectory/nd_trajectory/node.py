@@ -61,7 +61,20 @@ def held_still(output: DnnOutput) -> DnnOutput:
     return dataclasses.replace(output, tasks=tasks)
 
 
+def preflight(params) -> None:
+    """The orchestrator's check before any process starts: the DNN spec and the output mapping."""
+    spec = DnnSpec.from_mapping(dnn_params(params))
+    outputs = params.group("output")
+    for task in spec.tasks:
+        coords = tuple(outputs.get(task.name, {}).get("coordinates", ()))
+        if len(coords) != task.curve.dimension or any(c not in COORDINATES for c in coords):
+            raise ConfigError(f"nd_trajectory.output.{task.name}.coordinates",
+                              f"needs {task.curve.dimension} names from {COORDINATES}, got {list(coords)}")
+
+
 class TrajectoryNode(NdNode):
+    node_name = "nd_trajectory"
+
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_trajectory", PARAMS, **kwargs)
         params = self.params

@@ -319,8 +319,8 @@ def _build_curve(kind: str, prefix: str, get, offset: float) -> Curve:
         return Sinusoid(mean, amplitude, offset)
     if kind == "constant":
         value = tuple(get(prefix + "value"))
-        if not 1 <= len(value) <= 3:
-            raise ConfigError(prefix + "value", f"needs 1-3 values, got {len(value)}")
+        if not 1 <= len(value) <= 6:  # a constant needs no network: a whole pose (position + rpy) is fine
+            raise ConfigError(prefix + "value", f"needs 1-6 values, got {len(value)}")
         return Constant(value, offset)
     phases = np.asarray(get(prefix + "keyframe_phases_rad"), dtype=float)
     frames = np.asarray(get(prefix + "keyframes"), dtype=float)
