@@ -53,6 +53,8 @@ nd_ik:
     task_set: humanoid                 # COM (3) + torso rpy (3) + swing foot pose (6) = 12 rows x 28 joints
     humanoid.support_foot: left
     solver: clik
+    rate_divisor: 5                    # IK at 200 Hz (a 12 x 28 M-ZNN CLIK step costs ~2 ms in Python); the joint
+                                       # reference is extrapolated exactly at constant acceleration in between
     clik.gain_per_s: [20.0]
     clik.posture_gain_per_s: 1.0       # null-space pull to the start posture (weighted: legs 1, back 4, arms/neck 100)
     inverse.kind: mzn
