@@ -1,0 +1,99 @@
+"""`nd run` as a user runs it: failures stop the graph cleanly and say what happened."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.ros
+
+
+def nd_run(*args, **kwargs) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "nd_tools.cli", "run", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True, **kwargs)
+
+
+def children(pid: int) -> dict[int, str]:
+    """Child processes of ``pid`` (Linux /proc), with their command lines."""
+    found = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            if int(fields[1]) == pid:
+                found[int(entry.name)] = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except (OSError, IndexError, ValueError):
+            continue
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return stat.exists() and stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def wait_for_ticks(run_dir: Path, process: subprocess.Popen, ticks: int, timeout_s: float = 120.0) -> None:
+    status = run_dir / "logs" / "bridge_status.json"
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        assert process.poll() is None, process.stdout.read()
+        try:
+            if json.loads(status.read_text())["ticks"] >= ticks:
+                return
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.1)
+    raise AssertionError("the run did not start stepping")
+
+
+def test_a_killed_node_stops_the_run_naming_it(tmp_path):
+    run_dir = tmp_path / "run"
+    process = nd_run("three_link_linear", "--duration", "60", "--no-record", "-o", str(run_dir), "-q")
+    wait_for_ticks(run_dir, process, 200)
+    nodes = children(process.pid)
+    ik = [pid for pid, cmd in nodes.items() if "nd_ik.node" in cmd]
+    assert len(ik) == 1 and len(nodes) == 4, nodes
+    os.kill(ik[0], signal.SIGKILL)
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode != 0
+    assert "node nd_ik stopped the run (killed by SIGKILL)" in output
+    assert not any(alive(pid) for pid in nodes), "a graph process outlived the run"
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert metrics["exit_code"] == process.returncode
+
+
+def test_ctrl_c_stops_every_node_cleanly(tmp_path):
+    run_dir = tmp_path / "run"
+    process = nd_run("three_link_linear", "--duration", "60", "--no-record", "-o", str(run_dir), "-q")
+    wait_for_ticks(run_dir, process, 100)
+    nodes = children(process.pid)
+    process.send_signal(signal.SIGINT)
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == 130, output
+    assert not any(alive(pid) for pid in nodes)
+    for node in ("nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"):  # each node wrote its stats on the way out
+        assert json.loads((run_dir / "logs" / f"{node}.stats.json").read_text())["exit_code"] == 0
+
+
+def test_a_config_typo_fails_before_anything_starts(tmp_path):
+    process = nd_run("three_link_linear", "-p", "nd_control.computed_torque.kpp:=[1.0]", "-o", str(tmp_path / "run"))
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == 2
+    assert "nd_control.computed_torque.kpp" in output and "unknown parameter" in output
+    assert not (tmp_path / "run").exists()
+
+
+def test_an_unknown_scenario_lists_the_known_ones(tmp_path):
+    process = nd_run("no_such_scenario", "-o", str(tmp_path / "run"))
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == 2 and "three_link_linear" in output
