@@ -33,6 +33,9 @@ COMMON_PARAMS = (
     Param("stats_path", "", "if set, a JSON file with message counts and node statistics written at shutdown"),
 )
 
+#: How often a node takes messages whose executor event was missed (s).
+POLL_PERIOD_S = 0.002
+
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_CONFIG = 2
@@ -66,6 +69,9 @@ class NdNode(Node):
         self.finished = False
         self.exit_code = EXIT_OK
         self._compute_s: list[float] = []
+        self._drained: list[tuple[Any, Callable[[Any], None]]] = []
+        self._poll_timer = None
+        self.drained_messages = 0  # messages taken by the drain / poll, not by their own executor event
 
     @contextmanager
     def timed(self) -> Iterator[None]:
@@ -82,6 +88,33 @@ class NdNode(Node):
         ms = np.asarray(self._compute_s) * 1e3
         return {"ticks_timed": int(ms.size), "compute_ms_mean": float(ms.mean()), "compute_ms_p50": float(np.median(ms)),
                 "compute_ms_p95": float(np.percentile(ms, 95)), "compute_ms_max": float(ms.max())}
+
+    def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos: QoSProfile = DATA_QOS):
+        """A subscription whose queue is drained after every callback and polled every
+        POLL_PERIOD_S: under load the Jazzy EventsExecutor misses "new message" events and leaves
+        messages in the reader's queue, which would stall a lock-step tick until the bridge re-sends."""
+
+        def drained(msg: Any) -> None:
+            callback(msg)
+            self._drain(subscription, callback)
+
+        subscription = self.create_subscription(msg_type, topic, drained, qos)
+        self._drained.append((subscription, callback))
+        if self._poll_timer is None:
+            self._poll_timer = self.create_timer(POLL_PERIOD_S, self._poll)
+        return subscription
+
+    def _drain(self, subscription, callback: Callable[[Any], None]) -> None:
+        while True:
+            taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+            if taken is None:
+                return
+            self.drained_messages += 1
+            callback(taken[0])
+
+    def _poll(self) -> None:
+        for subscription, callback in self._drained:
+            self._drain(subscription, callback)
 
     def counted_publisher(self, msg_type: type, topic: str, qos: QoSProfile = DATA_QOS) -> CountedPublisher:
         return CountedPublisher(self, msg_type, topic, qos)
@@ -105,8 +138,8 @@ class NdNode(Node):
         path = self.params["stats_path"]
         if not path:
             return
-        payload = {"node": self.get_name(), "exit_code": self.exit_code,
-                   "published": dict(self.published), **self.timing(), **self.statistics()}
+        payload = {"node": self.get_name(), "exit_code": self.exit_code, "published": dict(self.published),
+                   "drained_messages": self.drained_messages, **self.timing(), **self.statistics()}
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(json.dumps(payload, indent=2, default=float))
 

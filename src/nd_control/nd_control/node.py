@@ -48,11 +48,11 @@ class ControlNode(NdNode):
         self.command_pub = self.counted_publisher(JointState, "/joint_commands")
         self.filtered_error_pub = self.counted_publisher(Float64, "/nd_control/filtered_error")
         self.weight_norm_pub = self.counted_publisher(Float64, "/nd_control/weight_norm")
-        self.create_subscription(JointState, "/joint_states", self._on_state, DATA_QOS)
-        self.create_subscription(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS)
+        self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS)
+        self.subscribe(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS)
         self.latest_contacts: dict[str, bool] = {}
         if self.controller.uses_contacts:
-            self.create_subscription(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
+            self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
         self.get_logger().info(f"{type(self.controller).__name__} on {len(self.controller.joint_names)} joints")
 
     def _on_state(self, msg: JointState) -> None:

@@ -137,13 +137,13 @@ class SimBridge(NdNode):
 
         answer_type = ANSWER_TYPES[params["lockstep.answer_type"]]
         self.answer_topic = params["lockstep.answer_topic"]
-        self.create_subscription(answer_type, self.answer_topic, self._on_answer, DATA_QOS)
+        self.subscribe(answer_type, self.answer_topic, self._on_answer, DATA_QOS)
         if self.world is not None:
-            self.create_subscription(Float64MultiArray, "/effort_controller/commands", self._on_array_command, DATA_QOS)
+            self.subscribe(Float64MultiArray, "/effort_controller/commands", self._on_array_command, DATA_QOS)
         if params["lockstep.wait_for_recorder"]:
-            self.create_subscription(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
+            self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
         if params["lockstep.recorder_window_steps"] > 0:
-            self.create_subscription(Clock, "/nd_record/progress", self._on_recorder_progress, DATA_QOS)
+            self.subscribe(Clock, "/nd_record/progress", self._on_recorder_progress, DATA_QOS)
 
         if self.lockstep:
             self.create_timer(min(0.05, params["lockstep.resend_period_s"] / 2), self._watchdog)

@@ -111,7 +111,7 @@ class TrajectoryNode(NdNode):
         if params["support_foot"]:
             self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS).publish(
                 String(data=params["support_foot"]))
-        self.create_subscription(Clock, "/clock", self._on_clock, CLOCK_QOS)
+        self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
         self.get_logger().info(f"{params['source']} source, tasks {list(self.task_names)}, "
                                f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}")
 
