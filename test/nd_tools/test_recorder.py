@@ -78,7 +78,9 @@ def test_lockstep_backpressure_with_contract_qos_and_sigterm(tmp_path, make_reco
     ticks, as the bridge does); the recorder waits for the traffic node's topics (expected_nodes)
     and is stopped with SIGTERM."""
     bag, stats = tmp_path / "bag", tmp_path / "stats.json"
-    params = make_recorder_params(bag, stats, expected_nodes=["nd_traffic"], expected_topics=[])
+    # /rosout recorded too: its stamps are wall-clock times, which must not become log times
+    params = make_recorder_params(bag, stats, expected_nodes=["nd_traffic"], expected_topics=[], topics=[],
+                                  exclude_regex="^/parameter_events$")
     recorder = start_node("nd_tools.recorder_node", params, tmp_path, "recorder")
     try:
         published = run_traffic_process("--ticks", "600", "--lockstep", "4", "--wait-ready", "30")
@@ -87,8 +89,13 @@ def test_lockstep_backpressure_with_contract_qos_and_sigterm(tmp_path, make_reco
         code = recorder.wait(timeout=20)
     assert code == 0
     result = json.loads(stats.read_text())
-    assert result["recorded"] == published and result["lost_total"] == 0
-    assert (bag / "metadata.yaml").is_file() and BagReader(bag).info.finished_cleanly
+    assert {t: n for t, n in result["recorded"].items() if t != "/rosout"} == published
+    assert result["lost_total"] == 0
+    info = BagReader(bag).info
+    assert (bag / "metadata.yaml").is_file() and info.finished_cleanly
+    assert info.topics["/rosout"].message_count >= 1  # at least the recorder's own "ready" line
+    offset = int(info.custom_data["nd.log_time_offset_ns"])
+    assert offset <= info.start_ns and info.end_ns - offset <= 600 * 10**6  # 600 ticks of 1 ms
 
 
 def test_sigkill_leaves_a_file_readable_up_to_its_last_chunk(tmp_path, make_recorder_params, run_traffic_process):

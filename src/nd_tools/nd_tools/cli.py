@@ -8,6 +8,7 @@ tools raise on purpose (``NdError``) end the command with one line on stderr and
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from nd_common.errors import NdError
@@ -34,6 +35,9 @@ def main(argv: list[str] | None = None) -> None:
         code = EXIT_ERROR
     except KeyboardInterrupt:
         code = EXIT_INTERRUPTED
+    except BrokenPipeError:  # `nd info BAG | head`
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        code = 0
     sys.exit(code)
 
 

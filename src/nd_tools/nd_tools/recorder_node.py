@@ -23,7 +23,8 @@ Lock-step protocol with the orchestrator and the bridge:
 Times written to the bag: with a ``/clock`` topic recorded ("sim" clock), log time = a fixed
 epoch offset (the wall-clock time the recorder started, ns) + the message's own header stamp for
 types that start with a std_msgs/Header (or the clock value for /clock); the unstamped types (the
-std_msgs/Float64 diagnostics, markers) get the sim time of the /clock that was the latest one
+std_msgs/Float64 diagnostics, markers), and stamped messages whose stamp is a wall-clock time
+(``/rosout`` of a node without sim time; a stamp of 3 years or more), get the sim time of the /clock that was the latest one
 *published* when they were published (matched by the DDS source timestamps, so it does not depend
 on the order in which the recorder happens to take messages of different topics). Publish time =
 the header stamp where the type has one, else the log time. Without /clock ("wall" clock): log
@@ -122,6 +123,8 @@ RECORDER_PARAMS = (
 )
 
 _CLOCK_CDR = struct.Struct("<BBBBiI")
+#: A header stamp at or above this (about 3 years) is a wall-clock time, not a simulation time.
+ABSOLUTE_STAMP_NS = 10**17
 
 
 def _ignore(_msg: Any) -> None:
@@ -170,7 +173,7 @@ class RecorderNode(NdNode):
         self._wait_set: Any = None
         self.last_spin = 0.0
         self._wait_set_size = 0
-        self._pending: list[tuple[int, float, int, bytes, int]] = []
+        self._pending: list[tuple[int, float, int, bytes, int, int | None]] = []
         self._clock_source_ns: list[int] = []
         self._clock_stamp_ns: list[int] = []
         self._data_node = Node(f"{NODE_NAME}_data", context=self.context, start_parameter_services=False,
@@ -267,8 +270,7 @@ class RecorderNode(NdNode):
             if not self._sim_clock:
                 now = info.get("received_timestamp") or time.time_ns()
                 write(channel_id, data, now, stamp_ns_from_cdr(data) if stamped else now, sequence)
-            elif stamped:
-                stamp = stamp_ns_from_cdr(data)
+            elif stamped and (stamp := stamp_ns_from_cdr(data)) < ABSOLUTE_STAMP_NS:
                 if is_clock:
                     self._clock_source_ns.append(info.get("source_timestamp") or time.time_ns())
                     self._clock_stamp_ns.append(stamp)
@@ -280,9 +282,10 @@ class RecorderNode(NdNode):
                             or time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]):
                         self.publish_progress()
             else:
+                # unstamped, or stamped with a wall-clock time (e.g. /rosout of a node without use_sim_time):
                 # timed by the /clock that was current when it was published (see resolve_pending)
                 pending.append((info.get("source_timestamp") or time.time_ns(), time.monotonic(), channel_id, data,
-                                sequence))
+                                sequence, stamp_ns_from_cdr(data) if stamped else None))
 
         return on_message
 
@@ -333,11 +336,11 @@ class RecorderNode(NdNode):
         timeout = self.params["pending_timeout_s"]
         keep = []
         for item in self._pending:
-            source_ns, taken_at, channel_id, data, sequence = item
+            source_ns, taken_at, channel_id, data, sequence, publish_ns = item
             if force or (latest is not None and source_ns < latest) or now - taken_at >= timeout:
                 index = bisect.bisect_right(clocks, source_ns) - 1
                 sim_ns = self._clock_stamp_ns[index] if index >= 0 else 0
-                self.writer.write(channel_id, data, self.log_time_offset_ns + sim_ns, None, sequence)
+                self.writer.write(channel_id, data, self.log_time_offset_ns + sim_ns, publish_ns, sequence)
             else:
                 keep.append(item)
         self._pending[:] = keep
