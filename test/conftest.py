@@ -11,8 +11,10 @@ import os
 import pytest
 
 from nd_common.env import DOMAIN_ID_VAR, DomainLease
+from nd_common.fastdds import use_project_profile
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+use_project_profile()  # every process the tests start inherits it
 _forced = os.environ.get("ND_TEST_DOMAIN_ID")
 _LEASE = DomainLease(preferred=int(_forced) if _forced else None)
 os.environ[DOMAIN_ID_VAR] = str(_LEASE.domain_id)

@@ -10,6 +10,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
     ],
+    package_data={"nd_common": ["fastdds_profile.xml"]},
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="neuro-dynamic team",

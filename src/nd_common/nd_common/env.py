@@ -10,6 +10,8 @@ import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
+from nd_common.fastdds import use_project_profile
+
 DISCOVERY_RANGE_VAR = "ROS_AUTOMATIC_DISCOVERY_RANGE"
 DOMAIN_ID_VAR = "ROS_DOMAIN_ID"
 # Fast DDS maps a domain to UDP ports 7400 + 250*id; ids 0..101 are valid on every OS.
@@ -91,6 +93,7 @@ def ros_environment(base: Mapping[str, str] | None = None, domain_id: int | None
     and ``domain_id`` unless ``ROS_DOMAIN_ID`` is already set by the user."""
     env = dict(os.environ if base is None else base)
     env.setdefault(DISCOVERY_RANGE_VAR, "LOCALHOST")
+    use_project_profile(env)
     if domain_id is not None:
         env.setdefault(DOMAIN_ID_VAR, str(domain_id))
     env.setdefault("PYTHONUNBUFFERED", "1")
@@ -98,5 +101,7 @@ def ros_environment(base: Mapping[str, str] | None = None, domain_id: int | None
 
 
 def ensure_loopback_discovery() -> None:
-    """Called by every node entry point before rclpy.init: never leave loopback by default."""
+    """Called by every node entry point before rclpy.init: never leave loopback by default, and
+    use the project's Fast DDS profile (fast repair of dropped samples) unless the user set one."""
     os.environ.setdefault(DISCOVERY_RANGE_VAR, "LOCALHOST")
+    use_project_profile()

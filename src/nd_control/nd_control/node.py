@@ -104,10 +104,12 @@ class ControlNode(NdNode):
         command.name = list(self.controller.joint_names)
         command.effort = effort.tolist()
         diagnostics = self.controller.diagnostics()
+        # diagnostics first: the command lets the bridge step, and unstamped samples get the time of
+        # the latest /clock (a later one would overtake them)
         self.cache.start(state.stamp_ns)
-        self.cache.send(self.command_pub.publish, command)
         self.cache.send(self.filtered_error_pub.publish, Float64(data=float(diagnostics.get("filtered_error_norm", 0.0))))
         self.cache.send(self.weight_norm_pub.publish, Float64(data=float(diagnostics.get("weight_norm", 0.0))))
+        self.cache.send(self.command_pub.publish, command)
 
     def statistics(self) -> dict:
         return {"controller": type(self.controller).__name__, **self.controller.diagnostics()}

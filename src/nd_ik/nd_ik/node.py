@@ -80,6 +80,17 @@ def build_tasks(params, base_frame: str) -> TaskStack:
     return TaskStack(tasks)
 
 
+def task_rows(params) -> dict[str, tuple[str, ...]]:
+    """Rows of every task of a validated nd_ik parameter snapshot (for the run's metrics)."""
+    if params["task_set"] == "humanoid":
+        config = humanoid_config(params)
+        rows = {"com": ("x", "y", "z"), "torso": ("rx", "ry", "rz"), "swing_foot": ("x", "y", "z", "rx", "ry", "rz")}
+        rows.update({f"{side}_hand": tuple(config.hand_rows) for side in config.hands})
+        return rows
+    groups = params.group("task")
+    return {name: tuple(groups.get(name, {}).get("rows", ())) for name in params["tasks"]}
+
+
 def humanoid_config(params) -> HumanoidTaskConfig:
     values = {"support_foot": params["humanoid.support_foot"], "torso_frame": params["humanoid.torso_frame"],
               "hands": tuple(h for h in params["humanoid.hands"] if h), "hand_rows": tuple(params["humanoid.hand_rows"])}
@@ -197,8 +208,9 @@ class IkNode(NdNode):
         self.last_result = joint_reference
         measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         diagnostics = result.diagnostics
+        # diagnostics first: the joint reference lets the graph move on to the next tick, and unstamped
+        # samples get the time of the latest /clock
         self.cache.start(reference.stamp_ns)
-        self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))
         self.cache.send(self.task_state_pub.publish,
                         task_reference_to_msg(TaskReference(reference.stamp_ns, self.base_frame, measured)))
         self.cache.send(self.condition_pub.publish, Float64(data=float(diagnostics["condition_number"])))
@@ -207,6 +219,7 @@ class IkNode(NdNode):
         period = self.params["markers.period_ticks"]
         if period and (self.solved_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
+        self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))
 
     def _publish_extrapolated(self, stamp_ns: int) -> None:
         """Between solves: q_d + q_d' h + q_d'' h^2 / 2, q_d' + q_d'' h (h = time since the solve)."""

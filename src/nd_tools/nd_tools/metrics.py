@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +46,12 @@ def quaternion_angle_deg(q_desired: np.ndarray, q_actual: np.ndarray) -> np.ndar
     return np.degrees(2.0 * np.arccos(dot))
 
 
-def task_errors(data: RunData) -> dict[str, dict[str, Any]]:
+AXES = ("x", "y", "z")
+
+
+def task_errors(data: RunData, task_rows: Mapping[str, Sequence[str]] | None = None) -> dict[str, dict[str, Any]]:
+    """Per task: position error over the task's position rows (all three when ``task_rows`` does not
+    say), per axis too, and orientation error for tasks with rotation rows."""
     desired, actual = data.task_desired, data.task_actual
     if desired is None or actual is None:
         return {}
@@ -56,13 +61,18 @@ def task_errors(data: RunData) -> dict[str, dict[str, Any]]:
         if name not in actual.names or not len(ia):
             continue
         k = actual.task(name)
-        position_error = np.linalg.norm(desired.position[ia, j] - actual.position[ib, k], axis=-1)
-        angle_error = quaternion_angle_deg(desired.quaternion[ia, j], actual.quaternion[ib, k])
-        result[name] = {
-            "position_rms_m": _f(rms(position_error)), "position_max_m": _f(np.max(position_error)),
-            "orientation_rms_deg": _f(rms(angle_error)), "orientation_max_deg": _f(np.max(angle_error)),
-            "samples": len(ia),
-        }
+        rows = tuple(task_rows[name]) if task_rows and name in task_rows else (*AXES, "rx", "ry", "rz")
+        axes = [i for i, axis in enumerate(AXES) if axis in rows]
+        entry: dict[str, Any] = {"samples": len(ia)}
+        if axes:
+            difference = desired.position[ia, j][:, axes] - actual.position[ib, k][:, axes]
+            position_error = np.linalg.norm(difference, axis=-1)
+            entry.update({"position_rms_m": _f(rms(position_error)), "position_max_m": _f(np.max(position_error)),
+                          "position_rms_m_per_axis": {AXES[a]: _f(rms(difference[:, i])) for i, a in enumerate(axes)}})
+        if any(r.startswith("r") for r in rows):
+            angle_error = quaternion_angle_deg(desired.quaternion[ia, j], actual.quaternion[ib, k])
+            entry.update({"orientation_rms_deg": _f(rms(angle_error)), "orientation_max_deg": _f(np.max(angle_error))})
+        result[name] = entry
     return result
 
 
@@ -113,6 +123,11 @@ def effort_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
     if isinstance(saturations, Mapping):
         result["saturation_counts"] = dict(saturations)
         result["saturation_total"] = int(sum(saturations.values()))
+    controller = stats.get("nd_control", {})
+    if isinstance(controller, Mapping) and "saturations" in controller:
+        # the controller clamps to the URDF limits before the bridge sees a command
+        result["controller_clamped_samples"] = int(controller["saturations"])
+        result["peak_abs_effort_nm"] = _f(controller.get("peak_abs_effort_n_m"))
     return result
 
 
@@ -154,7 +169,7 @@ def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]
 
 
 def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
-            fall_height_m: float | None = None) -> dict[str, Any]:
+            fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None) -> dict[str, Any]:
     """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None)."""
     data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
     stats = stats or {}
@@ -162,7 +177,7 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     result: dict[str, Any] = {
         "recording": recording_metrics(data, stats),
         "sim_duration_s": _f(max(float(t[-1] - t[0]) for t in times)) if times else None,
-        "tasks": task_errors(data),
+        "tasks": task_errors(data, task_rows),
         "joints": joint_metrics(data),
         "condition_number": _scalar_summary(data, analysis.CONDITION_NUMBER),
         "mzn_residual": _scalar_summary(data, analysis.MZN_RESIDUAL),

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from nd_common.env import DOMAIN_ID_VAR, DomainLease, ros_environment
-from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, write_params
+from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, node_schema, write_params
 
 EXIT_OK = 0
 EXIT_NODE_FAILED = 1
@@ -116,7 +116,9 @@ class Orchestrator:
                               "run.status_path": str(self.logs_dir / "bridge_status.json"),
                               "run.gui": self.options.gui,
                               "lockstep.wait_for_recorder": self.record and self.mode == "lockstep",
-                              "lockstep.recorder_window_steps": run["recorder_window_steps"] if self.record else 0})
+                              # composed: the recorder batches its takes for 1 ms, so allow a longer window
+                              "lockstep.recorder_window_steps": (run["recorder_window_steps"] * (4 if self.options.composed
+                                                                 else 1)) if self.record else 0})
             else:
                 extra["use_sim_time"] = True
             extras[node] = extra
@@ -206,7 +208,7 @@ class Orchestrator:
         try:
             env_base = dict(__import__("os").environ)
             if DOMAIN_ID_VAR not in env_base:
-                lease = DomainLease()
+                lease = DomainLease(label=f"nd run {self.scenario.name}")  # `nd echo` finds the run's domain
             env = ros_environment(env_base, lease.domain_id if lease else None)
             if not self.options.quiet:
                 print(f"nd run {self.scenario.name}: {', '.join(self.scenario.nodes)}"
@@ -230,6 +232,13 @@ class Orchestrator:
         self._analyse(exit_code)
         return exit_code
 
+    def _task_rows(self) -> dict[str, tuple[str, ...]] | None:
+        if "nd_ik" not in self.scenario.nodes:
+            return None
+        from nd_ik.node import task_rows
+
+        return task_rows(node_schema("nd_ik").validate(self.scenario.sections.get("nd_ik", {})))
+
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files."""
         stats = {}
@@ -240,11 +249,12 @@ class Orchestrator:
                 continue
         summary: dict[str, Any] = {"scenario": self.scenario.name, "exit_code": exit_code, "mode": self.mode,
                                    "composed": self.options.composed, "duration_s": self.duration_s}
-        if self.record and (self.bag_dir / "metadata.yaml").is_file():
-            from nd_tools import metrics, plots
+        if self.record and any(self.bag_dir.glob("*.mcap")):
+            from nd_tools import analysis, metrics, plots
 
-            summary.update(metrics.compute(self.bag_dir, stats))
-            figures = plots.plot_run(self.bag_dir, self.run_dir / "plots")
+            run = analysis.load_run(self.bag_dir)  # decoded once for both
+            summary.update(metrics.compute(run, stats, task_rows=self._task_rows()))
+            figures = plots.plot_run(run, self.run_dir / "plots")
             summary["plots"] = [str(f) for f in figures]
         else:
             summary["node_stats"] = stats

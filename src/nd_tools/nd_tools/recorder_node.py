@@ -71,13 +71,13 @@ from std_msgs.msg import Bool
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
+from nd_common.fastdds import use_project_profile
 from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NdNode
 from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
 from nd_tools import msgdefs
 from nd_tools.bag_format import DEFAULT_CHUNK_SIZE_BYTES, BagError, stamp_ns_from_cdr
 from nd_tools.bag_writer import BagSummary, BagWriter
-from nd_tools.fastdds import use_project_profile
 from nd_tools.ros_qos import record_from_rclpy, request_for_offers
 
 CLOCK_TOPIC = "/clock"

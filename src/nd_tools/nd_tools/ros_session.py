@@ -15,8 +15,8 @@ import time
 from typing import Any
 
 from nd_common.env import DISCOVERY_RANGE_VAR, DOMAIN_ID_VAR, DomainLease, held_domains
+from nd_common.fastdds import use_project_profile
 from nd_tools.bag_format import BagError
-from nd_tools.fastdds import use_project_profile
 
 RUN_LABEL_PREFIX = "nd run"
 

@@ -41,8 +41,8 @@ from trajectory_msgs.msg import (
 from visualization_msgs.msg import Marker, MarkerArray
 
 from nd_common.env import ensure_loopback_discovery
+from nd_common.fastdds import use_project_profile
 from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
-from nd_tools.fastdds import use_project_profile
 
 DIAGNOSTIC_TOPICS = ("/nd_ik/condition_number", "/nd_ik/mzn_residual", "/nd_ik/task_error",
                      "/nd_control/filtered_error")

@@ -120,8 +120,8 @@ class TrajectoryNode(NdNode):
         stamp = to_ns(msg.clock)
         if self.last_stamp is not None and stamp <= self.last_stamp:
             if stamp == self.last_stamp and self.lockstep:  # a re-sent state: answer again, do not advance
-                self.reference_pub.publish(self.reference_msg)
                 self.dnn_pub.publish(self.diagnostics_msg)
+                self.reference_pub.publish(self.reference_msg)
             return
         with self.timed():
             hold_s = self.params["hold_until_s"]
@@ -139,8 +139,8 @@ class TrajectoryNode(NdNode):
             reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
             self.reference_msg = task_reference_to_msg(reference)
             self.diagnostics_msg = self._diagnostics(output)
+        self.dnn_pub.publish(self.diagnostics_msg)  # first: the reference moves the graph to the next tick
         self.reference_pub.publish(self.reference_msg)
-        self.dnn_pub.publish(self.diagnostics_msg)
 
     def _samples(self, output: DnnOutput) -> dict:
         return {task: pose_sample(task, self.coordinates[task], *output.tasks[task]) for task in self.task_names}
