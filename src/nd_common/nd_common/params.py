@@ -13,7 +13,10 @@ import fnmatch
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
+
+import yaml
 
 from nd_common.errors import ConfigError
 
@@ -247,3 +250,16 @@ def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         else:
             flat[name] = value
     return flat
+
+
+class _QuotingDumper(yaml.SafeDumper):
+    """Quotes every string: rcl's YAML parser reads bare y/n/on/off as booleans (YAML 1.1)."""
+
+
+_QuotingDumper.add_representer(str, lambda dumper, value: dumper.represent_scalar("tag:yaml.org,2002:str", value,
+                                                                                  style='"'))
+
+
+def write_params_file(document: Mapping[str, Any], path: Path) -> None:
+    """A ROS 2 parameter file (``node: {ros__parameters: ...}``) that rcl reads as written."""
+    path.write_text(yaml.dump(dict(document), Dumper=_QuotingDumper, sort_keys=False))

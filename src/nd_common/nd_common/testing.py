@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-import yaml
+from nd_common.params import write_params_file
 
 
 class RosHarness:
@@ -49,7 +49,7 @@ class RosHarness:
 def start_node(module: str, params: dict, tmp_path: Path, name: str) -> subprocess.Popen:
     """Start ``python -m module`` with a parameter file; output goes to tmp_path/<name>.log."""
     params_path = tmp_path / f"{name}.params.yaml"
-    params_path.write_text(yaml.safe_dump(params))
+    write_params_file(params, params_path)
     log = open(tmp_path / f"{name}.log", "wb")  # noqa: SIM115
     return subprocess.Popen([sys.executable, "-m", module, "--ros-args", "--params-file", str(params_path)],
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)

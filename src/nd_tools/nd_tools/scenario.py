@@ -21,7 +21,7 @@ import yaml
 
 from nd_common.errors import ConfigError, NdError
 from nd_common.node import COMMON_PARAMS
-from nd_common.params import Param, Schema, flatten
+from nd_common.params import Param, Schema, flatten, write_params_file
 
 #: Graph nodes: name -> module whose ``PARAMS`` is the node's schema and ``main`` its entry point.
 NODE_MODULES = {
@@ -176,13 +176,5 @@ def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
     return scenario
 
 
-class _QuotingDumper(yaml.SafeDumper):
-    """Quotes every string: rcl's YAML parser reads bare y/n/on/off as booleans (YAML 1.1)."""
-
-
-_QuotingDumper.add_representer(str, lambda dumper, value: dumper.represent_scalar("tag:yaml.org,2002:str", value,
-                                                                                  style='"'))
-
-
 def write_params(document: Mapping[str, Any], path: Path) -> None:
-    path.write_text(yaml.dump(dict(document), Dumper=_QuotingDumper, sort_keys=False))
+    write_params_file(document, path)
