@@ -45,6 +45,12 @@ nd_control:
   ros__parameters:
     robot.urdf: three_link/three_link.urdf
     controller.type: nac
+    # baselines by -p nd_control.controller.type:=pd | computed_torque (same K_v, Lambda for PD;
+    # -p nd_control.computed_torque.model_mass_scale:=1.3 gives computed torque a +30 % mass model)
+    computed_torque.kp: [100.0]
+    computed_torque.kd: [20.0]
+    pd.kp: [250.0]
+    pd.kd: [50.0]
     nac.kv: [50.0]
     nac.lambda: [5.0]
     nac.f: 200.0

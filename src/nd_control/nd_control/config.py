@@ -63,6 +63,8 @@ CONTROL_PARAMS: tuple[Param, ...] = (
     Param("computed_torque.kp", [100.0], "computed-torque K_p per joint (1/s^2)", check=_non_negative_items),
     Param("computed_torque.kd", [20.0], "computed-torque K_d per joint (1/s)", check=_positive_items),
     Param("computed_torque.model_urdf", "", "URDF of the controller's model; empty: the node's robot model"),
+    Param("computed_torque.model_mass_scale", 1.0, "the controller's model has every link mass and inertia times "
+          "this (a deliberately wrong model, e.g. 1.3 for +30 %)", check=_positive),
     Param("nac.kv", [50.0], "K_v per joint (N m s/rad), eq. 7.11", check=_positive_items),
     Param("nac.lambda", [5.0], "Lambda per joint (1/s), filtered error r = e' + Lambda e, eq. 7.2",
           check=_positive_items),
@@ -165,11 +167,20 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
     if kind == "computed_torque":
         model = robot_model
         urdf = _value(snapshot, "computed_torque.model_urdf")
-        if urdf:
+        scale = _value(snapshot, "computed_torque.model_mass_scale")
+        if urdf or scale != 1.0:
             from nd_ik.robot_model import ModelError, RobotModel
+            from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 
+            source = urdf or str(robot_model.urdf_path)
             try:
-                model = RobotModel(urdf, floating_base=robot_model.floating_base)
+                if scale != 1.0:
+                    perturbed = write_perturbed_urdf(source, PlantPerturbation(mass_scale=scale, payload_kg=0.0,
+                                                                               damping_n_m_s=0.0, friction_n_m=0.0))
+                    model = RobotModel(perturbed, floating_base=robot_model.floating_base)
+                    perturbed.unlink(missing_ok=True)
+                else:
+                    model = RobotModel(urdf, floating_base=robot_model.floating_base)
             except ModelError as error:
                 raise ConfigError("computed_torque.model_urdf", str(error)) from error
         try:
