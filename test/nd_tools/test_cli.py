@@ -159,3 +159,29 @@ def test_yaml_and_csv_rendering_of_messages():
     assert message_yaml(msg, "position") == "- 1.5\n"
     assert message_csv(msg) == "0,0,,a,1.5,,"
     assert "frame_id: ''" in message_yaml(msg)
+
+
+def test_nd_train_writes_weights_and_a_report(tmp_path):
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "train", "dnn_circle", "-o", str(tmp_path)],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    weights = list(tmp_path.glob("dnn-*.npz"))
+    assert len(weights) == 1 and weights[0].with_suffix(".json").is_file()
+    np.load(weights[0], allow_pickle=False).close()  # plain arrays, no pickle
+    assert "ee: position RMS" in result.stdout
+    rms_mm = float(result.stdout.split("ee: position RMS")[1].split("mm")[0])
+    assert rms_mm < 3.0  # issue 4: circle <= 3 mm
+
+
+def test_nd_train_refuses_a_scenario_without_a_dnn(tmp_path):
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "train", "three_link_linear", "-o", str(tmp_path)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "not a DNN" in result.stderr

@@ -305,3 +305,35 @@ def plot_run(bag: str | Path | RunData, out_dir: str | Path) -> list[Path]:
     for draw in (plot_tasks, plot_com, plot_torso, plot_joints, plot_diagnostics, plot_walking, plot_dnn):
         draw(data, out, figures)
     return figures
+
+
+def plot_comparison(runs: dict[str, str | Path | RunData], out_dir: str | Path) -> list[Path]:
+    """Several runs on one figure (thesis figs. 5.10-5.13 and 7.6): cond(J) on a log axis, and the
+    largest joint speed |q'| of each run, labelled by ``runs``' keys."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    loaded = {label: run if isinstance(run, RunData) else analysis.load_run(run) for label, run in runs.items()}
+    figures: list[Path] = []
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for label, data in loaded.items():
+        cond = data.scalar(analysis.CONDITION_NUMBER)
+        if cond is not None and len(cond.t):
+            ax.semilogy(cond.t, np.where(cond.value > 0, cond.value, np.nan), label=label, linewidth=1.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("cond(J)")
+    ax.set_title("condition number of the task Jacobian")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    _save(fig, out, "compare_condition_number", figures)
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for label, data in loaded.items():
+        states = data.joint_states
+        if states is not None and len(states.t):
+            ax.semilogy(states.t, np.max(np.abs(states.velocity), axis=1), label=label, linewidth=1.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("max_j |q_j'| [rad/s]")
+    ax.set_title("largest joint speed")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    _save(fig, out, "compare_joint_speed", figures)
+    return figures
