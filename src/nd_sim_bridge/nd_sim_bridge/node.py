@@ -338,7 +338,7 @@ class SimBridge(NdNode):
                 what = "the recorder's progress on /nd_record/progress"
             else:
                 what = f"an answer on {self.answer_topic}"
-            self.finish(EXIT_TIMEOUT, f"lock-step timeout: no {what} for stamp t={seconds(self.stamp_ns):.3f} s "
+            self.finish(EXIT_TIMEOUT, f"lock-step timeout: waited for {what} for stamp t={seconds(self.stamp_ns):.3f} s "
                                       f"within {timeout:.1f} s (is every node of the graph running?)")
             return
         if self.state_published and waited > self.params["lockstep.resend_period_s"]:

@@ -123,7 +123,10 @@ class Orchestrator:
                 extra["use_sim_time"] = True
             extras[node] = extra
         if self.record:
+            bridge = self.scenario.sections.get("nd_sim_bridge", {})
             extras[RECORDER] = {
+                # progress = the stamp of the bridge's lock-step answer (the last message of a tick)
+                "progress_stamp_topic": bridge.get("lockstep.answer_topic", "/joint_commands"),
                 "output_dir": str(self.bag_dir), "exclude_regex": run["record_exclude_regex"],
                 "compression": run["compression"], "expected_nodes": list(self.scenario.nodes),
                 "stats_path": str(self.logs_dir / f"{RECORDER}.stats.json"), "mode": self.mode,
