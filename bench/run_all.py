@@ -1,0 +1,48 @@
+"""`make bench`: every benchmark of the project, one after the other, each printing its own table.
+
+    python bench/run_all.py [--quick]
+
+Benchmarks (time.perf_counter medians inside a process, or whole runs of the real graph):
+  bench_lockstep.py    lock-step loop: bare 4-hop rclpy relay vs the graph, multi-process vs composed,
+                       recording overhead (issue 2, 3)
+  bench_recorder.py    recorder throughput at 1 kHz with 0 drops (issue 3)
+  bench_trajectory.py  one DNN step for 1 and 4 tasks, training time (issue 4)
+  bench_ik.py          M-ZNN step vs DLS solve, Kronecker vs mixed product, CLIK vs PyBullet/Pinocchio,
+                       cost vs chain length (issue 5)
+  bench_control.py     one NAC update, three-link arm and Atlas (issue 6)
+Results (JSON, PNG) go to bench/results/ (not committed). The numbers depend on the machine and its
+load: quote the ratios, which compare things measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).parent
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="shorter runs (a smoke test of the benchmarks)")
+    args = parser.parse_args()
+    quick = {"bench_lockstep.py": ["--seconds", "2", "--ticks", "1000"], "bench_recorder.py": ["--ticks", "1000"],
+             "bench_trajectory.py": ["--calls", "300"], "bench_ik.py": ["--quick"], "bench_control.py": ["--calls", "2000"]}
+    failed = []
+    for script in ("bench_lockstep.py", "bench_recorder.py", "bench_trajectory.py", "bench_ik.py", "bench_control.py"):
+        print(f"\n=== {script}", flush=True)
+        start = time.perf_counter()
+        code = subprocess.call([sys.executable, str(HERE / script), *(quick[script] if args.quick else [])])
+        print(f"--- {script}: exit {code}, {time.perf_counter() - start:.0f} s", flush=True)
+        if code:
+            failed.append(script)
+    if failed:
+        print(f"failed: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
