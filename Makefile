@@ -6,7 +6,7 @@ PACKAGES := nd_common nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
 STAMP := $(VENV)/.installed
 SCENARIO ?= three_link_linear
 
-.PHONY: setup run test bench lint fixtures clean
+.PHONY: setup run test bench lint fixtures lock clean
 
 $(STAMP): requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -31,6 +31,15 @@ lint: setup
 # Regenerate the small MCAP fixtures the replay tests use.
 fixtures: setup
 	$(PY) -m nd_tools.fixtures test/data
+
+# Re-resolve requirements.in into the pinned requirements.lock (needs the package index).
+lock:
+	rm -rf .lockvenv && python3 -m venv .lockvenv
+	.lockvenv/bin/pip install --quiet --dry-run --ignore-installed --report .lockvenv/report.json -r requirements.in
+	.lockvenv/bin/python -c "import json; r = json.load(open('.lockvenv/report.json')); \
+	  pins = sorted(f\"{i['metadata']['name']}=={i['metadata']['version']}\" for i in r['install']); \
+	  open('requirements.lock', 'w').write('# Generated from requirements.in by make lock: every distribution the project installs, pinned.\n' + '\n'.join(pins) + '\n')"
+	rm -rf .lockvenv
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache
