@@ -119,3 +119,13 @@ def test_harness_holds_lowers_and_releases(tmp_path):
     assert abs(heights[0.45] - 1.9) < 2e-3          # lowered by 0.1 m
     assert not world.harness_engaged and heights[0.7] < 1.8  # released: falls (0.2 s free fall ~ 0.2 m)
     world.close()
+
+
+def test_a_robot_can_start_moving():
+    world = SimWorld(WorldSpec(str(ARM), fixed_base=True, initial_positions={"joint1": 0.3},
+                               initial_velocities={"joint1": 0.8, "joint3": -0.1}))
+    _, velocity = world.joint_positions_velocities()
+    assert np.allclose(velocity, [0.8, 0.0, -0.1])
+    with pytest.raises(SimError, match="unknown joints"):
+        world.reset({}, {"elbow": 1.0})
+    world.close()

@@ -45,6 +45,8 @@ PARAMS = (
     Param("robot.joints", [""], "simulated joints in the order of /joint_states and array commands; [''] = all"),
     Param("robot.initial_joint_names", [""], "joints with a non-zero initial position"),
     Param("robot.initial_positions", [0.0], "initial positions (rad) of robot.initial_joint_names"),
+    Param("robot.initial_velocities", [0.0], "initial velocities (rad/s) of robot.initial_joint_names (to start on a "
+          "moving reference); [0.0] = at rest"),
     Param("physics.time_step_s", 0.001, "physics step", minimum=1e-5, maximum=0.05),
     Param("physics.gravity_m_s2", [0.0, 0.0, -9.81], "gravity in the world frame", length=3),
     Param("physics.solver_iterations", 50, "PyBullet constraint solver iterations", minimum=1),
@@ -158,9 +160,12 @@ class SimBridge(NdNode):
     # -- configuration ----------------------------------------------------------------------
     def _world_spec(self) -> WorldSpec:
         params = self.params
-        initial = joint_map(_names(params["robot.initial_joint_names"]),
-                            params["robot.initial_positions"] if _names(params["robot.initial_joint_names"]) else [],
+        names = _names(params["robot.initial_joint_names"])
+        initial = joint_map(names, params["robot.initial_positions"] if names else [],
                             "robot.initial_joint_names / robot.initial_positions")
+        velocities = params["robot.initial_velocities"]
+        initial_velocities = {} if velocities == [0.0] else joint_map(
+            names, velocities, "robot.initial_joint_names / robot.initial_velocities")
         urdf = resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")
         if params["plant.mass_scale"] != 1.0 or params["plant.payload_kg"] > 0.0:
             # the simulated plant differs from the URDF the other nodes model (friction: see FrictionSpec)
@@ -178,6 +183,7 @@ class SimBridge(NdNode):
             base_orientation_xyzw=tuple(params["robot.base_orientation_xyzw"]),
             joint_names=_names(params["robot.joints"]),
             initial_positions=initial,
+            initial_velocities=initial_velocities,
             ground_plane=params["world.ground_plane"],
             ground_friction=params["world.ground_friction"],
             solver_iterations=params["physics.solver_iterations"],

@@ -56,6 +56,7 @@ class WorldSpec:
     base_orientation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     joint_names: tuple[str, ...] = ()
     initial_positions: Mapping[str, float] = field(default_factory=dict)
+    initial_velocities: Mapping[str, float] = field(default_factory=dict)
     ground_plane: bool = False
     ground_friction: float = 1.0
     solver_iterations: int = 50
@@ -130,7 +131,7 @@ class SimWorld:
         local = self._call(p.getDynamicsInfo, self.robot, -1)
         self._base_inertial_in_link = (local[3], local[4])
         self._harness_id: int | None = None
-        self.reset(spec.initial_positions)
+        self.reset(spec.initial_positions, spec.initial_velocities)
 
     # -- set-up -----------------------------------------------------------------------------
     def _call(self, function, *args, **kwargs):
@@ -155,13 +156,15 @@ class SimWorld:
             raise SimError("unknown link", link=name, known=sorted(self._link_index))
         return self._link_index[name]
 
-    def reset(self, positions: Mapping[str, float]) -> None:
-        """Joint positions (rad) by name, zero velocities; the harness engages if configured."""
-        unknown = [n for n in positions if n not in self.joint_names]
+    def reset(self, positions: Mapping[str, float], velocities: Mapping[str, float] | None = None) -> None:
+        """Joint positions (rad) and velocities (rad/s, default 0) by name; the harness engages if configured."""
+        velocities = velocities or {}
+        unknown = [n for n in (*positions, *velocities) if n not in self.joint_names]
         if unknown:
-            raise SimError("initial positions name unknown joints", unknown=unknown)
+            raise SimError("initial positions or velocities name unknown joints", unknown=unknown)
         for joint in self.joints:
-            self._call(p.resetJointState, self.robot, joint.index, float(positions.get(joint.name, 0.0)), 0.0)
+            self._call(p.resetJointState, self.robot, joint.index, float(positions.get(joint.name, 0.0)),
+                       float(velocities.get(joint.name, 0.0)))
         self._set_base_link_pose(self.spec.base_position_m, self.spec.base_orientation_xyzw)
         self._call(p.resetBaseVelocity, self.robot, [0, 0, 0], [0, 0, 0])
         if self.spec.harness.enabled and not self.spec.fixed_base:
