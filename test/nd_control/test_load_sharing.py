@@ -6,12 +6,10 @@ import pytest
 
 from nd_control.load_sharing import LoadSharedGravity, LoadSharingError, PdLoadSharedGravityController
 from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF
+from nd_sim_bridge.robots.atlas import ATLAS_URDF, STANCE_RAD
 
 GRAVITY = 9.81
-STANCE = {"l_leg_hpy": -0.4, "r_leg_hpy": -0.4, "l_leg_kny": 0.9, "r_leg_kny": 0.9, "l_leg_aky": -0.5,
-          "r_leg_aky": -0.5, "l_arm_shx": -1.3, "r_arm_shx": 1.3, "l_arm_ely": 0.3, "r_arm_ely": 0.3,
-          "l_arm_elx": 0.5, "r_arm_elx": -0.5, "l_arm_wry": 0.2, "r_arm_wry": 0.2}
+STANCE = STANCE_RAD
 
 
 @pytest.fixture(scope="module")

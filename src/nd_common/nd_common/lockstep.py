@@ -62,3 +62,20 @@ class ReplyCache:
         for publish, msg in self._sends:
             publish(msg)
         return len(self._sends)
+
+
+class LockstepInputs:
+    """A node's lock-step inputs: joins them by stamp, calls ``on_ready(inputs)`` once per new stamp
+    (the callback answers through ``cache``), and answers a repeated stamp again from the cache."""
+
+    def __init__(self, inputs: Sequence[str], on_ready: Callable[[dict[str, Any]], None]) -> None:
+        self.join = StampJoin(inputs)
+        self.cache = ReplyCache()
+        self._on_ready = on_ready
+
+    def offer(self, name: str, stamp_ns: int, value: Any) -> None:
+        verdict = self.join.offer(name, stamp_ns, value)
+        if verdict == "repeat":
+            self.cache.replay()
+        elif verdict == "ready":
+            self._on_ready(self.join.take(stamp_ns))

@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from nd_common.lockstep import ReplyCache, StampJoin
+from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_state_to_sample, msg_to_joint_reference
 from nd_common.node import NdNode, main_for
 from nd_common.params import Param
@@ -42,8 +42,8 @@ class ControlNode(NdNode):
         self.controller = make_controller(self.params, self.robot, self.robot.joint_names)
         self.index = JointIndex(self.controller.joint_names)
         inputs = ["state", "reference"] + (["contacts"] if self.controller.uses_contacts else [])
-        self.join = StampJoin(inputs)
-        self.cache = ReplyCache()
+        self.inputs = LockstepInputs(inputs, self._on_inputs)
+        self.cache = self.inputs.cache
         self.latest_reference: JointReference | None = None
         self.command_pub = self.counted_publisher(JointState, "/joint_commands")
         self.filtered_error_pub = self.counted_publisher(Float64, "/nd_control/filtered_error")
@@ -63,30 +63,25 @@ class ControlNode(NdNode):
                     self.controller.update_contacts(seconds(sample.stamp_ns), self.latest_contacts)
                 self._answer(sample, self.latest_reference)
             return
-        self._offer("state", sample.stamp_ns, sample)
+        self.inputs.offer("state", sample.stamp_ns, sample)
 
     def _on_reference(self, msg: JointTrajectory) -> None:
         reference = msg_to_joint_reference(msg)
         self.latest_reference = reference
         if self.lockstep:
-            self._offer("reference", reference.stamp_ns, reference)
+            self.inputs.offer("reference", reference.stamp_ns, reference)
 
     def _on_contacts(self, msg: JointState) -> None:
         # /nd_sim/contacts: name = link, position = 1.0 in contact (see nd_sim_bridge.node)
         contacts = {name: value > 0.5 for name, value in zip(msg.name, msg.position, strict=True)}
         self.latest_contacts = contacts
         if self.lockstep:
-            self._offer("contacts", to_ns(msg.header.stamp), contacts)
+            self.inputs.offer("contacts", to_ns(msg.header.stamp), contacts)
 
-    def _offer(self, name: str, stamp_ns: int, value) -> None:
-        verdict = self.join.offer(name, stamp_ns, value)
-        if verdict == "repeat":
-            self.cache.replay()
-        elif verdict == "ready":
-            inputs = self.join.take(stamp_ns)
-            if "contacts" in inputs:
-                self.controller.update_contacts(seconds(stamp_ns), inputs["contacts"])
-            self._answer(inputs["state"], inputs["reference"])
+    def _on_inputs(self, inputs: dict) -> None:
+        if "contacts" in inputs:
+            self.controller.update_contacts(seconds(inputs["state"].stamp_ns), inputs["contacts"])
+        self._answer(inputs["state"], inputs["reference"])
 
     def _answer(self, state: JointSample, reference: JointReference) -> None:
         with self.timed():

@@ -18,7 +18,7 @@ from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from nd_common.errors import ConfigError
-from nd_common.lockstep import ReplyCache, StampJoin
+from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_reference_to_msg, joint_state_to_sample, msg_to_task_reference, task_reference_to_msg
 from nd_common.node import NdNode, main_for
 from nd_common.params import Param
@@ -137,8 +137,8 @@ class IkNode(NdNode):
             self.solver = ClikSolver.from_params(self.robot, self.stack, inverse, params)
         else:
             self.solver = ViaPointPlanner.from_params(self.robot, self.stack, params)
-        self.join = StampJoin(["reference", "state"])
-        self.cache = ReplyCache()
+        self.inputs = LockstepInputs(["reference", "state"], lambda i: self._answer(i["reference"], i["state"]))
+        self.cache = self.inputs.cache
         self.previous: TaskReference | None = None
         self.latest_reference: TaskReference | None = None
         self.last_result: JointReference | None = None
@@ -162,7 +162,7 @@ class IkNode(NdNode):
         if not self.lockstep:
             self.latest_reference = reference
             return
-        self._offer("reference", reference.stamp_ns, reference)
+        self.inputs.offer("reference", reference.stamp_ns, reference)
 
     def _on_state(self, msg: JointState) -> None:
         state = joint_state_to_sample(msg)
@@ -170,15 +170,7 @@ class IkNode(NdNode):
             if self.latest_reference is not None:
                 self._answer(self.latest_reference, state)
             return
-        self._offer("state", state.stamp_ns, state)
-
-    def _offer(self, name: str, stamp_ns: int, value) -> None:
-        verdict = self.join.offer(name, stamp_ns, value)
-        if verdict == "repeat":
-            self.cache.replay()
-        elif verdict == "ready":
-            inputs = self.join.take(stamp_ns)
-            self._answer(inputs["reference"], inputs["state"])
+        self.inputs.offer("state", state.stamp_ns, state)
 
     # -- the step -------------------------------------------------------------------------------
     def _answer(self, reference: TaskReference, state: JointSample) -> None:
