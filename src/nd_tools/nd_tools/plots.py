@@ -272,11 +272,14 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
             ax.legend()
             ax.set_title(f"DNN: {task} in the {plane[0]}-{plane[1]} plane")
             _save(fig, out_dir, f"dnn_plane_{task}", figures)
+    # /nd_trajectory/dnn: relay_input = f*(w_RN x3), the feedback net's training target (desired);
+    # feedback_input = the e the RNN received (the feedback net's output when it closes the loop)
     if "feedback_input" in dnn.labels:
         fig, ax = plt.subplots(figsize=(8, 3.5))
-        ax.plot(dnn.t, dnn.column("feedback_input"), **DESIRED)
-        if "feedback_learned" in dnn.labels:
-            ax.plot(dnn.t, dnn.column("feedback_learned"), color="tab:orange", label="learned")
+        desired = "relay_input" if "relay_input" in dnn.labels else "feedback_input"
+        ax.plot(dnn.t, dnn.column(desired), **DESIRED)
+        if desired == "relay_input":
+            ax.plot(dnn.t, dnn.column("feedback_input"), color="tab:orange", label="learned", linewidth=1.0)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("feedback input")
         ax.grid(True, alpha=0.3)
@@ -284,7 +287,7 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         ax.set_title("DNN: feedback input, desired vs learned")
         _save(fig, out_dir, "dnn_feedback", figures)
     others = [label for label in dnn.labels if not label.startswith(("desired.", "learned."))
-              and label not in ("feedback_input", "feedback_learned")]
+              and label not in ("feedback_input", "relay_input")]
     if others:
         fig, axes = plt.subplots(len(others), 1, figsize=(8, 1.8 * len(others) + 0.6), sharex=True, squeeze=False)
         for ax, label in zip(axes[:, 0], others, strict=True):
