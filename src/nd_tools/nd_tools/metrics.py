@@ -67,8 +67,11 @@ def task_errors(data: RunData, task_rows: Mapping[str, Sequence[str]] | None = N
         if axes:
             difference = desired.position[ia, j][:, axes] - actual.position[ib, k][:, axes]
             position_error = np.linalg.norm(difference, axis=-1)
+            last = desired.t[ia] >= desired.t[ia][-1] - STEADY_TASK_WINDOW_S
             entry.update({"position_rms_m": _f(rms(position_error)), "position_max_m": _f(np.max(position_error)),
-                          "position_rms_m_per_axis": {AXES[a]: _f(rms(difference[:, i])) for i, a in enumerate(axes)}})
+                          "position_rms_m_per_axis": {AXES[a]: _f(rms(difference[:, i])) for i, a in enumerate(axes)},
+                          "position_rms_m_last_10s": _f(rms(position_error[last])),
+                          "position_max_m_last_10s": _f(np.max(position_error[last]))})
         if any(r.startswith("r") for r in rows):
             angle_error = quaternion_angle_deg(desired.quaternion[ia, j], actual.quaternion[ib, k])
             entry.update({"orientation_rms_deg": _f(rms(angle_error)), "orientation_max_deg": _f(np.max(angle_error))})
@@ -76,7 +79,11 @@ def task_errors(data: RunData, task_rows: Mapping[str, Sequence[str]] | None = N
     return result
 
 
-def joint_metrics(data: RunData) -> dict[str, Any]:
+STEADY_TASK_WINDOW_S = 10.0  # issue 6: task RMS over the last 10 s
+STEADY_JOINT_WINDOW_S = 5.0  # issue 6: joint tracking RMS over the last 5 s
+
+
+def joint_metrics(data: RunData, period_s: float | None = None) -> dict[str, Any]:
     states = data.joint_states
     if states is None:
         return {}
@@ -94,7 +101,22 @@ def joint_metrics(data: RunData) -> dict[str, Any]:
             result["tracking_max_rad"] = {n: _f(np.nanmax(np.abs(error[:, i]))) for i, n in enumerate(states.names)}
             result["tracking_rms_rad_all"] = _f(rms(error))
             result["tracking_samples"] = len(ia)
+            t = reference.t[ia]
+            last = t >= t[-1] - STEADY_JOINT_WINDOW_S
+            result["tracking_rms_rad_last_5s"] = {n: _f(rms(error[last, i])) for i, n in enumerate(states.names)}
+            result["tracking_rms_rad_all_last_5s"] = _f(rms(error[last]))
+        if period_s:
+            result["reference_cycle_difference_rad"] = cycle_difference(reference.t, reference.position, period_s)
     return result
+
+
+def cycle_difference(t: np.ndarray, values: np.ndarray, period_s: float) -> float | None:
+    """max |v(t) - v(t - period)| over the last period: how far from periodic a signal still is."""
+    if not len(t) or t[-1] - t[0] < 2 * period_s:
+        return None
+    last = t >= t[-1] - period_s
+    earlier = np.searchsorted(t, t[last] - period_s)
+    return _f(np.max(np.abs(values[last] - values[np.clip(earlier, 0, len(t) - 1)])))
 
 
 def _scalar_summary(data: RunData, topic: str) -> dict[str, Any] | None:
@@ -169,7 +191,8 @@ def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]
 
 
 def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
-            fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None) -> dict[str, Any]:
+            fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None,
+            period_s: float | None = None) -> dict[str, Any]:
     """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None)."""
     data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
     stats = stats or {}
@@ -178,7 +201,7 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
         "recording": recording_metrics(data, stats),
         "sim_duration_s": _f(max(float(t[-1] - t[0]) for t in times)) if times else None,
         "tasks": task_errors(data, task_rows),
-        "joints": joint_metrics(data),
+        "joints": joint_metrics(data, period_s),
         "condition_number": _scalar_summary(data, analysis.CONDITION_NUMBER),
         "mzn_residual": _scalar_summary(data, analysis.MZN_RESIDUAL),
         "task_error": _scalar_summary(data, analysis.TASK_ERROR),

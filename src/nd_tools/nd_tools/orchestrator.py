@@ -10,6 +10,7 @@ message naming it and a non-zero exit; the recording is finalised either way.
 from __future__ import annotations
 
 import json
+import math
 import signal
 import subprocess
 import sys
@@ -242,6 +243,13 @@ class Orchestrator:
 
         return task_rows(node_schema("nd_ik").validate(self.scenario.sections.get("nd_ik", {})))
 
+    def _period_s(self) -> float | None:
+        """The reference's period (the oscillator's), for the periodicity metric."""
+        if "nd_trajectory" not in self.scenario.nodes:
+            return None
+        params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
+        return 2 * math.pi / params["oscillator.omega_rad_s"]
+
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files."""
         stats = {}
@@ -256,7 +264,7 @@ class Orchestrator:
             from nd_tools import analysis, metrics, plots
 
             run = analysis.load_run(self.bag_dir)  # decoded once for both
-            summary.update(metrics.compute(run, stats, task_rows=self._task_rows()))
+            summary.update(metrics.compute(run, stats, task_rows=self._task_rows(), period_s=self._period_s()))
             figures = plots.plot_run(run, self.run_dir / "plots")
             summary["plots"] = [str(f) for f in figures]
         else:
