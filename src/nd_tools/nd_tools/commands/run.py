@@ -21,7 +21,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--no-record", action="store_true", help="do not record a bag")
     parser.add_argument("--gui", action="store_true", help="PyBullet GUI instead of DIRECT")
     parser.add_argument("-p", dest="overrides", action="append", default=[], metavar="NODE.PARAM:=VALUE",
-                        help="override a scenario parameter (repeatable), e.g. -p nd_control.controller:=pd")
+                        help="override a scenario parameter (repeatable), e.g. -p nd_control.controller.type:=pd")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     return parser
 
