@@ -113,8 +113,10 @@ def test_metrics_equal_the_errors_put_in(arm_bag):
 def test_metrics_use_the_nodes_statistics(arm_bag):
     stats = {"nd_sim_bridge": {"real_time_factor": 3.5, "rejected_commands_total": 2,
                                "saturation_counts": {"j1": 4, "j2": 0}, "published": {"/joint_states": 22}},
-             "nd_ik": {"published": {"/nd_ik/joint_reference": 25}}}
+             "nd_ik": {"published": {"/nd_ik/joint_reference": 25}, "ticks_timed": 25, "compute_ms_mean": 1.5,
+                       "compute_ms_p50": 1.25, "compute_ms_p95": 3.0, "compute_ms_max": float("nan")}}
     result = metrics.compute(arm_bag, stats)
+    assert result["node_compute_ms_per_tick"] == {"nd_ik": {"mean": 1.5, "p50": 1.25, "p95": 3.0, "max": None, "ticks": 25}}
     assert result["real_time_factor"] == 3.5 and result["rejected_commands"] == 2
     assert result["effort"]["saturation_total"] == 4
     assert result["recording"]["published_minus_recorded"] == {"/nd_ik/joint_reference": 3}

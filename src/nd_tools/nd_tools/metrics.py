@@ -190,6 +190,17 @@ def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]
     return result
 
 
+def node_timing(stats: Mapping[str, Any]) -> dict[str, dict[str, float | None]]:
+    """Each node's own compute time per tick (ms; from its stats file: the bag's log times are sim time)."""
+    timing: dict[str, dict[str, float | None]] = {}
+    for node, node_stats in sorted(stats.items()):
+        if not isinstance(node_stats, Mapping) or not node_stats.get("ticks_timed"):
+            continue
+        timing[node] = {key: _f(node_stats.get(f"compute_ms_{key}")) for key in ("mean", "p50", "p95", "max")}
+        timing[node]["ticks"] = node_stats["ticks_timed"]
+    return timing
+
+
 def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
             fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None,
             period_s: float | None = None) -> dict[str, Any]:
@@ -213,6 +224,9 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     if isinstance(bridge, Mapping):
         result["real_time_factor"] = _f(bridge.get("real_time_factor"))
         result["rejected_commands"] = bridge.get("rejected_commands_total")
+    timing = node_timing(stats)
+    if timing:
+        result["node_compute_ms_per_tick"] = timing
     walking = walking_metrics(data, fall_height_m)
     if walking is not None:
         result["walking"] = walking
