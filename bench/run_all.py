@@ -4,7 +4,8 @@
 
 Benchmarks (time.perf_counter medians inside a process, or whole runs of the real graph):
   bench_lockstep.py    lock-step loop: bare 4-hop rclpy relay vs the graph, multi-process vs composed,
-                       recording overhead (issue 2, 3)
+                       recording overhead (issue 2, 3); again on atlas_com: real-time factor and
+                       per-node compute time (issue 7)
   bench_recorder.py    recorder throughput at 1 kHz with 0 drops (issue 3)
   bench_trajectory.py  one DNN step for 1 and 4 tasks, training time (issue 4)
   bench_ik.py          M-ZNN step vs DLS solve, Kronecker vs mixed product, CLIK vs PyBullet/Pinocchio,
@@ -29,16 +30,25 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="shorter runs (a smoke test of the benchmarks)")
     args = parser.parse_args()
-    quick = {"bench_lockstep.py": ["--seconds", "2", "--ticks", "1000"], "bench_recorder.py": ["--ticks", "1000"],
-             "bench_trajectory.py": ["--calls", "300"], "bench_ik.py": ["--quick"], "bench_control.py": ["--calls", "2000"]}
+    # (script and its arguments, extra arguments of the full run, extra arguments of --quick)
+    benchmarks = [
+        (["bench_lockstep.py"], [], ["--seconds", "2", "--ticks", "1000"]),
+        (["bench_lockstep.py", "--scenario", "atlas_com", "--no-relay"], ["--seconds", "4"], ["--seconds", "2.5"]),
+        (["bench_recorder.py"], [], ["--ticks", "1000"]),
+        (["bench_trajectory.py"], [], ["--calls", "300"]),
+        (["bench_ik.py"], [], ["--quick"]),
+        (["bench_control.py"], [], ["--calls", "2000"]),
+    ]
     failed = []
-    for script in ("bench_lockstep.py", "bench_recorder.py", "bench_trajectory.py", "bench_ik.py", "bench_control.py"):
-        print(f"\n=== {script}", flush=True)
+    for command, full, short in benchmarks:
+        label = " ".join(command)
+        print(f"\n=== {label}", flush=True)
         start = time.perf_counter()
-        code = subprocess.call([sys.executable, str(HERE / script), *(quick[script] if args.quick else [])])
-        print(f"--- {script}: exit {code}, {time.perf_counter() - start:.0f} s", flush=True)
+        script, *rest = command
+        code = subprocess.call([sys.executable, str(HERE / script), *rest, *(short if args.quick else full)])
+        print(f"--- {label}: exit {code}, {time.perf_counter() - start:.0f} s", flush=True)
         if code:
-            failed.append(script)
+            failed.append(label)
     if failed:
         print(f"failed: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
