@@ -142,6 +142,33 @@ def test_walking_metrics(tmp_path):
     assert walking["falls"] == 2
 
 
+def test_stance_metrics_from_base_pose_and_contacts(tmp_path):
+    writer = BagWriter(tmp_path / "stand")
+    pose = writer.add_topic("/nd_sim/base_pose", "geometry_msgs/msg/PoseStamped")
+    contacts = writer.add_topic("/nd_sim/contacts", "sensor_msgs/msg/JointState")
+    for k in range(40):  # held at 0.9 m until 10 ms, then sinks 0.1 mm per ms; the right foot slides at 2 mm/s
+        z = 0.9 - 1e-4 * max(k - 10, 0)
+        msg = T["geometry_msgs/msg/PoseStamped"](header=header(k, "world"), pose=T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=0.0, y=1e-4 * k, z=z),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+        writer.write(pose, cdr(msg, "geometry_msgs/msg/PoseStamped"), OFFSET + k * MS)
+        lifted = k in (30, 31, 32)
+        state = T["sensor_msgs/msg/JointState"](header=header(k, "world"), name=["l_foot", "r_foot"],
+                                                position=np.array([1.0, 0.0 if lifted else 1.0]),
+                                                velocity=np.array([0.0, 2e-3]),
+                                                effort=np.array([400.0, 0.0 if lifted else 380.0]))
+        writer.write(contacts, cdr(state, "sensor_msgs/msg/JointState"), OFFSET + k * MS)
+    writer.close()
+    stance = metrics.compute(tmp_path / "stand", stance_from_s=0.010)["stance"]
+    assert stance["base_height_at_start_m"] == pytest.approx(0.9)
+    assert stance["base_height_drift_m"] == pytest.approx(29e-4)
+    assert stance["base_horizontal_drift_m"] == pytest.approx(29e-4)
+    left, right = stance["feet"]["l_foot"], stance["feet"]["r_foot"]
+    assert left["lift_off_samples"] == 0 and left["contact_fraction"] == 1.0 and left["slip_path_m"] == 0.0
+    assert right["lift_off_samples"] == 3 and right["contact_fraction"] == pytest.approx(27 / 30)
+    assert right["slip_path_m"] == pytest.approx(2e-3 * 0.029) and right["min_normal_force_n"] == 0.0
+
+
 def test_match_times_and_quaternion_angle():
     ia, ib = analysis.match_times(np.array([0.0, 1.0, 2.0, 3.0]), np.array([1.0, 3.0, 4.0]))
     assert ia.tolist() == [1, 3] and ib.tolist() == [0, 1]

@@ -32,6 +32,7 @@ JOINT_REFERENCE = "/nd_ik/joint_reference"
 JOINT_STATES = "/joint_states"
 JOINT_COMMANDS = "/joint_commands"
 BASE_POSE = "/nd_sim/base_pose"
+CONTACTS = "/nd_sim/contacts"
 SUPPORT_FOOT = "/nd_trajectory/support_foot"
 DNN = "/nd_trajectory/dnn"
 CONDITION_NUMBER = "/nd_ik/condition_number"
@@ -118,6 +119,7 @@ class RunData:
     joint_states: JointSeries | None = None
     joint_commands: JointSeries | None = None
     base_pose: PoseSeries | None = None
+    contacts: JointSeries | None = None  # per foot: position = in contact (0/1), velocity = slip m/s, effort = N
     support_foot: list[tuple[float, str]] = field(default_factory=list)
     dnn: LabelledSeries | None = None
     scalars: dict[str, ScalarSeries] = field(default_factory=dict)
@@ -242,7 +244,7 @@ def load_run(bag: str | Path) -> RunData:
     reader = BagReader(bag)
     info = reader.info
     offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
-    stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE}
+    stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE, CONTACTS}
     float_topics = {name for name, t in info.topics.items() if t.type == "std_msgs/msg/Float64"}
     wanted = [t for t in info.topics if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN)]
     rows: dict[str, list[tuple[float, Any]]] = {t: [] for t in wanted}
@@ -269,6 +271,8 @@ def load_run(bag: str | Path) -> RunData:
     data.joint_reference = _joint_trajectory_series(rows.get(JOINT_REFERENCE, []))
     data.joint_states = _joint_state_series(rows.get(JOINT_STATES, []))
     data.joint_commands = _joint_state_series(rows.get(JOINT_COMMANDS, []))
+    if rows.get(CONTACTS):
+        data.contacts = _joint_state_series(rows[CONTACTS])
     if rows.get(BASE_POSE):
         data.base_pose = PoseSeries(np.array([t for t, _ in rows[BASE_POSE]]),
                                     np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]

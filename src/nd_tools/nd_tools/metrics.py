@@ -171,6 +171,33 @@ def walking_metrics(data: RunData, fall_height_m: float | None = None) -> dict[s
     return result
 
 
+def stance_metrics(data: RunData, from_s: float = 0.0) -> dict[str, Any] | None:
+    """Floating-base stance from the simulator's topics, from ``from_s`` on (e.g. the harness release):
+    base drift (height and horizontal) and, per foot, contact kept, lift-off samples and slip."""
+    if data.base_pose is None and data.contacts is None:
+        return None
+    result: dict[str, Any] = {"from_s": _f(from_s)}
+    if data.base_pose is not None and np.any(data.base_pose.t >= from_s):
+        position = data.base_pose.position[data.base_pose.t >= from_s]
+        result["base_height_at_start_m"] = _f(position[0, 2])
+        result["base_height_drift_m"] = _f(np.max(np.abs(position[:, 2] - position[0, 2])))
+        result["base_horizontal_drift_m"] = _f(np.max(np.linalg.norm(position[:, :2] - position[0, :2], axis=1)))
+    contacts = data.contacts
+    if contacts is not None and np.sum(contacts.t >= from_s) > 1:
+        after = contacts.t >= from_s
+        t = contacts.t[after]
+        dt = np.diff(t, append=t[-1])
+        feet = {}
+        for i, foot in enumerate(contacts.names):
+            touching = contacts.position[after, i] > 0.5
+            slip = contacts.velocity[after, i]
+            feet[foot] = {"contact_fraction": _f(np.mean(touching)), "lift_off_samples": int(np.sum(~touching)),
+                          "slip_path_m": _f(np.sum(slip * dt)), "max_slip_speed_m_s": _f(np.max(slip)),
+                          "min_normal_force_n": _f(np.min(contacts.effort[after, i]))}
+        result["feet"] = feet
+    return result
+
+
 def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
     result: dict[str, Any] = {"bag": str(data.path), "finished_cleanly": data.finished_cleanly,
                               "messages": int(sum(data.counts.values())), "duplicates_dropped": dict(data.duplicates)}
@@ -203,7 +230,7 @@ def node_timing(stats: Mapping[str, Any]) -> dict[str, dict[str, float | None]]:
 
 def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
             fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None,
-            period_s: float | None = None) -> dict[str, Any]:
+            period_s: float | None = None, stance_from_s: float = 0.0) -> dict[str, Any]:
     """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None)."""
     data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
     stats = stats or {}
@@ -227,6 +254,9 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     timing = node_timing(stats)
     if timing:
         result["node_compute_ms_per_tick"] = timing
+    stance = stance_metrics(data, stance_from_s)
+    if stance is not None:
+        result["stance"] = stance
     walking = walking_metrics(data, fall_height_m)
     if walking is not None:
         result["walking"] = walking

@@ -250,6 +250,13 @@ class Orchestrator:
         params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
         return 2 * math.pi / params["oscillator.omega_rad_s"]
 
+    def _stance_from_s(self) -> float:
+        """Stance metrics start when a floating-base robot's harness lets go (0 without a harness)."""
+        if "nd_sim_bridge" not in self.scenario.nodes:
+            return 0.0
+        params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
+        return float(params["harness.release_time_s"]) if params["harness.enabled"] else 0.0
+
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files."""
         stats = {}
@@ -264,7 +271,8 @@ class Orchestrator:
             from nd_tools import analysis, metrics, plots
 
             run = analysis.load_run(self.bag_dir)  # decoded once for both
-            summary.update(metrics.compute(run, stats, task_rows=self._task_rows(), period_s=self._period_s()))
+            summary.update(metrics.compute(run, stats, task_rows=self._task_rows(), period_s=self._period_s(),
+                                           stance_from_s=self._stance_from_s()))
             figures = plots.plot_run(run, self.run_dir / "plots")
             summary["plots"] = [str(f) for f in figures]
         else:
