@@ -64,7 +64,7 @@ nd_control:
     pd.kd: [50.0]
     nac.kv: [50.0]
     nac.lambda: [5.0]
-    nac.f: 200.0
+    nac.f: 300.0                       # output-layer rate: 200 gave 8.95e-4 rad, 300 7.77e-4 (0 clamps), 500 7.50e-4 (104 clamped ticks)
     nac.g: 50.0
     nac.kappa: 0.01
     nac.kz: 0.01
