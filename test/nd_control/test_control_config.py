@@ -72,6 +72,20 @@ def test_groups_from_wildcard_keys(model):
     assert [(n.group.name, n.group.hidden) for n in controller.networks] == [("upper", 6), ("wrist", 10)]
 
 
+def test_group_learning_rates_and_the_gravity_prior(model):
+    controller = build(model, **{"nac.groups.upper.joints": ["joint1", "joint2"], "nac.groups.upper.f": 20.0,
+                                 "nac.groups.wrist.joints": ["joint3"], "nac.groups.wrist.g": 5.0, "nac.f": 300.0})
+    assert [(net.f, net.g) for net in controller.networks] == [(20.0, 50.0), (300.0, 5.0)]
+    q = np.array([0.1, 1.5, -1.0])
+    args = (0.0, q, np.zeros(3), q, np.zeros(3), np.zeros(3))
+    gravity = build(model, **{"controller.type": "pd", "pd.gravity_compensation": True, "pd.kp": [0.0]})
+    prior = build(model, **{"nac.prior": "fixed_base"})
+    assert np.allclose(prior.compute(*args) - build(model).compute(*args), gravity.compute(*args))
+    with pytest.raises(ConfigError) as error:
+        build(model, **{"nac.groups.wrist.joints": list(NAMES), "nac.groups.wrist.rate": 1.0})
+    assert error.value.key.removeprefix("nd_control.") == "nac.groups.wrist.rate"
+
+
 def test_atlas_table_8_1_groups():
     joints = [j for _, names in ATLAS_GROUPS.values() for j in names]
     values = {}

@@ -202,6 +202,39 @@ def test_networks_are_independent_per_group():
     assert not np.allclose(controller.networks[1].w_hat, other.networks[1].w_hat)
 
 
+def test_each_network_can_have_its_own_learning_rates():
+    """W' = F sigma r^T - ... is linear in F at the first step (W = 0): a network with f = 20 moves its
+    output weights a tenth as far as one with the controller's f = 200, the other network unchanged."""
+    shared = nac(groups=[NetworkGroup("shoulder", ("joint1", "joint2"), 8), NetworkGroup("wrist", ("joint3",), 4)])
+    slow = nac(groups=[NetworkGroup("shoulder", ("joint1", "joint2"), 8), NetworkGroup("wrist", ("joint3",), 4, f=20.0)])
+    for controller in (shared, slow):
+        call(controller, 0.0)
+        call(controller, 0.001)
+    assert np.array_equal(shared.networks[0].w_hat, slow.networks[0].w_hat)
+    assert np.allclose(slow.networks[1].w_hat, 0.1 * shared.networks[1].w_hat)
+    with pytest.raises(ControlError, match="learning rates"):
+        nac(groups=[NetworkGroup("arm", NAMES, 5, g=0.0)])
+
+
+def test_a_model_prior_is_added_to_the_law_and_gets_the_contacts():
+    class Prior:
+        def __init__(self):
+            self.contacts = None
+
+        def gravity_torques(self, q):
+            return np.array([10.0, -20.0, 5.0]) + q
+
+        def update_contacts(self, t_s, in_contact):
+            self.contacts = (t_s, in_contact)
+
+    prior = Prior()
+    with_prior, without = nac(prior=prior), nac()
+    assert with_prior.uses_contacts and not without.uses_contacts
+    assert np.allclose(call(with_prior, 0.0) - call(without, 0.0), prior.gravity_torques(STATE["q"]))
+    with_prior.update_contacts(0.5, {"l_foot": True})
+    assert prior.contacts == (0.5, {"l_foot": True})
+
+
 @pytest.mark.parametrize("groups, match", [
     ([NetworkGroup("a", ("joint1", "joint2"), 5), NetworkGroup("b", ("joint2", "joint3"), 5)], "two networks"),
     ([NetworkGroup("a", ("joint1", "joint2"), 5)], "no network"),

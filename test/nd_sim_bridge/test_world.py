@@ -121,6 +121,24 @@ def test_harness_holds_lowers_and_releases(tmp_path):
     world.close()
 
 
+def test_harness_unloads_gradually(tmp_path):
+    """With an unload time the force limit falls linearly to 0, so a 6 kg body hanging in the harness
+    is held while the limit exceeds its weight (59 N) and starts to sink once it drops below it."""
+    harness = HarnessSpec(enabled=True, release_time_s=1.0, max_force_n=200.0, unload_duration_s=0.8)
+    assert harness.force_limit_n(0.1) == 200.0 and harness.force_limit_n(0.6) == pytest.approx(100.0)
+    assert harness.force_limit_n(1.0) == 0.0 and HarnessSpec(max_force_n=50.0).force_limit_n(0.9) == 50.0
+    world = SimWorld(WorldSpec(str(floating_urdf(tmp_path)), fixed_base=False, base_position_m=(0.0, 0.0, 2.0),
+                               harness=harness))
+    heights = {}
+    for _ in range(1000):
+        world.apply_efforts(np.zeros(1))
+        world.step()
+        heights[round(world.time_s, 3)] = world.base_pose()[0][2]
+    assert abs(heights[0.7] - 2.0) < 2e-3                      # limit 125 N > 59 N: held
+    assert heights[0.99] < heights[0.9] - 1e-3 < 2.0           # limit below the weight: sinking before the release
+    world.close()
+
+
 def test_a_robot_can_start_moving():
     world = SimWorld(WorldSpec(str(ARM), fixed_base=True, initial_positions={"joint1": 0.3},
                                initial_velocities={"joint1": 0.8, "joint3": -0.1}))

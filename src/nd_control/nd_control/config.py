@@ -85,6 +85,11 @@ CONTROL_PARAMS: tuple[Param, ...] = (
           choices=WEIGHT_GUARDS),
     Param("nac.groups.*.joints", [], "joints of one network (one network per limb)", kind="str[]", check=_joint_list),
     Param("nac.groups.*.hidden", 10, "hidden neurons L of that network (Atlas: legs 8, arms 10, body 10)", minimum=1),
+    Param("nac.groups.*.f", 200.0, "that network's own F (default: nac.f)", check=_positive),
+    Param("nac.groups.*.g", 50.0, "that network's own G (default: nac.g)", check=_positive),
+    Param("nac.prior", "none", "model term added to the NAC law: none (the thesis's model-free controller), "
+          "fixed_base (g(q) of the model), load_shared (humanoid double support, as pd.gravity_model)",
+          choices=("none", "fixed_base", "load_shared")),
 )
 DEFAULTS: dict[str, Param] = {p.name: p for p in CONTROL_PARAMS}
 
@@ -118,16 +123,18 @@ def network_groups(snapshot: Mapping[str, Any], joint_names: Sequence[str]) -> l
         return [NetworkGroup("all", tuple(joint_names), int(_value(snapshot, "nac.hidden")))]
     groups = []
     for name, fields in raw.items():
-        unknown = set(fields) - {"joints", "hidden"}
+        unknown = set(fields) - {"joints", "hidden", "f", "g"}
         if unknown:
-            raise ConfigError(f"nac.groups.{name}.{sorted(unknown)[0]}", "unknown network field; known: joints, hidden")
+            raise ConfigError(f"nac.groups.{name}.{sorted(unknown)[0]}",
+                              "unknown network field; known: joints, hidden, f, g")
         if "joints" not in fields:
             raise ConfigError(f"nac.groups.{name}.joints", "is required for every network")
         joints = tuple(fields["joints"])
         bad = [j for j in joints if j not in joint_names]
         if bad:
             raise ConfigError(f"nac.groups.{name}.joints", f"not controlled joints: {bad}", known=list(joint_names))
-        groups.append(NetworkGroup(name, joints, int(fields.get("hidden", _value(snapshot, "nac.hidden")))))
+        rates = {key: float(fields[key]) if key in fields else None for key in ("f", "g")}
+        groups.append(NetworkGroup(name, joints, int(fields.get("hidden", _value(snapshot, "nac.hidden"))), **rates))
     owner: dict[str, str] = {}
     for group in groups:
         for joint in group.joints:
@@ -138,6 +145,15 @@ def network_groups(snapshot: Mapping[str, Any], joint_names: Sequence[str]) -> l
     if orphans:
         raise ConfigError("nac.groups", f"joints in no network: {orphans}")
     return groups
+
+
+def _gravity_model(kind: str, snapshot: Mapping[str, Any], robot_model: Any, joint_names: tuple[str, ...]) -> Any:
+    """g(q) in the node's joint order: ``fixed_base`` from the model, ``load_shared`` between the feet."""
+    if kind == "load_shared":
+        from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity
+
+        return ContactRampedGravity(LoadSharedGravity(robot_model, joint_names), _value(snapshot, "pd.load_ramp_s"))
+    return JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
 
 
 def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: Sequence[str]) -> Controller:
@@ -157,12 +173,7 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
     if kind == "pd":
         gravity = None
         if _value(snapshot, "pd.gravity_compensation"):
-            if _value(snapshot, "pd.gravity_model") == "load_shared":
-                from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity
-
-                gravity = ContactRampedGravity(LoadSharedGravity(robot_model, joint_names), _value(snapshot, "pd.load_ramp_s"))
-            else:
-                gravity = JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
+            gravity = _gravity_model(_value(snapshot, "pd.gravity_model"), snapshot, robot_model, joint_names)
         return PDController(joint_names, limits, _gains(snapshot, "pd.kp", n), _gains(snapshot, "pd.kd", n), gravity)
     if kind == "computed_torque":
         model = robot_model
@@ -190,6 +201,8 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
         return ComputedTorqueController(joint_names, limits, ordered, _gains(snapshot, "computed_torque.kp", n),
                                         _gains(snapshot, "computed_torque.kd", n))
     if kind == "nac":
+        prior_kind = _value(snapshot, "nac.prior")
+        prior = None if prior_kind == "none" else _gravity_model(prior_kind, snapshot, robot_model, joint_names)
         gains = NacGains(kv=_gains(snapshot, "nac.kv", n), lam=_gains(snapshot, "nac.lambda", n),
                          kz=_value(snapshot, "nac.kz"), zb=_value(snapshot, "nac.zb"), f=_value(snapshot, "nac.f"),
                          g=_value(snapshot, "nac.g"), kappa=_value(snapshot, "nac.kappa"))
@@ -197,5 +210,5 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
             joint_names, limits, network_groups(snapshot, joint_names), gains, seed=_value(snapshot, "nac.seed"),
             v_init_scale=_value(snapshot, "nac.v_init_scale"), integrator=_value(snapshot, "nac.integrator"),
             max_step_s=_value(snapshot, "nac.max_step_s"), weight_bound=_value(snapshot, "nac.weight_bound"),
-            weight_guard=_value(snapshot, "nac.weight_guard"))
+            weight_guard=_value(snapshot, "nac.weight_guard"), prior=prior)
     raise ConfigError("controller.type", f"{kind!r} is not one of {list(CONTROLLER_TYPES)}")

@@ -34,6 +34,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -91,11 +92,14 @@ def tuning_laws(w_hat: np.ndarray, v_hat: np.ndarray, x: np.ndarray, r: np.ndarr
 
 @dataclass(frozen=True)
 class NetworkGroup:
-    """One network: a name (a limb), its joints, and its hidden-layer size L."""
+    """One network: a name (a limb), its joints, its hidden-layer size L, and optionally its own
+    learning rates F = f I, G = g I (None: the controller's)."""
 
     name: str
     joints: tuple[str, ...]
     hidden: int
+    f: float | None = None
+    g: float | None = None
 
 
 @dataclass(frozen=True)
@@ -114,10 +118,11 @@ class NacGains:
 class _Network:
     """Weights and integrator state of one limb's network."""
 
-    def __init__(self, group: NetworkGroup, index: np.ndarray, v_initial: np.ndarray) -> None:
+    def __init__(self, group: NetworkGroup, index: np.ndarray, v_initial: np.ndarray, f: float, g: float) -> None:
         self.group = group
         self.index = index
         self.v_initial = v_initial
+        self.f, self.g = f, g  # this network's learning rates (eq. 7.25-7.26)
         self.reset()
 
     def reset(self) -> None:
@@ -137,7 +142,10 @@ class NeuroAdaptiveController(Controller):
 
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, groups: Sequence[NetworkGroup],
                  gains: NacGains, seed: int = 0, v_init_scale: float = 0.1, integrator: str = "euler",
-                 max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project") -> None:
+                 max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
+                 prior: Any | None = None) -> None:
+        """``prior``: an optional model term added to the control law (``gravity_torques(q)``, and
+        ``update_contacts`` for a contact-aware one); None is the thesis's model-free controller."""
         super().__init__(joint_names, torque_limits_n_m)
         if integrator not in INTEGRATORS:
             raise ControlError("unknown integrator", integrator=integrator, known=INTEGRATORS)
@@ -156,7 +164,13 @@ class NeuroAdaptiveController(Controller):
         self.weight_bound = weight_bound
         self.weight_guard = weight_guard
         self.networks = self._build_networks(groups, np.random.default_rng(seed), v_init_scale)
+        self.prior = prior
+        self.uses_contacts = hasattr(prior, "update_contacts")
         self._reset_state()
+
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
+        if self.uses_contacts:
+            self.prior.update_contacts(t_s, in_contact)
 
     def _build_networks(self, groups: Sequence[NetworkGroup], rng: np.random.Generator,
                         v_init_scale: float) -> list[_Network]:
@@ -174,7 +188,11 @@ class NeuroAdaptiveController(Controller):
             index = np.array([self.joint_names.index(j) for j in group.joints], dtype=int)
             n_inputs = 1 + 5 * len(index)
             v_initial = rng.uniform(-v_init_scale, v_init_scale, (n_inputs, group.hidden))
-            networks.append(_Network(group, index, v_initial))
+            f = self.gains.f if group.f is None else group.f
+            g = self.gains.g if group.g is None else group.g
+            if not (f > 0 and g > 0):
+                raise ControlError("learning rates must be positive", group=group.name, f=f, g=g)
+            networks.append(_Network(group, index, v_initial, f, g))
         orphans = [j for j in self.joint_names if j not in owner]
         if orphans:
             raise ControlError("joints in no network", joints=orphans)
@@ -215,7 +233,7 @@ class NeuroAdaptiveController(Controller):
         g = self.gains
         w_pred, v_pred = net.w_hat + dt * w_dot, net.v_hat + dt * v_dot
         sigma, slope = hidden_layer(v_pred, x)
-        w_dot2, v_dot2 = tuning_laws(w_pred, v_pred, x, r, sigma, slope, g.f, g.g, g.kappa)
+        w_dot2, v_dot2 = tuning_laws(w_pred, v_pred, x, r, sigma, slope, net.f, net.g, g.kappa)
         net.w_hat = net.w_hat + 0.5 * dt * (w_dot + w_dot2)
         net.v_hat = net.v_hat + 0.5 * dt * (v_dot + v_dot2)
 
@@ -244,6 +262,7 @@ class NeuroAdaptiveController(Controller):
         self._record_errors(e, r)
         dt = self._step_s(t_s)
         tau = g.kv * r  # PD part; networks add theirs below
+        prior = self.prior.gravity_torques(q) if self.prior is not None else 0.0
         for net in self.networks:
             if net.failed:
                 continue
@@ -265,8 +284,8 @@ class NeuroAdaptiveController(Controller):
                 self._fail(net, "produced a non-finite output")
                 continue
             tau[i] = tau_net
-            net.derivative = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, g.f, g.g, g.kappa)
-        return tau
+            net.derivative = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, net.f, net.g, g.kappa)
+        return tau + prior
 
     def weight_norm(self) -> float:
         """||Z_hat||_F over all networks (failed networks count as 0)."""

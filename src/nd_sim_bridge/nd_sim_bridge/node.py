@@ -60,6 +60,8 @@ PARAMS = (
     Param("harness.lower_by_m", 0.0, "how far the harness lowers the base", minimum=0.0),
     Param("harness.release_time_s", 2.0, "when the harness lets go", minimum=0.0),
     Param("harness.max_force_n", 5000.0, "harness constraint force limit", minimum=0.0),
+    Param("harness.unload_duration_s", 0.0, "the force limit falls linearly to 0 over this time before the release",
+          minimum=0.0),
     Param("plant.mass_scale", 1.0, "model uncertainty: the simulated links' masses and inertias times this",
           minimum=0.01),
     Param("plant.payload_kg", 0.0, "model uncertainty: an unmodelled payload (solid sphere) on plant.payload_link",
@@ -191,7 +193,8 @@ class SimBridge(NdNode):
             contact_threshold_n=params["contacts.threshold_n"],
             harness=HarnessSpec(params["harness.enabled"], params["harness.lower_start_s"],
                                 params["harness.lower_duration_s"], params["harness.lower_by_m"],
-                                params["harness.release_time_s"], params["harness.max_force_n"]),
+                                params["harness.release_time_s"], params["harness.max_force_n"],
+                                params["harness.unload_duration_s"]),
             friction=FrictionSpec(params["plant.viscous_friction_n_m_s"], params["plant.coulomb_friction_n_m"]),
             gui=params["run.gui"],
         )

@@ -27,7 +27,9 @@ class SimError(NdError):
 class HarnessSpec:
     """The DRC simulator's harness: the base is held by a constraint while the controller settles,
     lowered by ``lower_by_m`` over ``[lower_start_s, lower_start_s + lower_duration_s]``, then
-    released at ``release_time_s``."""
+    released at ``release_time_s``. With ``unload_duration_s`` > 0 the constraint's force limit falls
+    linearly from ``max_force_n`` to 0 over the last ``unload_duration_s`` before the release, so the
+    feet take the robot's weight gradually (a crane paying out) instead of all at once."""
 
     enabled: bool = False
     lower_start_s: float = 0.5
@@ -35,6 +37,14 @@ class HarnessSpec:
     lower_by_m: float = 0.0
     release_time_s: float = 2.0
     max_force_n: float = 5000.0
+    unload_duration_s: float = 0.0
+
+    def force_limit_n(self, time_s: float) -> float:
+        """The harness constraint's force limit at ``time_s`` (before the release)."""
+        if self.unload_duration_s <= 0.0:
+            return self.max_force_n
+        remaining = (self.release_time_s - time_s) / self.unload_duration_s
+        return self.max_force_n * float(np.clip(remaining, 0.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -214,7 +224,7 @@ class SimWorld:
         self._call(p.changeConstraint, self._harness_id,
                    jointChildPivot=self._inertial_position(target, self._harness_orientation),
                    jointChildFrameOrientation=self._inertial_world_orientation(self._harness_orientation),
-                   maxForce=spec.max_force_n)
+                   maxForce=spec.force_limit_n(self.time_s))
 
     # -- stepping -------------------------------------------------------------------------------
     def apply_efforts(self, efforts: np.ndarray) -> np.ndarray:
