@@ -1,15 +1,17 @@
-# Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release; NAC
+# Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release;
+# PD + load-shared gravity (the NAC attempt: atlas_com_nac.yaml)
 nd_run:
   ros__parameters:
-    description: "Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release; NAC"
+    description: "Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release; PD + load-shared gravity"
     nodes: [nd_sim_bridge, nd_trajectory, nd_ik, nd_control]
-    duration_s: 27.0
+    duration_s: 29.5
 nd_sim_bridge:
   ros__parameters:
     robot.urdf: atlas/atlas.urdf
     robot.fixed_base: false
     # the left sole 1 cm above the ground, level (the pelvis pitched -7.75 deg); harness: held, lowered
-    # 1.3 cm from 0.2 s to 1.2 s (3 mm past touchdown so the feet take load), released at 2 s
+    # 1 cm from 0.2 s to 1.2 s (onto the feet), then it pays out: its force limit falls from 1200 N (the
+    # robot weighs 892 N) to 0 over 1.5-4.5 s, so the feet take the weight gradually; released at 4.5 s
     robot.base_position_m: [-0.05824022107818529, -0.13470331975688032, 0.8477197415159736]
     robot.base_orientation_xyzw: [-1.0880686067401196e-05, -0.06762839851152701, 5.759152654581321e-06, 0.9977105790574784]
     # start: the IK solution for COM (0.043, -0.135, 0.80) in the left foot frame nearest an arms-down
@@ -23,8 +25,10 @@ nd_sim_bridge:
     harness.enabled: true
     harness.lower_start_s: 0.2
     harness.lower_duration_s: 1.0
-    harness.lower_by_m: 0.013
-    harness.release_time_s: 2.0
+    harness.lower_by_m: 0.010
+    harness.release_time_s: 4.5
+    harness.unload_duration_s: 3.0
+    harness.max_force_n: 1200.0
 nd_trajectory:
   ros__parameters:
     # one oscillator (omega = pi/6: 12 s period) drives every task (thesis 8.5.1); tasks in the left foot frame
@@ -32,7 +36,7 @@ nd_trajectory:
     source: dnn
     frame_id: l_foot
     support_foot: l_foot
-    hold_until_s: 3.0                  # stand still until 1 s after the release
+    hold_until_s: 5.5                  # stand still until 1 s after the release
     oscillator.omega_rad_s: 0.5235987755982988
     feedback.enabled: true
     feedback.hidden: [10]
@@ -66,7 +70,7 @@ nd_control:
   ros__parameters:
     robot.urdf: atlas/atlas.urdf
     robot.floating_base: true
-    controller.type: nac
+    controller.type: pd                # -p nd_control.controller.type:=nac: see atlas_com_nac.yaml
     # gains per joint (names in robot order): K_p 1000, K_d 50, capped by each joint's effective inertia at
     # 1 ms (K_d dt / I <= 0.5, K_p <= (0.5/dt)^2 I): wrists, elbows, neck and ankles get less damping
     pd.kp: [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.872, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.885, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]

@@ -1,0 +1,110 @@
+# Atlas (thesis 8.5.1) with the neuro-adaptive controller: atlas_com with NAC (five networks, table 8.1)
+# and a load-shared gravity prior. NOT SOLVED: it rocks on its ankles and falls at t ~ 14 s (see
+# README); without the prior (-p nd_control.nac.prior:=none, the thesis's model-free NAC) it falls
+# within 3 s of the release.
+nd_run:
+  ros__parameters:
+    description: "Atlas COM z sinusoid with NAC + load-shared gravity prior (falls at t ~ 14 s: open problem)"
+    nodes: [nd_sim_bridge, nd_trajectory, nd_ik, nd_control]
+    duration_s: 29.5
+nd_sim_bridge:
+  ros__parameters:
+    robot.urdf: atlas/atlas.urdf
+    robot.fixed_base: false
+    # the left sole 1 cm above the ground, level (the pelvis pitched -7.75 deg); harness: held, lowered
+    # 1 cm from 0.2 s to 1.2 s (onto the feet), then it pays out: its force limit falls from 1200 N (the
+    # robot weighs 892 N) to 0 over 1.5-4.5 s, so the feet take the weight gradually; released at 4.5 s
+    robot.base_position_m: [-0.05824022107818529, -0.13470331975688032, 0.8477197415159736]
+    robot.base_orientation_xyzw: [-1.0880686067401196e-05, -0.06762839851152701, 5.759152654581321e-06, 0.9977105790574784]
+    # start: the IK solution for COM (0.043, -0.135, 0.80) in the left foot frame nearest an arms-down
+    # posture (arm joints with lower limit 0 start inside)
+    robot.initial_joint_names: ['back_bkz', 'back_bky', 'back_bkx', 'l_arm_shy', 'l_arm_shx', 'l_arm_ely', 'l_arm_elx', 'l_arm_wry', 'l_arm_wrx', 'neck_ry', 'r_arm_shy', 'r_arm_shx', 'r_arm_ely', 'r_arm_elx', 'r_arm_wry', 'r_arm_wrx', 'l_leg_hpz', 'l_leg_hpx', 'l_leg_hpy', 'l_leg_kny', 'l_leg_aky', 'l_leg_akx', 'r_leg_hpz', 'r_leg_hpx', 'r_leg_hpy', 'r_leg_kny', 'r_leg_aky', 'r_leg_akx']
+    robot.initial_positions: [-1e-05, 0.135358, 2.1e-05, 0.000253, -1.301174, 0.300007, 0.499374, 0.200002, -9.9e-05, -7.6e-05, 0.000253, 1.301174, 0.300007, -0.499374, 0.200002, 9.9e-05, -0.008164, 0.059801, -0.420172, 1.051974, -0.496198, -0.060333, 0.008244, -0.060532, -0.419997, 1.051657, -0.496049, 0.061112]
+    physics.time_step_s: 0.001
+    world.ground_plane: true
+    world.ground_friction: 1.0
+    contacts.links: [l_foot, r_foot]
+    harness.enabled: true
+    harness.lower_start_s: 0.2
+    harness.lower_duration_s: 1.0
+    harness.lower_by_m: 0.010
+    harness.release_time_s: 4.5
+    harness.unload_duration_s: 3.0
+    harness.max_force_n: 1200.0
+nd_trajectory:
+  ros__parameters:
+    # one oscillator (omega = pi/6: 12 s period) drives every task (thesis 8.5.1); tasks in the left foot frame
+    # (URDF axes, y to the left: the right foot is at y = -0.27, the COM at y = -0.135)
+    source: dnn
+    frame_id: l_foot
+    support_foot: l_foot
+    hold_until_s: 5.5                  # stand still until 1 s after the release
+    oscillator.omega_rad_s: 0.5235987755982988
+    feedback.enabled: true
+    feedback.hidden: [10]
+    tasks: [com, torso, swing_foot]
+    task.com.curve: sinusoid
+    task.com.mean: [0.043, -0.135, 0.7]
+    task.com.amplitude: [0.0, 0.0, 0.1]  # z = 0.7 + 0.1 cos(theta): starts at the top, 0.8 m
+    task.com.hidden: [3]                 # thesis: 3 hidden neurons
+    output.com.coordinates: [x, y, z]
+    task.torso.curve: constant
+    task.torso.value: [0.0, 0.0, 0.0]
+    output.torso.coordinates: [roll, pitch, yaw]
+    task.swing_foot.curve: constant
+    task.swing_foot.value: [0.0, -0.27, 0.0, 0.0, 0.0, 0.0]
+    output.swing_foot.coordinates: [x, y, z, roll, pitch, yaw]
+nd_ik:
+  ros__parameters:
+    robot.urdf: atlas/atlas.urdf
+    robot.floating_base: true
+    task_set: humanoid                 # COM (3) + torso rpy (3) + swing foot pose (6) = 12 rows x 28 joints
+    humanoid.support_foot: left
+    solver: clik
+    rate_divisor: 5                    # IK at 200 Hz (a 12 x 28 M-ZNN CLIK step costs ~2 ms in Python); the joint
+                                       # reference is extrapolated exactly at constant acceleration in between
+    clik.gain_per_s: [20.0]
+    clik.posture_gain_per_s: 1.0       # null-space pull to the start posture (weighted: legs 1, back 4, arms/neck 100)
+    inverse.kind: mzn
+    inverse.mzn.gamma: 10.0
+    inverse.mzn.damping: 0.01          # the thesis's lambda
+nd_control:
+  ros__parameters:
+    robot.urdf: atlas/atlas.urdf
+    robot.floating_base: true
+    controller.type: nac
+    # gains per joint (names in robot order): K_p 1000, K_d 50, capped by each joint's effective inertia at
+    # 1 ms (K_d dt / I <= 0.5, K_p <= (0.5/dt)^2 I): wrists, elbows, neck and ankles get less damping
+    pd.kp: [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.872, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.885, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]
+    pd.kd: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.113, 1.28, 4.492, 6.739, 50.0, 50.0, 8.981, 23.114, 1.28, 4.492, 44.072, 50.0, 50.0, 50.0, 5.766, 2.728, 44.057, 50.0, 50.0, 50.0, 5.765, 2.728]
+    pd.gravity_compensation: true
+    pd.gravity_model: load_shared      # double support: the weight shared between the feet
+    pd.load_ramp_s: 0.3
+    # NAC: K_v = K_d and Lambda = K_p / K_d per joint (the same PD part); five networks (table 8.1)
+    nac.kv: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.113, 1.28, 4.492, 6.739, 50.0, 50.0, 8.981, 23.114, 1.28, 4.492, 44.072, 50.0, 50.0, 50.0, 5.766, 2.728, 44.057, 50.0, 50.0, 50.0, 5.765, 2.728]
+    nac.lambda: [20.0, 20.0, 20.0, 20.0, 20.0, 111.396, 43.266, 499.9, 222.618, 148.39, 20.0, 20.0, 111.346, 43.264, 499.91, 222.618, 22.69, 20.0, 20.0, 20.0, 173.43, 366.569, 22.698, 20.0, 20.0, 20.0, 173.461, 366.569]
+    nac.f: 200.0
+    nac.g: 50.0
+    nac.prior: load_shared             # tau = NAC + g(q) shared between the feet; none = model-free (falls at release)
+    nac.kappa: 0.01
+    nac.kz: 0.01
+    nac.zb: 10.0
+    nac.integrator: euler
+    nac.groups.left_leg.joints: [l_leg_hpz, l_leg_hpx, l_leg_hpy, l_leg_kny, l_leg_aky, l_leg_akx]
+    nac.groups.left_leg.hidden: 8
+    nac.groups.right_leg.joints: [r_leg_hpz, r_leg_hpx, r_leg_hpy, r_leg_kny, r_leg_aky, r_leg_akx]
+    nac.groups.right_leg.hidden: 8
+    nac.groups.left_arm.joints: [l_arm_shy, l_arm_shx, l_arm_ely, l_arm_elx, l_arm_wry, l_arm_wrx]
+    nac.groups.left_arm.hidden: 10
+    nac.groups.right_arm.joints: [r_arm_shy, r_arm_shx, r_arm_ely, r_arm_elx, r_arm_wry, r_arm_wrx]
+    nac.groups.right_arm.hidden: 10
+    nac.groups.body.joints: [back_bkz, back_bky, back_bkx, neck_ry]
+    nac.groups.body.hidden: 10
+    # light joints (wrists, elbows, neck) have Lambda = K_p/K_d up to 500: at the legs' rates their networks
+    # chatter at the torque limits, so the arms and the body learn 40x slower
+    nac.groups.left_arm.f: 5.0
+    nac.groups.left_arm.g: 1.0
+    nac.groups.right_arm.f: 5.0
+    nac.groups.right_arm.g: 1.0
+    nac.groups.body.f: 5.0
+    nac.groups.body.g: 1.0
