@@ -1,7 +1,7 @@
 # Atlas (thesis 8.5.1) with the neuro-adaptive controller: atlas_com with NAC (five networks, table 8.1)
 # and a load-shared gravity prior. NOT SOLVED: it rocks on its ankles and falls at t ~ 14 s (see
-# README); without the prior (-p nd_control.nac.prior:=none, the thesis's model-free NAC) it falls
-# within 3 s of the release.
+# README); without the prior (-p nd_control.nac.prior:=none, the thesis's model-free NAC) it chatters
+# at the torque limits and its feet slide.
 nd_run:
   ros__parameters:
     description: "Atlas COM z sinusoid with NAC + load-shared gravity prior (falls at t ~ 14 s: open problem)"
