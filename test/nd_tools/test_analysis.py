@@ -169,6 +169,47 @@ def test_stance_metrics_from_base_pose_and_contacts(tmp_path):
     assert right["slip_path_m"] == pytest.approx(2e-3 * 0.029) and right["min_normal_force_n"] == 0.0
 
 
+PROBE_URDF = """<?xml version="1.0"?>
+<robot name="probe">
+  <link name="body"><inertial><mass value="5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <joint name="hinge" type="revolute"><parent link="body"/><child link="foot"/><origin xyz="0 0 -0.5"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="5"/></joint>
+  <link name="foot"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="sole_joint" type="fixed"><parent link="foot"/><child link="sole"/><origin xyz="0 0 -0.3"/></joint>
+  <link name="sole"/>
+</robot>"""
+
+
+def test_foot_displacement_in_the_world_from_base_pose_and_joints(tmp_path):
+    """The base slides 1 mm per ms along x from 10 ms on and the hinge turns the foot by 0.002 rad per
+    ms: its sole (0.3 m below the hinge) moves by the slide plus the swing of the foot."""
+    urdf = tmp_path / "probe.urdf"
+    urdf.write_text(PROBE_URDF)
+    writer = BagWriter(tmp_path / "slide")
+    pose = writer.add_topic("/nd_sim/base_pose", "geometry_msgs/msg/PoseStamped")
+    states = writer.add_topic("/joint_states", "sensor_msgs/msg/JointState")
+    for k in range(31):
+        x = 1e-3 * max(k - 10, 0)
+        msg = T["geometry_msgs/msg/PoseStamped"](header=header(k, "world"), pose=T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=x, y=0.0, z=1.0),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+        writer.write(pose, cdr(msg, "geometry_msgs/msg/PoseStamped"), OFFSET + k * MS)
+        state = T["sensor_msgs/msg/JointState"](header=header(k), name=["hinge"], position=np.array([0.002 * k]),
+                                                velocity=np.zeros(1), effort=np.zeros(1))
+        writer.write(states, cdr(state, "sensor_msgs/msg/JointState"), OFFSET + k * MS)
+    writer.close()
+    data = analysis.load_run(tmp_path / "slide")
+    moved = metrics.foot_displacement(data, urdf, ["sole"], from_s=0.010, stride=1)["sole"]
+    # largest at 30 ms: base +20 mm; the hinge 0.02 -> 0.06 rad about y moves the sole (0, 0, -0.3) by
+    # -0.3 sin(q) in x and 0.3 (1 - cos q) up
+    dx = 0.020 - 0.3 * (np.sin(0.06) - np.sin(0.02))
+    dz = 0.3 * (np.cos(0.02) - np.cos(0.06))
+    assert moved["max_horizontal_m"] == pytest.approx(dx, rel=1e-6)
+    assert moved["max_vertical_m"] == pytest.approx(dz, rel=1e-6)
+    assert metrics.foot_displacement(data, urdf, [], from_s=0.0) is None
+
+
 def test_match_times_and_quaternion_angle():
     ia, ib = analysis.match_times(np.array([0.0, 1.0, 2.0, 3.0]), np.array([1.0, 3.0, 4.0]))
     assert ia.tolist() == [1, 3] and ib.tolist() == [0, 1]

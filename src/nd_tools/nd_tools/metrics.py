@@ -198,6 +198,38 @@ def stance_metrics(data: RunData, from_s: float = 0.0) -> dict[str, Any] | None:
     return result
 
 
+def foot_displacement(data: RunData, urdf: str | Path, links: Sequence[str], from_s: float = 0.0,
+                      stride: int = 10) -> dict[str, dict[str, float | None]] | None:
+    """How far each foot link moved in the world from ``from_s`` on (max horizontal and vertical, m):
+    the simulator's base pose and joint states through the robot model (every ``stride``-th sample)."""
+    if data.base_pose is None or data.joint_states is None or not links:
+        return None
+    import pinocchio as pin
+
+    from nd_ik.robot_model import RobotModel
+
+    robot = RobotModel(urdf, floating_base=True)
+    states = data.joint_states
+    order = [states.names.index(name) for name in robot.joint_names]
+    i_state, i_pose = analysis.match_times(states.t, data.base_pose.t)
+    keep = np.nonzero(states.t[i_state] >= from_s)[0][::stride]
+    if len(keep) < 2:
+        return None
+    positions = {link: [] for link in links}
+    data_buffer = robot.model.createData()
+    for k in keep:
+        pose = pin.XYZQUATToSE3(np.r_[data.base_pose.position[i_pose[k]], data.base_pose.quaternion[i_pose[k]]])
+        configuration = robot.configuration(states.position[i_state[k]][order], base_pose=pose, data=data_buffer)
+        for link in links:
+            positions[link].append(configuration.frame_pose(link).translation.copy())
+    result = {}
+    for link, track in positions.items():
+        track = np.array(track)
+        result[link] = {"max_horizontal_m": _f(np.max(np.linalg.norm(track[:, :2] - track[0, :2], axis=1))),
+                        "max_vertical_m": _f(np.max(np.abs(track[:, 2] - track[0, 2])))}
+    return result
+
+
 def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
     result: dict[str, Any] = {"bag": str(data.path), "finished_cleanly": data.finished_cleanly,
                               "messages": int(sum(data.counts.values())), "duplicates_dropped": dict(data.duplicates)}
@@ -230,8 +262,10 @@ def node_timing(stats: Mapping[str, Any]) -> dict[str, dict[str, float | None]]:
 
 def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
             fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None,
-            period_s: float | None = None, stance_from_s: float = 0.0) -> dict[str, Any]:
-    """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None)."""
+            period_s: float | None = None, stance_from_s: float = 0.0,
+            foot_model: tuple[str | Path, Sequence[str]] | None = None) -> dict[str, Any]:
+    """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None).
+    ``foot_model`` = (URDF, foot links) adds each foot's displacement in the world to ``stance``."""
     data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
     stats = stats or {}
     times = [s.t for s in (data.joint_states, data.task_desired) if s is not None and len(s.t)]
@@ -256,6 +290,10 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
         result["node_compute_ms_per_tick"] = timing
     stance = stance_metrics(data, stance_from_s)
     if stance is not None:
+        if foot_model is not None:
+            displacement = foot_displacement(data, foot_model[0], foot_model[1], stance_from_s)
+            if displacement is not None:
+                stance["foot_displacement"] = displacement
         result["stance"] = stance
     walking = walking_metrics(data, fall_height_m)
     if walking is not None:

@@ -257,6 +257,18 @@ class Orchestrator:
         params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
         return float(params["harness.release_time_s"]) if params["harness.enabled"] else 0.0
 
+    def _foot_model(self) -> tuple[Path, tuple[str, ...]] | None:
+        """(URDF, contact links) of a floating-base robot, for the feet's displacement in the world."""
+        if "nd_sim_bridge" not in self.scenario.nodes:
+            return None
+        from nd_sim_bridge.robots import resolve_urdf
+
+        params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
+        links = tuple(link for link in params["contacts.links"] if link)
+        if params["robot.fixed_base"] or not links:
+            return None
+        return resolve_urdf(params["robot.urdf"]), links
+
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files."""
         stats = {}
@@ -272,7 +284,7 @@ class Orchestrator:
 
             run = analysis.load_run(self.bag_dir)  # decoded once for both
             summary.update(metrics.compute(run, stats, task_rows=self._task_rows(), period_s=self._period_s(),
-                                           stance_from_s=self._stance_from_s()))
+                                           stance_from_s=self._stance_from_s(), foot_model=self._foot_model()))
             figures = plots.plot_run(run, self.run_dir / "plots")
             summary["plots"] = [str(f) for f in figures]
         else:
