@@ -1,8 +1,10 @@
-# Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release;
-# PD + load-shared gravity (the NAC attempt: atlas_com_nac.yaml)
+# Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release; the
+# neuro-adaptive controller (five networks, table 8.1) on top of a load-shared gravity prior.
+# Baselines: -p nd_control.controller.type:=pd (PD + load-shared gravity, same gains);
+# -p nd_control.nac.prior:=none is the thesis's model-free NAC (atlas_com_model_free.yaml tunes it).
 nd_run:
   ros__parameters:
-    description: "Atlas (thesis 8.5.1): COM z sinusoid 0.6-0.8 m, 12 s period, two periods after the release; PD + load-shared gravity"
+    description: "Atlas (thesis 8.5.1): COM z sinusoid, two 12 s periods; NAC + load-shared gravity prior"
     nodes: [nd_sim_bridge, nd_trajectory, nd_ik, nd_control]
     duration_s: 29.5
 nd_sim_bridge:
@@ -70,7 +72,7 @@ nd_control:
   ros__parameters:
     robot.urdf: atlas/atlas.urdf
     robot.floating_base: true
-    controller.type: pd                # -p nd_control.controller.type:=nac: see atlas_com_nac.yaml
+    controller.type: nac
     # gains per joint (names in robot order): K_p 1000, K_d 50, capped by each joint's effective inertia at
     # 1 ms (K_d dt / I <= 0.5, K_p <= (0.5/dt)^2 I): wrists, elbows, neck and ankles get less damping
     pd.kp: [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.872, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.885, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]
@@ -83,7 +85,10 @@ nd_control:
     nac.lambda: [20.0, 20.0, 20.0, 20.0, 20.0, 111.396, 43.266, 499.9, 222.618, 148.39, 20.0, 20.0, 111.346, 43.264, 499.91, 222.618, 22.69, 20.0, 20.0, 20.0, 173.43, 366.569, 22.698, 20.0, 20.0, 20.0, 173.461, 366.569]
     nac.f: 200.0
     nac.g: 50.0
-    nac.kappa: 0.01
+    nac.prior: load_shared             # tau = NAC + g(q) shared between the feet; none = model-free
+    # e-modification: at 0.01 (the arm's value) the weights act like a stiff integral term and the
+    # ankles rock until the robot falls (t ~ 14 s); 0.1 stands, 0.3 tracks best
+    nac.kappa: 0.3
     nac.kz: 0.01
     nac.zb: 10.0
     nac.integrator: euler
@@ -97,3 +102,11 @@ nd_control:
     nac.groups.right_arm.hidden: 10
     nac.groups.body.joints: [back_bkz, back_bky, back_bkx, neck_ry]
     nac.groups.body.hidden: 10
+    # light joints (wrists, elbows, neck) have Lambda = K_p/K_d up to 500: at the legs' rates their networks
+    # chatter at the torque limits, so the arms and the body learn 40x slower
+    nac.groups.left_arm.f: 5.0
+    nac.groups.left_arm.g: 1.0
+    nac.groups.right_arm.f: 5.0
+    nac.groups.right_arm.g: 1.0
+    nac.groups.body.f: 5.0
+    nac.groups.body.g: 1.0

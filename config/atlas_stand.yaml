@@ -1,15 +1,18 @@
-# Atlas: harness start, release at 2 s, then stand 20 s (PD + load-shared gravity)
+# Atlas: harness start (lowered onto the feet, unloaded over 3 s, released at 4.5 s), then stand 20 s;
+# the neuro-adaptive controller (five networks, table 8.1) on a load-shared gravity prior.
+# Baselines: -p nd_control.controller.type:=pd; -p nd_control.nac.prior:=none (model-free).
 nd_run:
   ros__parameters:
-    description: "Atlas: harness start, release at 2 s, then stand 20 s (PD + load-shared gravity)"
+    description: "Atlas: harness release, then stand 20 s; NAC + load-shared gravity prior"
     nodes: [nd_sim_bridge, nd_trajectory, nd_ik, nd_control]
-    duration_s: 22.0
+    duration_s: 24.5
 nd_sim_bridge:
   ros__parameters:
     robot.urdf: atlas/atlas.urdf
     robot.fixed_base: false
     # the left sole 1 cm above the ground, level (the pelvis pitched -7.75 deg); harness: held, lowered
-    # 1.3 cm from 0.2 s to 1.2 s (3 mm past touchdown so the feet take load), released at 2 s
+    # 1 cm from 0.2 s to 1.2 s (onto the feet), then it pays out: its force limit falls from 1200 N (the
+    # robot weighs 892 N) to 0 over 1.5-4.5 s, so the feet take the weight gradually; released at 4.5 s
     robot.base_position_m: [-0.05824022107818529, -0.13470331975688032, 0.8477197415159736]
     robot.base_orientation_xyzw: [-1.0880686067401196e-05, -0.06762839851152701, 5.759152654581321e-06, 0.9977105790574784]
     # start: the IK solution for COM (0.043, -0.135, 0.80) in the left foot frame nearest an arms-down
@@ -23,8 +26,10 @@ nd_sim_bridge:
     harness.enabled: true
     harness.lower_start_s: 0.2
     harness.lower_duration_s: 1.0
-    harness.lower_by_m: 0.013
-    harness.release_time_s: 2.0
+    harness.lower_by_m: 0.010
+    harness.release_time_s: 4.5
+    harness.unload_duration_s: 3.0
+    harness.max_force_n: 1200.0
 nd_trajectory:
   ros__parameters:
     # one oscillator (omega = pi/6: 12 s period) drives every task (thesis 8.5.1); tasks in the left foot frame
@@ -32,10 +37,9 @@ nd_trajectory:
     source: dnn
     frame_id: l_foot
     support_foot: l_foot
-    hold_until_s: 3.0                  # stand still until 1 s after the release
+    hold_until_s: 5.5                  # stand still until 1 s after the release
     oscillator.omega_rad_s: 0.5235987755982988
-    feedback.enabled: false          # every task is constant: nothing to feed back
-    feedback.hidden: [10]
+    feedback.enabled: false            # every task is constant: nothing to feed back
     tasks: [com, torso, swing_foot]
     task.com.curve: constant
     task.com.value: [0.043, -0.135, 0.8]
@@ -64,7 +68,7 @@ nd_control:
   ros__parameters:
     robot.urdf: atlas/atlas.urdf
     robot.floating_base: true
-    controller.type: pd
+    controller.type: nac
     # gains per joint (names in robot order): K_p 1000, K_d 50, capped by each joint's effective inertia at
     # 1 ms (K_d dt / I <= 0.5, K_p <= (0.5/dt)^2 I): wrists, elbows, neck and ankles get less damping
     pd.kp: [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.872, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.885, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]
@@ -77,7 +81,10 @@ nd_control:
     nac.lambda: [20.0, 20.0, 20.0, 20.0, 20.0, 111.396, 43.266, 499.9, 222.618, 148.39, 20.0, 20.0, 111.346, 43.264, 499.91, 222.618, 22.69, 20.0, 20.0, 20.0, 173.43, 366.569, 22.698, 20.0, 20.0, 20.0, 173.461, 366.569]
     nac.f: 200.0
     nac.g: 50.0
-    nac.kappa: 0.01
+    nac.prior: load_shared             # tau = NAC + g(q) shared between the feet; none = model-free
+    # e-modification: at 0.01 (the arm's value) the weights act like a stiff integral term and the
+    # ankles rock until the robot falls (t ~ 14 s); 0.1 stands, 0.3 tracks best
+    nac.kappa: 0.3
     nac.kz: 0.01
     nac.zb: 10.0
     nac.integrator: euler
@@ -91,3 +98,11 @@ nd_control:
     nac.groups.right_arm.hidden: 10
     nac.groups.body.joints: [back_bkz, back_bky, back_bkx, neck_ry]
     nac.groups.body.hidden: 10
+    # light joints (wrists, elbows, neck) have Lambda = K_p/K_d up to 500: at the legs' rates their networks
+    # chatter at the torque limits, so the arms and the body learn 40x slower
+    nac.groups.left_arm.f: 5.0
+    nac.groups.left_arm.g: 1.0
+    nac.groups.right_arm.f: 5.0
+    nac.groups.right_arm.g: 1.0
+    nac.groups.body.f: 5.0
+    nac.groups.body.g: 1.0

@@ -1,10 +1,10 @@
-# Atlas (thesis 8.5.1) with the neuro-adaptive controller: atlas_com with NAC (five networks, table 8.1)
-# and a load-shared gravity prior. NOT SOLVED: it rocks on its ankles and falls at t ~ 14 s (see
-# README); without the prior (-p nd_control.nac.prior:=none, the thesis's model-free NAC) it chatters
-# at the torque limits and its feet slide.
+# Atlas (thesis 8.5.1), COM z sinusoid, with the thesis's model-free neuro-adaptive controller: atlas_com
+# without the gravity prior. It stands through both periods but tracks the COM to about 1.4 / 0.1 / 0.9 cm
+# (x / y / z RMS) and the torso to about 2 deg: the networks learn the legs' load only up to the
+# e-modification's leakage (see README).
 nd_run:
   ros__parameters:
-    description: "Atlas COM z sinusoid with NAC + load-shared gravity prior (falls at t ~ 14 s: open problem)"
+    description: "Atlas COM z sinusoid, two 12 s periods; model-free NAC (no gravity prior)"
     nodes: [nd_sim_bridge, nd_trajectory, nd_ik, nd_control]
     duration_s: 29.5
 nd_sim_bridge:
@@ -85,8 +85,10 @@ nd_control:
     nac.lambda: [20.0, 20.0, 20.0, 20.0, 20.0, 111.396, 43.266, 499.9, 222.618, 148.39, 20.0, 20.0, 111.346, 43.264, 499.91, 222.618, 22.69, 20.0, 20.0, 20.0, 173.43, 366.569, 22.698, 20.0, 20.0, 20.0, 173.461, 366.569]
     nac.f: 200.0
     nac.g: 50.0
-    nac.prior: load_shared             # tau = NAC + g(q) shared between the feet; none = model-free (falls at release)
-    nac.kappa: 0.01
+    nac.prior: none                    # the thesis's model-free controller
+    # e-modification: at 0.01 (the arm's value) the weights act like a stiff integral term and the
+    # ankles rock until the robot falls (t ~ 14 s); 0.1 stands, 0.3 tracks best
+    nac.kappa: 0.1                     # 0.3 leaks too much without a prior (COM x 3.9 cm)
     nac.kz: 0.01
     nac.zb: 10.0
     nac.integrator: euler
@@ -108,3 +110,8 @@ nd_control:
     nac.groups.right_arm.g: 1.0
     nac.groups.body.f: 5.0
     nac.groups.body.g: 1.0
+    # the legs learn the robot's weight themselves: 5x the default rates (3000 / 300 chatters and falls)
+    nac.groups.left_leg.f: 1000.0
+    nac.groups.left_leg.g: 100.0
+    nac.groups.right_leg.f: 1000.0
+    nac.groups.right_leg.g: 100.0
