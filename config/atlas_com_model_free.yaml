@@ -1,5 +1,5 @@
 # Atlas (thesis 8.5.1), COM z sinusoid, with the thesis's model-free neuro-adaptive controller: atlas_com
-# without the gravity prior. It stands through both periods but tracks the COM to about 1.4 / 0.1 / 0.9 cm
+# without the gravity prior. It stands through both periods but tracks the COM to about 1.5 / 0.1 / 1.0 cm
 # (x / y / z RMS) and the torso to about 2 deg: the networks learn the legs' load only up to the
 # e-modification's leakage (see README).
 nd_run:
