@@ -39,3 +39,23 @@ def test_the_recording_holds_every_published_message(tmp_path, scenario, duratio
     ticks = round(float(duration) * 1000)
     assert counts["/clock"] >= ticks
     assert (out / "plots").is_dir() and list((out / "plots").glob("*.png"))
+
+
+def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
+    """The floating-base graph end to end: 28 joints, harness lowered, paid out and released at 1 s, the
+    NAC with its gravity prior; the recording holds the base pose and contacts, and the stance metrics
+    come from them (both feet on the ground after the release, nothing clamped or rejected)."""
+    metrics, out = recorded_run(
+        tmp_path, "atlas_stand", "1.5", "-p", "nd_sim_bridge.harness.lower_start_s:=0.1",
+        "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3", "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
+        "-p", "nd_sim_bridge.harness.release_time_s:=1.0", "-p", "nd_trajectory.hold_until_s:=1.5")
+    recording = metrics["recording"]
+    assert recording["complete"] and recording["lost"] == 0, recording
+    assert len(metrics["joints"]["names"]) == 28 and metrics["rejected_commands"] == 0
+    stance = metrics["stance"]
+    assert stance["from_s"] == 1.0
+    for foot in ("l_foot", "r_foot"):
+        assert stance["feet"][foot]["lift_off_samples"] == 0, stance
+        assert stance["foot_displacement"][foot]["max_horizontal_m"] < 5e-3, stance
+    assert stance["base_height_drift_m"] < 0.01, stance
+    assert metrics["effort"]["controller_clamped_samples"] == 0
