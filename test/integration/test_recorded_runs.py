@@ -45,7 +45,7 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     """The floating-base graph end to end: 28 joints, harness lowered, paid out and released at 1 s, the
     NAC with its gravity prior; the recording holds the base pose and contacts, and the stance metrics
     come from them (both feet on the ground after the release, nothing clamped or rejected)."""
-    metrics, out = recorded_run(
+    metrics, _ = recorded_run(
         tmp_path, "atlas_stand", "1.5", "-p", "nd_sim_bridge.harness.lower_start_s:=0.1",
         "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3", "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
         "-p", "nd_sim_bridge.harness.release_time_s:=1.0", "-p", "nd_trajectory.hold_until_s:=1.5")
