@@ -135,6 +135,13 @@ class Controller(ABC):
         self._error_norm = self._filtered_error_norm = 0.0
 
 
+class GravityModel(Protocol):
+    """What a gravity term needs: g(q) in the controller's joint order (PD's gravity compensation, the
+    NAC's prior); a contact-aware one also has ``update_contacts(t_s, in_contact)``."""
+
+    def gravity_torques(self, q: np.ndarray) -> np.ndarray: ...
+
+
 class DynamicsModel(Protocol):
     """What PD (gravity) and computed torque need from a model: nd_ik.robot_model.RobotModel,
     or the numpy PlanarArm of the tests. Vectors in the model's own joint order."""

@@ -34,11 +34,10 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from nd_control.controller import ControlError, Controller, per_joint
+from nd_control.controller import ControlError, Controller, GravityModel, per_joint
 
 LOG = logging.getLogger("nd_control.nac")
 
@@ -143,7 +142,7 @@ class NeuroAdaptiveController(Controller):
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, groups: Sequence[NetworkGroup],
                  gains: NacGains, seed: int = 0, v_init_scale: float = 0.1, integrator: str = "euler",
                  max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
-                 prior: Any | None = None) -> None:
+                 prior: GravityModel | None = None) -> None:
         """``prior``: an optional model term added to the control law (``gravity_torques(q)``, and
         ``update_contacts`` for a contact-aware one); None is the thesis's model-free controller."""
         super().__init__(joint_names, torque_limits_n_m)

@@ -11,14 +11,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from nd_control.controller import ControlError, Controller, DynamicsModel, per_joint
+from nd_control.controller import ControlError, Controller, GravityModel, per_joint
 
 
 class PDController(Controller):
     """tau = K_p e + K_d e' (+ g(q)); gains per joint (N m/rad, N m s/rad)."""
 
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, kp, kd,
-                 gravity_model: DynamicsModel | None = None) -> None:
+                 gravity_model: GravityModel | None = None) -> None:
         super().__init__(joint_names, torque_limits_n_m)
         self.kp = per_joint(kp, self.n_joints, "kp")
         self.kd = per_joint(kd, self.n_joints, "kd")
@@ -33,7 +33,7 @@ class PDController(Controller):
 
     @classmethod
     def from_filtered_error_gains(cls, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, kv, lam,
-                                  gravity_model: DynamicsModel | None = None) -> PDController:
+                                  gravity_model: GravityModel | None = None) -> PDController:
         """tau = K_v (e' + Lambda e) = K_v r: K_p = K_v Lambda, K_d = K_v."""
         n = len(joint_names)
         kv, lam = per_joint(kv, n, "kv"), per_joint(lam, n, "lambda")
