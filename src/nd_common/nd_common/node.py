@@ -179,15 +179,25 @@ def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | N
         pass
     finally:
         for node in nodes:
-            exit_code = max(exit_code, node.exit_code)
-            try:
-                node.on_shutdown()
-            except Exception as error:
-                print(f"[{node.get_name()}] shutdown error: {error}", file=sys.stderr, flush=True)
-                exit_code = max(exit_code, EXIT_FAILURE)
-            node.write_stats()
-            node.destroy_node()
+            exit_code = finish_node(node, exit_code)
         rclpy.try_shutdown()
+    return exit_code
+
+
+def finish_node(node: NdNode, exit_code: int, error_label: str = "shutdown error",
+                before_destroy: Callable[[], None] | None = None) -> int:
+    """The end of a node's process: its own exit code folded in, ``on_shutdown`` (a failure there is
+    reported and makes the exit code non-zero), its statistics written, the node destroyed."""
+    exit_code = max(exit_code, node.exit_code)
+    try:
+        node.on_shutdown()
+    except Exception as error:
+        print(f"[{node.get_name()}] {error_label}: {error}", file=sys.stderr, flush=True)
+        exit_code = max(exit_code, EXIT_FAILURE)
+    node.write_stats()
+    if before_destroy is not None:
+        before_destroy()
+    node.destroy_node()
     return exit_code
 
 

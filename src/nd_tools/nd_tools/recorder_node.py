@@ -72,7 +72,7 @@ from std_msgs.msg import Bool
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.fastdds import use_project_profile
-from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NdNode
+from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NdNode, finish_node
 from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
 from nd_tools import msgdefs
@@ -531,16 +531,8 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
         pass
     finally:
         if node is not None:
-            exit_code = max(exit_code, node.exit_code)
-            try:
-                node.on_shutdown()
-            except Exception as error:
-                print(f"[{NODE_NAME}] error while finalising the bag: {error}", file=sys.stderr, flush=True)
-                exit_code = max(exit_code, EXIT_FAILURE)
-            node.write_stats()
-            if not quiet:
-                print("\n".join(node.report_lines()), flush=True)
-            node.destroy_node()
+            report = None if quiet else (lambda: print("\n".join(node.report_lines()), flush=True))
+            exit_code = finish_node(node, exit_code, "error while finalising the bag", report)
         rclpy.try_shutdown(context=context)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
