@@ -41,6 +41,34 @@ def test_the_recording_holds_every_published_message(tmp_path, scenario, duratio
     assert (out / "plots").is_dir() and list((out / "plots").glob("*.png"))
 
 
+def assert_complete_from_the_first_tick(metrics: dict, out, topic: str) -> None:
+    recording = metrics["recording"]
+    assert recording["finished_cleanly"] and recording["complete"], recording
+    assert recording["published_minus_recorded"] == {} and recording["lost"] == 0, recording
+    from nd_tools.bag_reader import BagReader
+
+    stamps = [m.publish_time_ns for m in BagReader(out / "bag").messages() if m.topic == topic]
+    assert stamps and min(stamps) == 0, f"{topic}: the first recorded stamp is {min(stamps, default=None)}"
+
+
+def test_a_dnn_that_trains_at_start_is_recorded_from_the_first_tick(tmp_path):
+    """Regression: with no cached network the trajectory node trains for seconds after joining the
+    graph; the recorder used to say ready before the node's publishers existed, missed its first
+    answers, and the bridge stalled waiting for the recorder's progress."""
+    cache = tmp_path / "empty_cache"
+    metrics, out = recorded_run(tmp_path, "dnn_circle", "0.3", "-p", f"nd_trajectory.cache_dir:={cache}",
+                                "-p", "nd_trajectory.oscillator.omega_rad_s:=1.3")
+    assert list(cache.glob("*.npz")), "the run did not train (the cache was not a miss)"
+    assert_complete_from_the_first_tick(metrics, out, "/nd_trajectory/reference")
+
+
+def test_a_node_that_starts_5_s_late_is_recorded_from_the_first_tick(tmp_path):
+    """A node that joins the graph and then takes 5 s before creating its publishers."""
+    metrics, out = recorded_run(tmp_path, "three_link_linear", "0.2", "-p", "nd_ik.debug.start_delay_s:=5.0")
+    assert metrics["exit_code"] == 0
+    assert_complete_from_the_first_tick(metrics, out, "/nd_ik/joint_reference")
+
+
 def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     """The floating-base graph end to end: 28 joints, harness lowered, paid out and released at 1 s, the
     NAC with its gravity prior; the recording holds the base pose and contacts, and the stance metrics

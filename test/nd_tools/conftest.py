@@ -11,10 +11,11 @@ from pathlib import Path
 
 import pytest
 
+from nd_common.node import NODE_READY_TOPIC
 from nd_common.testing import start_node, stop_process
 from nd_tools.traffic import MARKER_TOPIC, SUPPORT_TOPIC, TICK_TOPICS, TrafficSpec
 
-RECORDED_TOPICS = [*TICK_TOPICS, MARKER_TOPIC, SUPPORT_TOPIC]
+RECORDED_TOPICS = [*TICK_TOPICS, MARKER_TOPIC, SUPPORT_TOPIC, NODE_READY_TOPIC]
 
 
 @pytest.fixture

@@ -41,7 +41,8 @@ def test_recording_is_in_rosbag2_layout(recorded_run):
         assert topic.type_hash == msgdefs.type_description_hash(topic.type)
         assert topic.offered_qos_profiles and topic.offered_qos_profiles[0].reliability == "reliable"
     assert info.topics["/nd_trajectory/support_foot"].offered_qos_profiles[0].durability == "transient_local"
-    assert info.topics["/joint_states"].offered_qos_profiles[0].durability == "volatile"
+    # data is published transient-local, so a reader that matched late still gets it
+    assert info.topics["/joint_states"].offered_qos_profiles[0].durability == "transient_local"
 
 
 def test_log_and_publish_times_follow_sim_time(recorded_run):

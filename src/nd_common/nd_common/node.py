@@ -20,18 +20,27 @@ import numpy as np
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from std_msgs.msg import String
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.params import Param, ParamSnapshot, Schema
-from nd_common.qos import DATA_QOS
+from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
 
 #: Parameters every node understands.
 COMMON_PARAMS = (
     Param("mode", "lockstep", "lockstep: answer every stamp of the bridge; realtime: use the latest inputs",
           choices=("lockstep", "realtime")),
     Param("stats_path", "", "if set, a JSON file with message counts and node statistics written at shutdown"),
+    Param("debug.start_delay_s", 0.0, "test only: wait this long after joining the graph, before creating any "
+          "publisher (a node that is slow to start, e.g. while it trains)", minimum=0.0),
 )
+
+#: Latched std_msgs/String, one writer per node: the node's fully qualified name, published once the
+#: node has created every publisher. A recorder is ready only when every node it expects has said so
+#: (a node is in the graph, and looks complete, long before a slow constructor has created its
+#: publishers).
+NODE_READY_TOPIC = "/nd/node_ready"
 
 #: How often a node takes messages whose executor event was missed (s).
 POLL_PERIOD_S = 0.002
@@ -72,6 +81,16 @@ class NdNode(Node):
         self._drained: list[tuple[Any, Callable[[Any], None]]] = []
         self._poll_timer = None
         self.drained_messages = 0  # messages taken by the drain / poll, not by their own executor event
+        self._ready_pub: CountedPublisher | None = None
+        if self.params["debug.start_delay_s"] > 0:
+            time.sleep(self.params["debug.start_delay_s"])
+
+    def announce_ready(self) -> None:
+        """Say on NODE_READY_TOPIC that every publisher of this node exists (called once the node is
+        constructed)."""
+        if self._ready_pub is None:
+            self._ready_pub = self.counted_publisher(String, NODE_READY_TOPIC, LATCHED_QOS)
+            self._ready_pub.publish(String(data=self.get_fully_qualified_name()))
 
     @contextmanager
     def timed(self) -> Iterator[None]:
@@ -116,7 +135,7 @@ class NdNode(Node):
         for subscription, callback in self._drained:
             self._drain(subscription, callback)
 
-    def counted_publisher(self, msg_type: type, topic: str, qos: QoSProfile = DATA_QOS) -> CountedPublisher:
+    def counted_publisher(self, msg_type: type, topic: str, qos: QoSProfile = PUBLISHED_DATA_QOS) -> CountedPublisher:
         return CountedPublisher(self, msg_type, topic, qos)
 
     def finish(self, exit_code: int = EXIT_OK, reason: str = "") -> None:
@@ -168,6 +187,7 @@ def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | N
         executor = make_executor()
         for node in nodes:
             executor.add_node(node)
+            node.announce_ready()
         while rclpy.ok() and not any(node.finished for node in nodes):
             executor.spin_once(timeout_sec=0.05)
     except NdError as error:

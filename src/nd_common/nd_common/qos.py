@@ -12,9 +12,21 @@ DATA_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-#: /clock as published by the bridge. rclpy's TimeSource subscribes best-effort depth 1,
-#: which matches a reliable writer; the nodes that *trigger* on /clock subscribe reliably
-#: so that a lock-step tick is never dropped.
+#: What the nodes *publish* data with: DATA_QOS, but transient-local. A reader that matches a writer
+#: late (discovery is not symmetric: the recorder may see a writer before the writer sees the
+#: recorder, and under load that gap can exceed any settle time) and asks for transient-local (the
+#: recorder does when every writer offers it) still receives the writer's last ``depth`` messages;
+#: the nodes' own volatile readers get no history, so lock-step is unchanged.
+PUBLISHED_DATA_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+#: /clock as subscribed by the nodes (the bridge publishes it with PUBLISHED_DATA_QOS). rclpy's
+#: TimeSource subscribes best-effort depth 1, which matches a reliable writer; the nodes that
+#: *trigger* on /clock subscribe reliably so that a lock-step tick is never dropped.
 CLOCK_QOS = DATA_QOS
 
 #: Slow state that late joiners need (support foot, recorder readiness).

@@ -27,7 +27,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from nd_common.node import EXIT_FAILURE, NdNode, main_for
 from nd_common.params import Param
-from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
+from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_sim_bridge.commands import CommandValidator, Rejection
 from nd_sim_bridge.robots import resolve_urdf
@@ -130,7 +130,7 @@ class SimBridge(NdNode):
         self._last_status = 0.0
         self._deferred_step: np.ndarray | None = None
 
-        self.clock_pub = self.counted_publisher(Clock, "/clock", CLOCK_QOS)
+        self.clock_pub = self.counted_publisher(Clock, "/clock")
         self.state_pub = self.counted_publisher(JointState, "/joint_states")
         self.base_pub = None
         if self.world is not None and not params["robot.fixed_base"]:
@@ -147,7 +147,8 @@ class SimBridge(NdNode):
         if params["lockstep.wait_for_recorder"]:
             self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
         if params["lockstep.recorder_window_steps"] > 0:
-            self.subscribe(Clock, "/nd_record/progress", self._on_recorder_progress, DATA_QOS)
+            # latched: a progress report sent before this subscription matched is not lost
+            self.subscribe(Clock, "/nd_record/progress", self._on_recorder_progress, LATCHED_QOS)
 
         if self.lockstep:
             self.create_timer(min(0.05, params["lockstep.resend_period_s"] / 2), self._watchdog)

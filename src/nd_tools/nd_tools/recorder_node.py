@@ -12,13 +12,17 @@ matches every publisher (reliable / transient-local only if all offer it) and a 
 Lock-step protocol with the orchestrator and the bridge:
 
 - ``ready_topic`` (std_msgs/Bool, reliable + transient-local depth 1): published once every
-  ``expected_topics`` entry has a subscription with at least one matched publisher, plus
-  ``ready_settle_s`` for the publishers' side to match too. The bridge waits for it before its
-  first step.
-- ``progress_topic`` (rosgraph_msgs/Clock, reliable, keep-last 1): the header stamp of the latest
-  ``progress_stamp_topic`` message received (``/joint_commands``, the last message of a lock-step
-  tick), at most every ``progress_period_s`` of wall time or every ``progress_every_n`` of those
-  messages, and once more at the end. The bridge may use it as backpressure.
+  ``expected_topics`` entry has a subscription with at least one matched publisher, and every
+  ``expected_nodes`` entry has announced on ``/nd/node_ready`` that its publishers exist (a node is
+  in the graph long before a slow constructor, e.g. DNN training, has created them) and each of its
+  publications is matched; plus ``ready_settle_s``. The bridge waits for it before its first step.
+  The nodes publish data transient-local and the recorder asks for it, so a message sent before the
+  *writer's* side of a match completed (discovery is not symmetric) is still delivered.
+- ``progress_topic`` (rosgraph_msgs/Clock, reliable, transient-local keep-last 1): the header stamp
+  of the latest ``progress_stamp_topic`` message received (``/joint_commands``, the last message of
+  a lock-step tick), at most every ``progress_period_s`` of wall time or every ``progress_every_n``
+  of those messages, again every ``progress_resend_s`` while nothing new came (so a bridge waiting
+  on a report it missed is answered), and once more at the end. The bridge uses it as backpressure.
 
 Times written to the bag: with a ``/clock`` topic recorded ("sim" clock), log time = a fixed
 epoch offset (the wall-clock time the recorder started, ns) + the message's own header stamp for
@@ -64,15 +68,15 @@ from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, String
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.fastdds import use_project_profile
-from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NdNode, finish_node
+from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NODE_READY_TOPIC, NdNode, finish_node
 from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
 from nd_tools import msgdefs
@@ -106,6 +110,8 @@ RECORDER_PARAMS = (
     Param("progress_period_s", 0.02, "publish progress at most this often (wall time)", minimum=0.0),
     Param("progress_every_n", 1, "... or after this many progress_stamp_topic messages (keep it below the "
           "bridge's recorder window)", minimum=1),
+    Param("progress_resend_s", 0.25, "publish the latest progress again after this long without a new one (wall "
+          "time)", minimum=0.01),
     Param("ready_settle_s", 0.3, "wait after matching the expected topics before publishing ready", minimum=0.0),
     Param("discovery_period_s", 0.5, "re-discover topics this often once ready (wall time)", minimum=0.01),
     Param("queue_depth", 0, "reader history depth of every subscription; 0 = keep all (never overwrite a "
@@ -192,9 +198,12 @@ class RecorderNode(NdNode):
         self._ready_wall: float | None = None
         self._ready_cpu: float | None = None
         self._ready_pub = self.create_publisher(Bool, p["ready_topic"], LATCHED_QOS)
-        self._progress_pub = self.create_publisher(Clock, p["progress_topic"], QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.VOLATILE))
+        self._progress_pub = self.create_publisher(Clock, p["progress_topic"], LATCHED_QOS)
+        self.announced_nodes: set[str] = set()
+        # one sample per node, all on one (keyless) instance: a depth-1 reader would keep only the last
+        self.create_subscription(String, NODE_READY_TOPIC, self._on_node_ready,
+                                 QoSProfile(depth=256, reliability=LATCHED_QOS.reliability,
+                                            durability=LATCHED_QOS.durability))
         self._discovery_timer = self.create_timer(0.05, self._discover_and_check)
         self._slow_timer = self.create_timer(0.1, self._housekeeping)
         self._discover_and_check()
@@ -367,6 +376,9 @@ class RecorderNode(NdNode):
 
     # -- ready / progress -----------------------------------------------------------------------
 
+    def _on_node_ready(self, msg: String) -> None:
+        self.announced_nodes.add(msg.data)
+
     def _matched(self, topic: str) -> bool:
         sub = self._recorded_subs.get(topic)
         return sub is not None and sub.get_publisher_count() >= 1
@@ -382,6 +394,9 @@ class RecorderNode(NdNode):
                 namespace = namespace or "/"
                 if (namespace, name) not in present:
                     missing.append(f"node {entry}")
+                    continue
+                if f"{namespace.rstrip('/')}/{name}" not in self.announced_nodes:
+                    missing.append(f"node {entry} (starting: not announced on {NODE_READY_TOPIC} yet)")
                     continue
                 for topic, _types in self.get_publisher_names_and_types_by_node(name, namespace):
                     if topic in _GRAPH_TOPICS or not self.wants(topic):
@@ -410,8 +425,9 @@ class RecorderNode(NdNode):
             self._discovery_timer = self.create_timer(self.params["discovery_period_s"], self._discover_and_check)
             self.get_logger().info(f"ready: recording {len(self._recorded_subs)} topics into {self.writer.bag_dir}")
 
-    def publish_progress(self) -> None:
-        if self._progress_stamp_ns is None or self._progress_stamp_ns == self._progress_sent_ns:
+    def publish_progress(self, again: bool = False) -> None:
+        """Report the latest recorded progress stamp (``again``: even if it was reported already)."""
+        if self._progress_stamp_ns is None or (self._progress_stamp_ns == self._progress_sent_ns and not again):
             return
         sec, nanosec = divmod(self._progress_stamp_ns, 1_000_000_000)
         # rosgraph_msgs/Clock serialized by hand (CDR little endian: header, int32 sec, uint32 nanosec):
@@ -425,8 +441,11 @@ class RecorderNode(NdNode):
         self.poll_lost()
         self.resolve_pending()
         self.writer.flush_if_due()
-        if self._progress_pending and time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]:
+        since_progress_s = time.monotonic() - self._progress_last_wall
+        if self._progress_pending and since_progress_s >= self.params["progress_period_s"]:
             self.publish_progress()
+        elif since_progress_s >= self.params["progress_resend_s"]:
+            self.publish_progress(again=True)
         duration = self.params["duration_s"]
         if duration > 0 and self._ready_wall is not None and time.monotonic() - self._ready_wall >= duration:
             self.finish(EXIT_OK, f"recorded for {duration:g} s")

@@ -42,7 +42,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.fastdds import use_project_profile
-from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
+from nd_common.node import NODE_READY_TOPIC
+from nd_common.qos import LATCHED_QOS, PUBLISHED_DATA_QOS
 
 DIAGNOSTIC_TOPICS = ("/nd_ik/condition_number", "/nd_ik/mzn_residual", "/nd_ik/task_error",
                      "/nd_control/filtered_error")
@@ -99,16 +100,20 @@ class TrafficNode(Node):
         super().__init__("nd_traffic", **kwargs)
         self.spec = spec
         self.published: Counter[str] = Counter()
-        qos = {topic: CLOCK_QOS if topic == "/clock" else DATA_QOS for topic in (*TICK_TOPICS, MARKER_TOPIC)}
+        qos = {topic: PUBLISHED_DATA_QOS for topic in (*TICK_TOPICS, MARKER_TOPIC)}
         if depth != 10:  # a deeper writer history than the contract's, for unpaced bursts
-            qos = {topic: QoSProfile(depth=depth) for topic in qos}
+            qos = {topic: QoSProfile(depth=depth, durability=PUBLISHED_DATA_QOS.durability) for topic in qos}
         self._pubs = {topic: self.create_publisher(self._type_of(topic), topic, qos[topic]) for topic in qos}
         self._support = self.create_publisher(String, SUPPORT_TOPIC, LATCHED_QOS)
         self.ready = False
         self.match_wait_s = 0.0
         self.progress_ns = -1
         self.create_subscription(Bool, "/nd_record/ready", self._on_ready, LATCHED_QOS)
-        self.create_subscription(Clock, "/nd_record/progress", self._on_progress, QoSProfile(depth=1))
+        self.create_subscription(Clock, "/nd_record/progress", self._on_progress, LATCHED_QOS)
+        # every publisher exists: say so, as the graph's nodes do (the recorder waits for it)
+        self._announce = self.create_publisher(String, NODE_READY_TOPIC, LATCHED_QOS)
+        self._announce.publish(String(data=self.get_fully_qualified_name()))
+        self.published[NODE_READY_TOPIC] += 1
 
     @staticmethod
     def _type_of(topic: str) -> type:
