@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 ND := $(VENV)/bin/nd
 PACKAGES := nd_common nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
 STAMP := $(VENV)/.installed
-SCENARIO ?= three_link_linear
+SCENARIO ?= three_link_neuro
 
 .PHONY: setup run test bench lint fixtures lock clean
 
