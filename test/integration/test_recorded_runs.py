@@ -72,8 +72,9 @@ def test_a_node_that_starts_5_s_late_is_recorded_from_the_first_tick(tmp_path):
 def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     """The floating-base graph end to end: 28 joints, harness lowered, paid out and released at 1 s, the
     NAC with its gravity prior; the recording holds the base pose and contacts, and the stance metrics
-    come from them (both feet on the ground after the release, nothing clamped or rejected)."""
-    metrics, _ = recorded_run(
+    come from them (both feet on the ground after the release, nothing clamped or rejected); the run
+    folder gets the robot's filmstrip and video (nd render, on by default for a floating base)."""
+    metrics, out = recorded_run(
         tmp_path, "atlas_stand", "1.5", "-p", "nd_sim_bridge.harness.lower_start_s:=0.1",
         "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3", "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
         "-p", "nd_sim_bridge.harness.release_time_s:=1.0", "-p", "nd_trajectory.hold_until_s:=1.5")
@@ -87,3 +88,6 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
         assert stance["foot_displacement"][foot]["max_horizontal_m"] < 5e-3, stance
     assert stance["base_height_drift_m"] < 0.01, stance
     assert metrics["effort"]["controller_clamped_samples"] == 0
+    rendered = metrics["render"]
+    assert rendered["filmstrip"] == str(out / "render" / "filmstrip.png") and (out / "render" / "video.mp4").is_file()
+    assert rendered["video_frames"] == 19 and len(rendered["filmstrip_times_s"]) >= 4, rendered

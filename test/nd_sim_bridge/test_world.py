@@ -106,6 +106,24 @@ def test_base_pose_is_the_link_frame_not_the_inertial_frame(tmp_path):
     world.close()
 
 
+def test_pose_places_a_recorded_state_without_physics(tmp_path):
+    """``pose`` (what ``nd render`` draws with): the base link frame at the given pose (its inertial
+    frame is offset and rotated), the named joints set, the others kept, nothing stepped."""
+    world = SimWorld(WorldSpec(str(floating_urdf(tmp_path)), fixed_base=False, initial_positions={"hinge": 0.2}))
+    orientation = tuple(pin.Quaternion(pin.rpy.rpyToMatrix(0.1, -0.2, 1.2)).coeffs())
+    world.pose({}, (0.5, -1.0, 2.0), orientation)
+    position, quaternion = world.base_pose()
+    assert np.allclose(position, [0.5, -1.0, 2.0], atol=1e-9)
+    assert np.allclose(abs(np.dot(quaternion, orientation)), 1.0, atol=1e-9)
+    assert world.joint_positions_velocities()[0] == pytest.approx([0.2])  # not named: kept
+    world.pose({"hinge": -0.4})
+    assert world.joint_positions_velocities()[0] == pytest.approx([-0.4])
+    assert np.allclose(world.base_pose()[0], [0.5, -1.0, 2.0], atol=1e-9) and world.steps == 0
+    with pytest.raises(SimError, match="unknown joints"):
+        world.pose({"elbow": 0.0})
+    world.close()
+
+
 def test_harness_holds_lowers_and_releases(tmp_path):
     path = floating_urdf(tmp_path)
     harness = HarnessSpec(enabled=True, lower_start_s=0.1, lower_duration_s=0.2, lower_by_m=0.1, release_time_s=0.5)

@@ -17,6 +17,8 @@ TOPIC_TYPES = {  # DESIGN.md section 2
     "/nd_ik/mzn_residual": "std_msgs/msg/Float64", "/nd_ik/task_error": "std_msgs/msg/Float64",
     "/nd_control/filtered_error": "std_msgs/msg/Float64", "/nd_control/weight_norm": "std_msgs/msg/Float64",
     "/nd/markers": "visualization_msgs/msg/MarkerArray", "/nd_trajectory/support_foot": "std_msgs/msg/String",
+    "/nd_trajectory/footsteps": "visualization_msgs/msg/MarkerArray", "/nd_sim/base_pose": "geometry_msgs/msg/PoseStamped",
+    "/nd_sim/contacts": "sensor_msgs/msg/JointState",
 }
 
 
@@ -58,6 +60,21 @@ def test_layout_is_valid_and_complete():
     assert sorted(ids) == sorted(doc["configById"])
     assert {"3D", "Plot"} <= {panel_id.split("!")[0] for panel_id in ids}
     assert doc["configById"]["3D!nd_scene"]["topics"]["/nd/markers"]["visible"] is True
+
+
+def test_walking_panels_show_the_planned_footsteps_in_the_world():
+    """The footsteps (and the base's ground-truth pose) are in the world frame, the task markers in the
+    support foot's: the bag has no /tf between them, so the walk gets a 3-D panel displayed in
+    ``world``; the support foot and the feet's contacts sit beside it."""
+    doc = json.loads(LAYOUT.read_text())
+    world = doc["configById"]["3D!nd_world"]
+    assert world["followTf"] == "world"
+    assert world["topics"]["/nd_trajectory/footsteps"]["visible"] is True
+    assert world["topics"]["/nd_sim/base_pose"]["type"] in ("arrow", "axis")
+    for panel_id, config in doc["configById"].items():
+        if panel_id.startswith("3D!"):
+            assert set(config["topics"]) <= set(TOPIC_TYPES), panel_id
+    assert doc["configById"]["RawMessages!support"]["topicPath"] == "/nd_trajectory/support_foot"
 
 
 def test_every_plotted_path_exists_and_is_a_number():

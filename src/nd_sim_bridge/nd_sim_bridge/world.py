@@ -180,6 +180,21 @@ class SimWorld:
         if self.spec.harness.enabled and not self.spec.fixed_base:
             self._engage_harness()
 
+    def pose(self, positions: Mapping[str, float], base_position: Sequence[float] | None = None,
+             base_orientation_xyzw: Sequence[float] | None = None) -> None:
+        """Place the robot without physics (for drawing a recorded state): joint positions by name
+        (joints not named keep theirs) and, if given, the pose of the base *link* frame in the world,
+        as ``/nd_sim/base_pose`` reports it. Velocities become zero; nothing is stepped."""
+        unknown = [n for n in positions if n not in self.joint_names]
+        if unknown:
+            raise SimError("positions name unknown joints", unknown=unknown)
+        for joint in self.joints:
+            if joint.name in positions:
+                self._call(p.resetJointState, self.robot, joint.index, float(positions[joint.name]), 0.0)
+        if base_position is not None:
+            self._set_base_link_pose(list(base_position),
+                                     list(base_orientation_xyzw if base_orientation_xyzw is not None else (0, 0, 0, 1)))
+
     def _set_base_link_pose(self, position, orientation) -> None:
         """Place the base so that its URDF link frame (not its inertial frame) is at the pose."""
         inertial_pos, inertial_orn = self._call(p.multiplyTransforms, position, orientation,

@@ -17,6 +17,7 @@ Missing topics give ``None`` series; nothing here assumes a particular robot or 
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,7 @@ JOINT_COMMANDS = "/joint_commands"
 BASE_POSE = "/nd_sim/base_pose"
 CONTACTS = "/nd_sim/contacts"
 SUPPORT_FOOT = "/nd_trajectory/support_foot"
+FOOTSTEPS = "/nd_trajectory/footsteps"
 DNN = "/nd_trajectory/dnn"
 CONDITION_NUMBER = "/nd_ik/condition_number"
 MZN_RESIDUAL = "/nd_ik/mzn_residual"
@@ -52,7 +54,8 @@ class TaskSeries:
     quaternion: np.ndarray
     linear_velocity: np.ndarray
     angular_velocity: np.ndarray
-    frame_id: str = ""
+    frame_id: str = ""  # of the first sample
+    frame_changes: list[tuple[float, str]] = field(default_factory=list)  # (time, frame_id): the first, then each change
 
     def task(self, name: str) -> int:
         return self.names.index(name)
@@ -108,6 +111,20 @@ class LabelledSeries:
 
 
 @dataclass
+class Footstep:
+    """One planned footstep of ``/nd_trajectory/footsteps`` (a marker of ns ``footsteps``): the
+    step index (marker id), the side (the marker's text, ``left``/``right``), the planned sole centre
+    and orientation in ``frame_id`` (the world), and the sole's size (marker scale x, y; 0 = unknown)."""
+
+    index: int
+    side: str
+    position: np.ndarray  # (3,)
+    quaternion: np.ndarray  # (4,) xyzw
+    frame_id: str = "world"
+    size: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass
 class RunData:
     """Everything the metrics and plots use, from one recording."""
 
@@ -121,6 +138,7 @@ class RunData:
     base_pose: PoseSeries | None = None
     contacts: JointSeries | None = None  # per foot: position = in contact (0/1), velocity = slip m/s, effort = N
     support_foot: list[tuple[float, str]] = field(default_factory=list)
+    footsteps: list[Footstep] = field(default_factory=list)  # the latest plan, by step index
     dnn: LabelledSeries | None = None
     scalars: dict[str, ScalarSeries] = field(default_factory=dict)
     duplicates: dict[str, int] = field(default_factory=dict)
@@ -165,7 +183,11 @@ def _task_series(rows: list[tuple[float, Any]]) -> TaskSeries | None:
             for j, tw in enumerate(point.velocities):
                 lin[i, j] = (tw.linear.x, tw.linear.y, tw.linear.z)
                 ang[i, j] = (tw.angular.x, tw.angular.y, tw.angular.z)
-    return TaskSeries(np.array([t for t, _ in rows]), names, pos, quat, lin, ang, rows[0][1].header.frame_id)
+    changes: list[tuple[float, str]] = []
+    for t, msg in rows:
+        if not changes or msg.header.frame_id != changes[-1][1]:
+            changes.append((t, msg.header.frame_id))
+    return TaskSeries(np.array([t for t, _ in rows]), names, pos, quat, lin, ang, rows[0][1].header.frame_id, changes)
 
 
 def _vector(values: Any, n: int) -> np.ndarray:
@@ -210,6 +232,33 @@ def _labelled_series(rows: list[tuple[float, Any]]) -> LabelledSeries | None:
     return LabelledSeries(np.array([t for t, _ in rows]), labels, np.array([list(m.data) for _, m in rows]))
 
 
+_MARKER_ADD, _MARKER_DELETE, _MARKER_DELETEALL = 0, 2, 3
+FOOTSTEP_NS = "footsteps"
+
+
+def _footsteps(rows: list[tuple[float, Any]]) -> list[Footstep]:
+    """The plan after every MarkerArray in order: ADD/MODIFY sets a step, DELETE removes it,
+    DELETEALL clears the plan (markers of other namespaces are ignored)."""
+    plan: dict[int, Footstep] = {}
+    for _, array in rows:
+        for marker in array.markers:
+            if marker.action == _MARKER_DELETEALL:
+                plan.clear()
+                continue
+            if marker.ns != FOOTSTEP_NS:
+                continue
+            if marker.action == _MARKER_DELETE:
+                plan.pop(int(marker.id), None)
+                continue
+            pose = marker.pose
+            plan[int(marker.id)] = Footstep(
+                int(marker.id), marker.text.strip().lower(),
+                np.array([pose.position.x, pose.position.y, pose.position.z]),
+                np.array([pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w]),
+                marker.header.frame_id or "world", (float(marker.scale.x), float(marker.scale.y)))
+    return [plan[i] for i in sorted(plan)]
+
+
 class _Decoder:
     """Decodes with rosbags' generated CDR code (about 2x faster than rclpy for the trajectory
     types), Float64 with one struct read; types rosbags does not know fall back to rclpy."""
@@ -239,14 +288,18 @@ class _Float64:
 _DOUBLE = {1: struct.Struct("<d"), 0: struct.Struct(">d")}
 
 
-def load_run(bag: str | Path) -> RunData:
-    """Read and decode the graph's topics of a recording (any subset of them may be missing)."""
+def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
+    """Read and decode the graph's topics of a recording (any subset of them may be missing);
+    ``topics`` limits the decoding to those (e.g. the joint states and base pose ``nd render`` needs)."""
     reader = BagReader(bag)
     info = reader.info
     offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
     stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE, CONTACTS}
     float_topics = {name for name, t in info.topics.items() if t.type == "std_msgs/msg/Float64"}
-    wanted = [t for t in info.topics if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN)]
+    wanted = [t for t in info.topics if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN, FOOTSTEPS)]
+    if topics is not None:
+        only = set(topics)
+        wanted = [t for t in wanted if t in only]
     rows: dict[str, list[tuple[float, Any]]] = {t: [] for t in wanted}
     dedup = _Dedup()
     decode = _Decoder(reader)
@@ -280,9 +333,11 @@ def load_run(bag: str | Path) -> RunData:
                                     np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
                                                m.pose.orientation.w] for _, m in rows[BASE_POSE]]))
     data.support_foot = [(t, m.data) for t, m in rows.get(SUPPORT_FOOT, [])]
+    if FOOTSTEPS in rows and info.topics[FOOTSTEPS].type == "visualization_msgs/msg/MarkerArray":
+        data.footsteps = _footsteps(rows[FOOTSTEPS])
     if DNN in rows and info.topics[DNN].type == "std_msgs/msg/Float64MultiArray":
         data.dnn = _labelled_series(rows[DNN])
-    for topic in sorted(float_topics):
+    for topic in sorted(float_topics & set(rows)):
         data.scalars[topic] = ScalarSeries(np.array([t for t, _ in rows[topic]]),
                                            np.array([m.data for _, m in rows[topic]], dtype=float))
     return data

@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -198,35 +199,139 @@ def stance_metrics(data: RunData, from_s: float = 0.0) -> dict[str, Any] | None:
     return result
 
 
+def sole_frame(robot: Any, link: str) -> str:
+    """The frame that stands for a foot's footprint: ``<link>_sole`` (the sole's centre, as the
+    project's Atlas has it) when the model has one, else the link itself."""
+    sole = f"{link}_sole"
+    return sole if robot.model.existFrame(sole) else link
+
+
+def frame_poses_in_world(data: RunData, urdf: str | Path, frames: Sequence[str],
+                         state_indices: Sequence[int] | np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]] | None:
+    """World positions (N, 3) and rotations (N, 3, 3) of model frames at the given samples of
+    ``data.joint_states``: the simulator's base pose and joint states through the robot model
+    (samples without a base pose of the same stamp are skipped). None without base pose or joints."""
+    if data.base_pose is None or data.joint_states is None or not frames:
+        return None
+    import pinocchio as pin
+
+    robot = _floating_model(urdf)
+    states = data.joint_states
+    order = [states.names.index(name) for name in robot.joint_names]
+    i_state, i_pose = analysis.match_times(states.t, data.base_pose.t)
+    pose_of = dict(zip(i_state.tolist(), i_pose.tolist(), strict=True))
+    positions = {frame: [] for frame in frames}
+    rotations = {frame: [] for frame in frames}
+    data_buffer = robot.model.createData()
+    for k in state_indices:
+        if int(k) not in pose_of:
+            continue
+        j = pose_of[int(k)]
+        pose = pin.XYZQUATToSE3(np.r_[data.base_pose.position[j], data.base_pose.quaternion[j]])
+        configuration = robot.configuration(states.position[int(k)][order], base_pose=pose, data=data_buffer)
+        for frame in frames:
+            placement = configuration.frame_pose(frame)
+            positions[frame].append(placement.translation.copy())
+            rotations[frame].append(placement.rotation.copy())
+    return {frame: (np.array(positions[frame]).reshape(-1, 3), np.array(rotations[frame]).reshape(-1, 3, 3))
+            for frame in frames}
+
+
+_MODELS: dict[str, Any] = {}
+
+
+def _floating_model(urdf: str | Path) -> Any:
+    """The floating-base robot model of a URDF (cached: metrics and plots of a run share it)."""
+    from nd_ik.robot_model import RobotModel
+
+    key = str(Path(urdf).resolve())
+    if key not in _MODELS:
+        _MODELS[key] = RobotModel(urdf, floating_base=True)
+    return _MODELS[key]
+
+
 def foot_displacement(data: RunData, urdf: str | Path, links: Sequence[str], from_s: float = 0.0,
                       stride: int = 10) -> dict[str, dict[str, float | None]] | None:
     """How far each foot link moved in the world from ``from_s`` on (max horizontal and vertical, m):
     the simulator's base pose and joint states through the robot model (every ``stride``-th sample)."""
     if data.base_pose is None or data.joint_states is None or not links:
         return None
-    import pinocchio as pin
-
-    from nd_ik.robot_model import RobotModel
-
-    robot = RobotModel(urdf, floating_base=True)
-    states = data.joint_states
-    order = [states.names.index(name) for name in robot.joint_names]
-    i_state, i_pose = analysis.match_times(states.t, data.base_pose.t)
-    keep = np.nonzero(states.t[i_state] >= from_s)[0][::stride]
+    i_state, _ = analysis.match_times(data.joint_states.t, data.base_pose.t)
+    keep = i_state[data.joint_states.t[i_state] >= from_s][::stride]
     if len(keep) < 2:
         return None
-    positions = {link: [] for link in links}
-    data_buffer = robot.model.createData()
-    for k in keep:
-        pose = pin.XYZQUATToSE3(np.r_[data.base_pose.position[i_pose[k]], data.base_pose.quaternion[i_pose[k]]])
-        configuration = robot.configuration(states.position[i_state[k]][order], base_pose=pose, data=data_buffer)
-        for link in links:
-            positions[link].append(configuration.frame_pose(link).translation.copy())
+    poses = frame_poses_in_world(data, urdf, links, keep)
     result = {}
-    for link, track in positions.items():
-        track = np.array(track)
+    for link, (track, _) in poses.items():
         result[link] = {"max_horizontal_m": _f(np.max(np.linalg.norm(track[:, :2] - track[0, :2], axis=1))),
                         "max_vertical_m": _f(np.max(np.abs(track[:, 2] - track[0, 2])))}
+    return result
+
+
+def _runs(flags: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Maximal runs of equal values: (start, end exclusive, value)."""
+    if not len(flags):
+        return []
+    edges = np.nonzero(np.diff(flags.astype(np.int8)))[0] + 1
+    starts = np.r_[0, edges]
+    ends = np.r_[edges, len(flags)]
+    return [(int(a), int(b), bool(flags[a])) for a, b in zip(starts, ends, strict=True)]
+
+
+def contact_onsets(t: np.ndarray, touching: np.ndarray, min_phase_s: float = 0.05) -> list[int]:
+    """Sample indices where a foot lands: its first contact, then each contact after a lift-off.
+    Contact or air phases shorter than ``min_phase_s`` are bounces and do not count."""
+    touching = np.asarray(touching, dtype=bool).copy()
+    t = np.asarray(t, dtype=float)
+
+    def duration(a: int, b: int) -> float:
+        return float((t[b] if b < len(t) else t[-1]) - t[a])
+
+    # short air gaps between contacts are bounces: fill them; then short contacts are taps: drop them
+    for a, b, value in _runs(touching):
+        if not value and a > 0 and b < len(t) and duration(a, b) < min_phase_s:
+            touching[a:b] = True
+    for a, b, value in _runs(touching):
+        if value and duration(a, b) < min_phase_s:
+            touching[a:b] = False
+    return [a for a, _, value in _runs(touching) if value]
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """Where a foot landed (ground truth): time of the contact onset, contact link, the sole frame's
+    world position (m) and heading (yaw, rad) at that sample."""
+
+    t: float
+    link: str
+    position: np.ndarray
+    yaw: float
+
+
+def footprints(data: RunData, urdf: str | Path, links: Sequence[str],
+               min_phase_s: float = 0.05) -> list[Footprint]:
+    """Every touchdown of the contact links in ``/nd_sim/contacts`` (the first contact included),
+    in time order, with the sole's world pose from the base pose and joint states."""
+    contacts, states = data.contacts, data.joint_states
+    if contacts is None or states is None or data.base_pose is None:
+        return []
+    events: list[tuple[float, str, int]] = []
+    for link in links:
+        if link not in contacts.names:
+            continue
+        touching = contacts.position[:, contacts.names.index(link)] > 0.5
+        for onset in contact_onsets(contacts.t, touching, min_phase_s):
+            k = int(np.clip(np.searchsorted(states.t, contacts.t[onset] - 1e-9), 0, len(states.t) - 1))
+            events.append((float(contacts.t[onset]), link, k))
+    events.sort()
+    robot = _floating_model(urdf)
+    frames = {link: sole_frame(robot, link) for link in links}
+    result = []
+    for t, link, k in events:
+        poses = frame_poses_in_world(data, urdf, [frames[link]], [k])
+        position, rotation = poses[frames[link]]
+        if len(position):
+            result.append(Footprint(t, link, position[0], float(np.arctan2(rotation[0, 1, 0], rotation[0, 0, 0]))))
     return result
 
 

@@ -257,20 +257,49 @@ class Orchestrator:
         params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
         return float(params["harness.release_time_s"]) if params["harness.enabled"] else 0.0
 
-    def _foot_model(self) -> tuple[Path, tuple[str, ...]] | None:
-        """(URDF, contact links) of a floating-base robot, for the feet's displacement in the world."""
+    def _robot(self):
+        """The simulated robot (run_folder.RobotDescription), or None without a robot."""
         if "nd_sim_bridge" not in self.scenario.nodes:
             return None
-        from nd_sim_bridge.robots import resolve_urdf
+        from nd_tools.run_folder import RobotDescription
 
         params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
-        links = tuple(link for link in params["contacts.links"] if link)
-        if params["robot.fixed_base"] or not links:
+        return RobotDescription.from_params(params) if params["robot.urdf"] else None
+
+    def _foot_model(self) -> tuple[Path, tuple[str, ...]] | None:
+        """(URDF, contact links) of a floating-base robot, for the feet's displacement in the world."""
+        robot = self._robot()
+        return robot.foot_model if robot is not None else None
+
+    def _render(self, run_data) -> dict[str, Any] | None:
+        """Filmstrip and video of the robot into DIR/render (``nd render``), when the scenario's
+        ``nd_run.render`` asks for it (auto: floating-base robots). Never raises: a failure is reported
+        in the summary and on stderr, and the bag, metrics and plots stay."""
+        mode = self.scenario.run["render"]
+        try:
+            robot = self._robot()
+        except Exception as error:  # fail-safe by design
+            return {"error": f"{type(error).__name__}: {error}"}
+        if mode == "never" or robot is None or (mode == "auto" and robot.fixed_base):
             return None
-        return resolve_urdf(params["robot.urdf"]), links
+        try:
+            from nd_tools import render
+
+            run = self.scenario.run
+            width, height = run["render_size"]
+            options = render.RenderOptions(fps=run["render_fps"], speed=run["render_speed"], width=width,
+                                           height=height, every_s=run["render_every_s"] or None)
+            if not self.options.quiet:
+                print("rendering the robot from the bag (nd render) ...", file=sys.stderr, flush=True)
+            return render.render(run_data, self.run_dir / "render", options, robot=robot).as_dict()
+        except (Exception, KeyboardInterrupt) as error:  # fail-safe by design
+            message = f"{type(error).__name__}: {error}"
+            print(f"nd run: rendering failed ({message}); the bag, metrics and plots are kept", file=sys.stderr)
+            return {"error": message}
 
     def _analyse(self, exit_code: int) -> None:
-        """metrics.json and plots from the recording and the nodes' stats files."""
+        """metrics.json and plots from the recording and the nodes' stats files; then the render
+        (metrics.json is written before it and again with its outcome)."""
         stats = {}
         for path in self.logs_dir.glob("*.stats.json"):
             try:
@@ -279,17 +308,32 @@ class Orchestrator:
                 continue
         summary: dict[str, Any] = {"scenario": self.scenario.name, "exit_code": exit_code, "mode": self.mode,
                                    "composed": self.options.composed, "duration_s": self.duration_s}
+        metrics_path = self.run_dir / "metrics.json"
+        rendered = None
         if self.record and any(self.bag_dir.glob("*.mcap")):
             from nd_tools import analysis, metrics, plots
 
-            run = analysis.load_run(self.bag_dir)  # decoded once for both
+            run = analysis.load_run(self.bag_dir)  # decoded once for all
+            foot_model = self._foot_model()
             summary.update(metrics.compute(run, stats, task_rows=self._task_rows(), period_s=self._period_s(),
-                                           stance_from_s=self._stance_from_s(), foot_model=self._foot_model()))
-            figures = plots.plot_run(run, self.run_dir / "plots")
+                                           stance_from_s=self._stance_from_s(), foot_model=foot_model))
+            figures = plots.plot_run(run, self.run_dir / "plots", foot_model=foot_model)
             summary["plots"] = [str(f) for f in figures]
+            metrics_path.write_text(json.dumps(summary, indent=2, default=float))
+            rendered = self._render(run)
+            if rendered is not None:
+                summary["render"] = rendered
         else:
             summary["node_stats"] = stats
-        (self.run_dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=float))
+        metrics_path.write_text(json.dumps(summary, indent=2, default=float))
         if not self.options.quiet:
-            print(f"run folder: {self.run_dir}\n  bag: {self.bag_dir if self.record else '(not recorded)'}\n"
-                  f"  metrics: {self.run_dir / 'metrics.json'}\n  plots: {self.run_dir / 'plots'}", file=sys.stderr)
+            lines = [f"run folder: {self.run_dir}", f"  bag: {self.bag_dir if self.record else '(not recorded)'}",
+                     f"  metrics: {metrics_path}", f"  plots: {self.run_dir / 'plots'}"]
+            if rendered is not None and "error" not in rendered:
+                if rendered.get("filmstrip"):
+                    lines.append(f"  filmstrip: {rendered['filmstrip']}")
+                if rendered.get("video"):
+                    lines.append(f"  video: {rendered['video']}")
+            elif rendered is not None:
+                lines.append(f"  render: failed ({rendered['error']})")
+            print("\n".join(lines), file=sys.stderr)

@@ -203,25 +203,232 @@ def plot_diagnostics(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         _save(fig, out_dir, "diagnostics", figures)
 
 
-def plot_walking(data: RunData, out_dir: Path, figures: list[Path]) -> None:
-    if data.base_pose is None:
-        return
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-    axes[0].plot(data.base_pose.t, data.base_pose.position[:, 2])
-    axes[0].set_ylabel("base height [m]")
-    axes[1].plot(data.base_pose.t, data.base_pose.position[:, 0], label="x")
-    axes[1].plot(data.base_pose.t, data.base_pose.position[:, 1], label="y")
-    axes[1].set_ylabel("base position [m]")
-    for t, foot in data.support_foot:
+SWITCH = {"color": "0.35", "linestyle": "--", "linewidth": 0.9, "alpha": 0.8}
+SIDE_COLOURS = {"left": "tab:blue", "right": "tab:red"}
+
+
+def foot_side(name: str) -> str:
+    """``left`` / ``right`` for a support-foot name (``left``, ``l_foot``, ``L``...), else the name."""
+    low = name.strip().lower()
+    if "left" in low or low.startswith("l_") or low == "l":
+        return "left"
+    if "right" in low or low.startswith("r_") or low == "r":
+        return "right"
+    return name
+
+
+def support_switches(data: RunData) -> list[tuple[float, str]]:
+    """(time, new support foot) of every support switch: the changes of ``/nd_trajectory/support_foot``
+    or, when that topic never changes, of the reference's ``header.frame_id`` (the support foot's frame)."""
+    feet = data.support_foot
+    switches = [(t, foot) for (t, foot), (_, before) in zip(feet[1:], feet[:-1], strict=True) if foot != before]
+    if not switches and data.task_desired is not None:
+        switches = list(data.task_desired.frame_changes[1:])
+    return switches
+
+
+def is_walking(data: RunData) -> bool:
+    """A run with support switches or planned footsteps: it gets the walking figures."""
+    return bool(support_switches(data) or data.footsteps)
+
+
+def rpy_deg(quaternions: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (deg; R = Rz Ry Rx, as ``nd_common.rotations``) of (N, 4) xyzw quaternions."""
+    q = quaternions / np.linalg.norm(quaternions, axis=-1, keepdims=True)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.degrees(np.stack([roll, pitch, yaw], axis=-1))
+
+
+def _draw_switches(axes, switches: list[tuple[float, str]]) -> None:
+    """A dashed vertical line at each support switch in every row; the new support foot named on top."""
+    for k, (t, foot) in enumerate(switches):
         for ax in axes:
-            ax.axvline(t, color="gray", alpha=0.3)
-        axes[0].annotate(foot, (t, axes[0].get_ylim()[1]), fontsize=6, rotation=90, va="top")
-    axes[1].legend()
-    axes[1].set_xlabel("time [s]")
-    for ax in axes:
+            ax.axvline(t, label="support switch" if k == 0 and ax is axes[0] else None, **SWITCH)
+        axes[0].annotate(foot_side(foot), (t, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
+                         textcoords="offset points", fontsize=6, rotation=90, va="top", color="0.35")
+
+
+def _walking_figure(data: RunData, task: str, rows: list[tuple[str, str, object]], title: str, name: str,
+                    switches: list[tuple[float, str]], out_dir: Path, figures: list[Path]) -> None:
+    """Desired vs actual of one task's components over time (one row each), switch lines dashed.
+    ``rows``: (label, unit, pick) with pick(TaskSeries, task index) -> (N,) values."""
+    series = [(s, style) for s, style in ((data.task_desired, DESIRED), (data.task_actual, ACTUAL))
+              if s is not None and task in s.names and len(s.t)]
+    if not series:
+        return
+    fig, axes = plt.subplots(len(rows), 1, figsize=(8, 2.1 * len(rows) + 0.8), sharex=True, squeeze=False)
+    axes = list(axes[:, 0])
+    for ax, (label, unit, pick) in zip(axes, rows, strict=True):
+        for s, style in series:
+            ax.plot(s.t, pick(s, s.task(task)), **style)
+        ax.set_ylabel(f"{label} [{unit}]")
         ax.grid(True, alpha=0.3)
-    axes[0].set_title("floating base (ground truth) and support switches")
-    _save(fig, out_dir, "base", figures)
+    _draw_switches(axes, switches)
+    frame = data.task_desired.frame_id if data.task_desired is not None else ""
+    axes[0].set_title(f"{title} (in the support foot's frame{': ' + frame if frame and not switches else ''})")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    _save(fig, out_dir, name, figures)
+
+
+def _position_rows(task: str, axes: tuple[int, ...] = (0, 1, 2)) -> list[tuple[str, str, object]]:
+    return [(f"{task} {AXES[i]}", "m", lambda s, k, i=i: s.position[:, k, i]) for i in axes]
+
+
+def _orientation_rows(task: str) -> list[tuple[str, str, object]]:
+    return [(f"{task} {angle}", "deg", lambda s, k, i=i: rpy_deg(s.quaternion[:, k])[:, i])
+            for i, angle in enumerate(("roll", "pitch", "yaw"))]
+
+
+def _hand_rows(data: RunData) -> list[tuple[str, str, str]]:
+    names = set((data.task_desired.names if data.task_desired else []) + (data.task_actual.names if data.task_actual else []))
+    return [(task, f"{side} hand x", "m") for side, task in (("right", "right_hand"), ("left", "left_hand"))
+            if task in names]
+
+
+def _footprint_box(ax, position, yaw: float, size: tuple[float, float], colour: str, filled: bool,
+                   label: str | None = None) -> None:
+    from matplotlib.patches import Polygon
+
+    length, width = size
+    corners = np.array([[length, width], [-length, width], [-length, -width], [length, -width]]) / 2
+    rotation = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
+    points = corners @ rotation.T + np.asarray(position)[:2]
+    ax.add_patch(Polygon(points, closed=True, facecolor=colour if filled else "none", edgecolor=colour,
+                         alpha=0.35 if filled else 0.9, linestyle="-" if filled else "--", linewidth=1.2,
+                         label=label))
+
+
+def _yaw_of(quaternion: np.ndarray) -> float:
+    return float(np.radians(rpy_deg(np.asarray(quaternion, dtype=float)[None])[0, 2]))
+
+
+def placement_errors(footsteps, prints) -> list[float]:
+    """For each planned footstep, the distance (m, horizontal) to the nearest achieved footprint of
+    the same side (NaN when that side has none)."""
+    errors = []
+    for step in footsteps:
+        same = [f.position[:2] for f in prints if foot_side(f.link) == foot_side(step.side)]
+        errors.append(float(np.min(np.linalg.norm(np.array(same) - step.position[:2], axis=1))) if same else math.nan)
+    return errors
+
+
+def plot_footsteps(data: RunData, out_dir: Path, figures: list[Path],
+                   foot_model: tuple[str | Path, tuple[str, ...]] | None = None) -> None:
+    """Top view: the planned footsteps (``/nd_trajectory/footsteps``, dashed outlines, numbered) and
+    the achieved footprints (ground truth: each foot's sole at every touchdown, from the base pose and
+    joint states through the robot model), with the base's path."""
+    from nd_tools import metrics
+
+    prints = metrics.footprints(data, *foot_model) if foot_model is not None else []
+    if not data.footsteps and not prints:
+        return
+    fig, ax = plt.subplots(figsize=(9, 5))
+    sizes = [s.size for s in data.footsteps if s.size[0] > 0 and s.size[1] > 0]
+    size = sizes[0] if sizes else None
+    labelled: set[str] = set()
+    for step in data.footsteps:
+        side = foot_side(step.side)
+        colour = SIDE_COLOURS.get(side, "tab:gray")
+        label = f"planned ({side})" if ("p" + side) not in labelled else None
+        labelled.add("p" + side)
+        if step.size[0] > 0 and step.size[1] > 0:
+            _footprint_box(ax, step.position, _yaw_of(step.quaternion), step.size, colour, False, label)
+        else:
+            ax.plot(*step.position[:2], marker="o", markerfacecolor="none", color=colour, linestyle="none", label=label)
+        above = step.position[:2] + np.array([0.0, 0.5 * step.size[1] + 0.01])
+        ax.annotate(str(step.index), above, fontsize=7, ha="center", va="bottom", color=colour)
+    for footprint in prints:
+        side = foot_side(footprint.link)
+        colour = SIDE_COLOURS.get(side, "tab:gray")
+        label = f"achieved ({side})" if ("a" + side) not in labelled else None
+        labelled.add("a" + side)
+        if size is not None:
+            _footprint_box(ax, footprint.position, footprint.yaw, size, colour, True, label)
+            label = None
+        ax.plot(*footprint.position[:2], marker="x", color=colour, linestyle="none", label=label)
+    if data.base_pose is not None and len(data.base_pose.t):
+        ax.plot(data.base_pose.position[:, 0], data.base_pose.position[:, 1], color="tab:gray", linewidth=0.8,
+                label="base (ground truth)")
+    title = "footsteps, top view: planned vs achieved"
+    if data.footsteps and prints:
+        errors = [e for e in placement_errors(data.footsteps, prints) if math.isfinite(e)]
+        if errors:
+            title += f" (placement error max {1e2 * max(errors):.1f} cm, {len(prints)} touchdowns)"
+    ax.set_title(title, fontsize=10)
+    ax.set_xlabel("world x [m]")
+    ax.set_ylabel("world y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7)
+    _save(fig, out_dir, "walk_footsteps", figures)
+
+
+def _foot_model_of(data: RunData) -> tuple[Path, tuple[str, ...]] | None:
+    """The feet of the bag's robot from its run folder (None when it does not say)."""
+    from nd_tools.run_folder import robot_description
+
+    try:
+        robot = robot_description(data.path)
+    except Exception:  # a run folder that cannot be read just has no footprints
+        return None
+    return robot.foot_model if robot is not None else None
+
+
+def plot_walking(data: RunData, out_dir: Path, figures: list[Path],
+                 foot_model: tuple[str | Path, tuple[str, ...]] | None = None) -> None:
+    """The floating base over time with the support switches; for a walking run (support switches or
+    planned footsteps) the thesis's walking figures, desired vs actual in the support foot's frame,
+    switches as dashed vertical lines: COM x/y/z (figs. 8.12 / 8.17), swing-foot position (8.13 / 8.19)
+    and orientation (8.14 / 8.20), torso orientation (8.15 / 8.21), the hands' x (gait 2, fig. 8.18),
+    and the footsteps from above (planned vs achieved). Each figure only when its tasks are there."""
+    switches = support_switches(data)
+    if data.base_pose is not None:
+        fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+        axes[0].plot(data.base_pose.t, data.base_pose.position[:, 2])
+        axes[0].set_ylabel("base height [m]")
+        axes[1].plot(data.base_pose.t, data.base_pose.position[:, 0], label="x")
+        axes[1].plot(data.base_pose.t, data.base_pose.position[:, 1], label="y")
+        axes[1].set_ylabel("base position [m]")
+        _draw_switches(list(axes), switches)
+        axes[1].legend()
+        axes[1].set_xlabel("time [s]")
+        for ax in axes:
+            ax.grid(True, alpha=0.3)
+        axes[0].set_title("floating base (ground truth) and support switches")
+        _save(fig, out_dir, "base", figures)
+    if not is_walking(data):
+        return
+    _walking_figure(data, "com", _position_rows("COM"), "COM: desired vs actual", "walk_com", switches, out_dir,
+                    figures)
+    _walking_figure(data, "swing_foot", _position_rows("swing foot"), "swing foot position: desired vs actual",
+                    "walk_swing_foot_position", switches, out_dir, figures)
+    _walking_figure(data, "swing_foot", _orientation_rows("swing foot"), "swing foot orientation: desired vs actual",
+                    "walk_swing_foot_orientation", switches, out_dir, figures)
+    _walking_figure(data, "torso", _orientation_rows("torso"), "torso orientation: desired vs actual",
+                    "walk_torso_orientation", switches, out_dir, figures)
+    hands = _hand_rows(data)
+    if hands:
+        # one task per hand: draw each hand's x into its own row of one figure
+        series = [(s, style) for s, style in ((data.task_desired, DESIRED), (data.task_actual, ACTUAL)) if s is not None]
+        fig, axes = plt.subplots(len(hands), 1, figsize=(8, 2.3 * len(hands) + 0.8), sharex=True, squeeze=False)
+        axes = list(axes[:, 0])
+        for ax, (task, label, unit) in zip(axes, hands, strict=True):
+            for s, style in series:
+                if task in s.names:
+                    ax.plot(s.t, s.position[:, s.task(task), 0], **style)
+            ax.set_ylabel(f"{label} [{unit}]")
+            ax.grid(True, alpha=0.3)
+        _draw_switches(axes, switches)
+        axes[0].set_title("swing hands: desired vs actual (in the support foot's frame)")
+        axes[0].legend(loc="upper right", fontsize=8)
+        axes[-1].set_xlabel("time [s]")
+        _save(fig, out_dir, "walk_hands", figures)
+    plot_footsteps(data, out_dir, figures, foot_model if foot_model is not None else _foot_model_of(data))
 
 
 def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
@@ -299,14 +506,18 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         _save(fig, out_dir, "dnn_signals", figures)
 
 
-def plot_run(bag: str | Path | RunData, out_dir: str | Path) -> list[Path]:
-    """Draw every figure the recording has data for into ``out_dir``; returns the PNG paths."""
+def plot_run(bag: str | Path | RunData, out_dir: str | Path,
+             foot_model: tuple[str | Path, tuple[str, ...]] | None = None) -> list[Path]:
+    """Draw every figure the recording has data for into ``out_dir``; returns the PNG paths.
+    ``foot_model`` = (URDF, foot links) for the achieved footprints of a walk (default: from the
+    bag's run folder)."""
     data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figures: list[Path] = []
-    for draw in (plot_tasks, plot_com, plot_torso, plot_joints, plot_diagnostics, plot_walking, plot_dnn):
+    for draw in (plot_tasks, plot_com, plot_torso, plot_joints, plot_diagnostics, plot_dnn):
         draw(data, out, figures)
+    plot_walking(data, out, figures, foot_model)
     return figures
 
 

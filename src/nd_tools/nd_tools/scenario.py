@@ -43,6 +43,14 @@ RUN_PARAMS = (
     Param("recorder_window_steps", 4, "lock-step backpressure: ticks the bridge may run ahead of the recorder",
           minimum=0),
     Param("plots", "auto", "figure set: auto (from the topics present), or a named set"),
+    Param("render", "auto", "after the run, draw the robot from the bag (filmstrip + video, `nd render`): auto (for "
+          "floating-base robots), always, never; true / false mean always / never", choices=("auto", "always", "never")),
+    Param("render_fps", 12.0, "video frames per second of the run's render", minimum=1.0, maximum=120.0),
+    Param("render_speed", 1.0, "sim seconds per video second of the run's render (1 = real time)", minimum=0.01),
+    Param("render_size", [480, 360], "frame width and height of the run's render (pixels, even)", length=2,
+          check=lambda size: None if all(v >= 16 and v % 2 == 0 for v in size) else "sizes must be even and >= 16"),
+    Param("render_every_s", 0.0, "filmstrip: a frame every this many sim seconds; 0 = 12 frames on a round step",
+          minimum=0.0),
     Param("node_shutdown_timeout_s", 5.0, "grace period for SIGINT before SIGTERM / SIGKILL", minimum=0.1),
     Param("compare_with", [""], "other scenarios whose recordings the plots may overlay (e.g. cond(J) of ch. 5/7)"),
 )
@@ -171,6 +179,9 @@ def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
     for text in overrides:
         node, param, value = parse_override(text)
         sections.setdefault(node, {})[param] = value
+    run = sections.get(RUN_SECTION, {})
+    if isinstance(run.get("render"), bool):  # `render: true` / `-p nd_run.render:=false`
+        run["render"] = "always" if run["render"] else "never"
     scenario = Scenario(path.stem, path, sections)
     scenario.validate()
     return scenario

@@ -1,0 +1,94 @@
+"""What a recording's run folder says about the robot: ``nd run`` writes ``params.yaml`` (the exact
+parameters the nodes were started with) and ``scenario.yaml`` beside ``bag/``; the simulator's
+section of either names the URDF, whether the base is fixed, the start pose and the contact links.
+
+Used by ``nd render`` (which robot to draw) and by the plots (which links are the feet), so a bag
+needs nothing but its run folder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from nd_common.errors import NdError
+from nd_common.params import flatten
+
+BRIDGE = "nd_sim_bridge"
+PARAMS_FILES = ("params.yaml", "scenario.yaml")
+
+
+class RunFolderError(NdError):
+    """A run folder (or the bag in it) does not say what it needs to."""
+
+
+def run_folder(bag: str | Path) -> Path:
+    """The run folder of a bag: the parent of the bag folder (``RUN/bag``), or of the folder holding a
+    bare ``.mcap`` (``RUN/bag/bag_0.mcap``)."""
+    path = Path(bag)
+    folder = path.parent if path.is_file() else path
+    return folder.parent
+
+
+def bridge_params(bag: str | Path) -> tuple[Mapping[str, Any], Path] | None:
+    """The simulator's validated parameters from the run folder (params.yaml first, then
+    scenario.yaml), with the file they came from; None when neither file is there or names the bridge."""
+    from nd_tools.scenario import node_schema, read_yaml
+
+    folder = run_folder(bag)
+    for name in PARAMS_FILES:
+        path = folder / name
+        if not path.is_file():
+            continue
+        document = read_yaml(path.read_text()) or {}
+        section = document.get(BRIDGE) if isinstance(document, dict) else None
+        if not isinstance(section, dict) or not isinstance(section.get("ros__parameters"), dict):
+            continue
+        values = flatten(section["ros__parameters"])
+        return node_schema(BRIDGE).validate(values), path
+    return None
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """The simulated robot of a run, as the bridge loaded it (the nominal URDF: a perturbed plant's
+    masses do not change what it looks like)."""
+
+    urdf: Path
+    fixed_base: bool = True
+    base_position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_orientation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    initial_positions: dict[str, float] = field(default_factory=dict)
+    ground_plane: bool = False
+    contact_links: tuple[str, ...] = ()
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> RobotDescription:
+        from nd_sim_bridge.robots import resolve_urdf
+
+        if not params["robot.urdf"]:
+            raise RunFolderError("the run simulated no robot (nd_sim_bridge.robot.urdf is empty)")
+        names = [n for n in params["robot.initial_joint_names"] if n]
+        values = params["robot.initial_positions"] if names else []
+        return cls(urdf=resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf"),
+                   fixed_base=bool(params["robot.fixed_base"]),
+                   base_position_m=tuple(params["robot.base_position_m"]),
+                   base_orientation_xyzw=tuple(params["robot.base_orientation_xyzw"]),
+                   initial_positions=dict(zip(names, (float(v) for v in values), strict=False)),
+                   ground_plane=bool(params["world.ground_plane"]),
+                   contact_links=tuple(link for link in params["contacts.links"] if link))
+
+    @property
+    def foot_model(self) -> tuple[Path, tuple[str, ...]] | None:
+        """(URDF, contact links) of a floating-base robot: what the feet's world positions need."""
+        if self.fixed_base or not self.contact_links:
+            return None
+        return self.urdf, self.contact_links
+
+
+def robot_description(bag: str | Path) -> RobotDescription | None:
+    """The robot of the bag's run folder, or None when the folder has no simulator parameters."""
+    found = bridge_params(bag)
+    return RobotDescription.from_params(found[0]) if found is not None else None
