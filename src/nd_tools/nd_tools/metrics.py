@@ -315,23 +315,23 @@ def footprints(data: RunData, urdf: str | Path, links: Sequence[str],
     contacts, states = data.contacts, data.joint_states
     if contacts is None or states is None or data.base_pose is None:
         return []
-    events: list[tuple[float, str, int]] = []
+    with_pose = set(analysis.match_times(states.t, data.base_pose.t)[0].tolist())
+    robot = _floating_model(urdf)
+    result = []
     for link in links:
         if link not in contacts.names:
             continue
         touching = contacts.position[:, contacts.names.index(link)] > 0.5
-        for onset in contact_onsets(contacts.t, touching, min_phase_s):
-            k = int(np.clip(np.searchsorted(states.t, contacts.t[onset] - 1e-9), 0, len(states.t) - 1))
-            events.append((float(contacts.t[onset]), link, k))
-    events.sort()
-    robot = _floating_model(urdf)
-    frames = {link: sole_frame(robot, link) for link in links}
-    result = []
-    for t, link, k in events:
-        poses = frame_poses_in_world(data, urdf, [frames[link]], [k])
-        position, rotation = poses[frames[link]]
-        if len(position):
-            result.append(Footprint(t, link, position[0], float(np.arctan2(rotation[0, 1, 0], rotation[0, 0, 0]))))
+        onsets = [float(contacts.t[i]) for i in contact_onsets(contacts.t, touching, min_phase_s)]
+        samples = np.clip(np.searchsorted(states.t, np.array(onsets) - 1e-9), 0, len(states.t) - 1).astype(int)
+        kept = [(t, int(k)) for t, k in zip(onsets, samples, strict=True) if int(k) in with_pose]
+        if not kept:
+            continue
+        frame = sole_frame(robot, link)
+        positions, rotations = frame_poses_in_world(data, urdf, [frame], [k for _, k in kept])[frame]
+        result += [Footprint(t, link, position, float(np.arctan2(rotation[1, 0], rotation[0, 0])))
+                   for (t, _), position, rotation in zip(kept, positions, rotations, strict=True)]
+    result.sort(key=lambda footprint: (footprint.t, footprint.link))
     return result
 
 
