@@ -6,10 +6,11 @@ import sys
 
 import pytest
 
-from nd_tools.bag_reader import BagReader
+from nd_tools.bag_reader import messages_by_stamp
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 DURATION_S = "1.0"
+TOPICS = ("/joint_states", "/joint_commands")
 
 
 def record(tmp_path, name: str, *extra: str) -> dict[str, dict[int, bytes]]:
@@ -17,12 +18,7 @@ def record(tmp_path, name: str, *extra: str) -> dict[str, dict[int, bytes]]:
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "run", "three_link_linear", "--duration", DURATION_S,
                              "-o", str(out), "-q", *extra], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
-    by_topic: dict[str, dict[int, bytes]] = {"/joint_states": {}, "/joint_commands": {}}
-    for message in BagReader(out / "bag").messages(topics=list(by_topic)):
-        # a re-sent stamp repeats the same bytes; keep one
-        previous = by_topic[message.topic].setdefault(message.publish_time_ns, message.data)
-        assert previous == message.data, f"{message.topic} sent two different messages for one stamp"
-    return by_topic
+    return messages_by_stamp(out / "bag", TOPICS)  # a re-sent stamp repeats the same bytes: kept once
 
 
 def test_multi_process_and_composed_runs_are_identical(tmp_path):
@@ -30,7 +26,7 @@ def test_multi_process_and_composed_runs_are_identical(tmp_path):
     second = record(tmp_path, "second")
     composed = record(tmp_path, "composed", "--composed")
     ticks = int(float(DURATION_S) * 1000)
-    for topic in ("/joint_states", "/joint_commands"):
+    for topic in TOPICS:
         assert len(first[topic]) == ticks, topic
         assert first[topic] == second[topic], f"{topic}: two multi-process runs differ"
         assert first[topic] == composed[topic], f"{topic}: the composed run differs from the multi-process one"

@@ -1,5 +1,10 @@
 """ROS 2 environment for every process the project starts: loopback-only discovery and a
-per-run ROS domain ID that no concurrent run on this machine holds."""
+per-run ROS domain ID that no concurrent run on this machine holds.
+
+Discovery beyond loopback happens only when the user asks for it (``nd run --discovery subnet`` or
+``--peers HOST,...``, or their own ``ROS_AUTOMATIC_DISCOVERY_RANGE`` / ``ROS_STATIC_PEERS``), as rmw
+reads them: ``LOCALHOST`` announces only to 127.0.0.1 (no multicast) plus the static peers,
+``SUBNET`` multicasts on the LAN (plus the static peers)."""
 
 from __future__ import annotations
 
@@ -7,13 +12,16 @@ import fcntl
 import os
 import random
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, MutableMapping, Sequence
 from pathlib import Path
 
 from nd_common.fastdds import use_project_profile
 
 DISCOVERY_RANGE_VAR = "ROS_AUTOMATIC_DISCOVERY_RANGE"
 DOMAIN_ID_VAR = "ROS_DOMAIN_ID"
+STATIC_PEERS_VAR = "ROS_STATIC_PEERS"
+#: ``--discovery`` choices -> ROS_AUTOMATIC_DISCOVERY_RANGE
+DISCOVERY_RANGES = {"localhost": "LOCALHOST", "subnet": "SUBNET"}
 # Fast DDS maps a domain to UDP ports 7400 + 250*id; ids 0..101 are valid on every OS.
 MIN_DOMAIN_ID = 1
 MAX_DOMAIN_ID = 101
@@ -98,6 +106,27 @@ def ros_environment(base: Mapping[str, str] | None = None, domain_id: int | None
         env.setdefault(DOMAIN_ID_VAR, str(domain_id))
     env.setdefault("PYTHONUNBUFFERED", "1")
     return env
+
+
+def apply_discovery(env: MutableMapping[str, str], discovery: str | None = None, peers: Sequence[str] = ()) -> None:
+    """The user's explicit discovery choice on a child environment: ``discovery`` (a key of
+    DISCOVERY_RANGES) sets the range; ``peers`` (host names or addresses) are added to
+    ``ROS_STATIC_PEERS``, which rmw contacts by unicast in the LOCALHOST and SUBNET ranges."""
+    if discovery is not None:
+        if discovery not in DISCOVERY_RANGES:
+            raise ValueError(f"discovery must be one of {sorted(DISCOVERY_RANGES)}, not {discovery!r}")
+        env[DISCOVERY_RANGE_VAR] = DISCOVERY_RANGES[discovery]
+    if peers:
+        existing = [p for p in env.get(STATIC_PEERS_VAR, "").split(";") if p]
+        env[STATIC_PEERS_VAR] = ";".join(dict.fromkeys([*existing, *peers]))
+
+
+def describe_discovery(env: Mapping[str, str]) -> str:
+    """One line for the run's banner: how this process's DDS participants find the others."""
+    text = env.get(DISCOVERY_RANGE_VAR, "LOCALHOST").lower()
+    if env.get(STATIC_PEERS_VAR):
+        text += f" + static peers {env[STATIC_PEERS_VAR]}"
+    return text
 
 
 def ensure_loopback_discovery() -> None:

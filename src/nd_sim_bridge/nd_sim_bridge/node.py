@@ -82,6 +82,8 @@ PARAMS = (
     Param("lockstep.wait_for_recorder", False, "do not publish the first state before the recorder is ready"),
     Param("lockstep.recorder_window_steps", 0, "never run more than this many ticks ahead of the recorder; 0 = off",
           minimum=0),
+    Param("lockstep.graph_nodes", [""], "the other nodes of the graph (the orchestrator sets them): a lock-step timeout "
+          "names those missing from the ROS graph"),
     Param("lockstep.max_rejected_commands", 100, "fail the run after this many rejected commands; 0 = never", minimum=0),
     Param("realtime.rate_factor", 1.0, "realtime mode: simulated seconds per wall second", minimum=0.01),
     Param("realtime.command_timeout_s", 0.1, "realtime mode: go to the safe state after this long without a command",
@@ -349,12 +351,29 @@ class SimBridge(NdNode):
             else:
                 what = f"an answer on {self.answer_topic}"
             self.finish(EXIT_TIMEOUT, f"lock-step timeout: waited for {what} for stamp t={seconds(self.stamp_ns):.3f} s "
-                                      f"within {timeout:.1f} s (is every node of the graph running?)")
+                                      f"within {timeout:.1f} s; {self._graph_report()}")
             return
         if self.state_published and waited > self.params["lockstep.resend_period_s"]:
             self.resends += 1
             self._publish_state()
             self.waiting_since = now - waited  # keep counting towards the timeout
+
+    def _graph_report(self) -> str:
+        """Which nodes a lock-step timeout is waiting for: those of the graph that are not in the ROS graph
+        (a node that died or whose host is unreachable leaves it when its DDS participant's lease runs out)
+        and the publishers of the answer topic."""
+        expected = _names(self.params["lockstep.graph_nodes"])
+        present = {name for name, _namespace in self.get_node_names_and_namespaces()}
+        missing = [name for name in expected if name not in present]
+        answering = sorted({info.node_name for info in self.get_publishers_info_by_topic(self.answer_topic)})
+        parts = []
+        if missing:
+            parts.append(f"missing from the ROS graph: {', '.join(missing)}")
+        parts.append(f"{self.answer_topic} is published by {', '.join(answering)}" if answering
+                     else f"nothing publishes {self.answer_topic}")
+        if not missing:
+            parts.append("is every node of the graph running and answering?")
+        return "; ".join(parts)
 
     def _realtime_tick(self) -> None:
         if self.finished:

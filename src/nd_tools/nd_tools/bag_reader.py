@@ -494,3 +494,16 @@ def _safe_qos(text: str) -> list[QosProfile]:
 
 def open_bag(path: str | Path) -> BagReader:
     return BagReader(path)
+
+
+def messages_by_stamp(path: str | Path, topics: Iterable[str]) -> dict[str, dict[int, bytes]]:
+    """Topic -> header stamp (ns) -> the serialized message, for comparing lock-step runs byte for byte.
+    A re-sent stamp repeats the same bytes and is kept once; two different messages for one stamp
+    raise BagError."""
+    by_topic: dict[str, dict[int, bytes]] = {topic: {} for topic in topics}
+    for message in BagReader(path).messages(topics=list(by_topic)):
+        previous = by_topic[message.topic].setdefault(message.publish_time_ns, message.data)
+        if previous != message.data:
+            raise BagError(f"{message.topic} holds two different messages for one stamp",
+                           stamp_ns=message.publish_time_ns)
+    return by_topic

@@ -5,12 +5,19 @@ set ROS_DOMAIN_ID). Children get their own session so a terminal Ctrl-C reaches 
 orchestrator, which then stops them in order (graph nodes first, the recorder last so the bag
 holds everything) with SIGINT, then SIGTERM, then SIGKILL. A node that dies stops the run with a
 message naming it and a non-zero exit; the recording is finalised either way.
+
+Split across hosts (``--nodes``): each host's orchestrator starts only its share of the scenario's
+nodes, on the ROS_DOMAIN_ID the user gives every host, and the recorder only on the host that runs
+the ``--record-on`` node (the bridge's by default). The orchestrators see each other through
+``nd_tools.peers`` and stop together: when the bridge finishes, when a node on any host dies, when a
+host goes silent. Discovery stays on loopback unless ``--peers`` / ``--discovery subnet`` say otherwise.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -20,7 +27,9 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from nd_common.env import DOMAIN_ID_VAR, DomainLease, ros_environment
+from nd_common.env import DOMAIN_ID_VAR, DomainLease, apply_discovery, describe_discovery, ros_environment
+from nd_common.errors import NdError
+from nd_common.fastdds import PROFILE_VARS, user_profile, write_split_profile
 from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, node_schema, write_params
 
 EXIT_OK = 0
@@ -28,6 +37,7 @@ EXIT_NODE_FAILED = 1
 EXIT_INTERRUPTED = 130
 RECORDER = "nd_recorder"
 COMPOSED = "nd_graph"
+BRIDGE = "nd_sim_bridge"
 
 
 @dataclass
@@ -41,6 +51,12 @@ class RunOptions:
     gui: bool = False
     overrides: list[str] = field(default_factory=list)
     quiet: bool = False
+    nodes: list[str] | None = None  # this host's share of a split graph (None: every node of the scenario)
+    record_on: str = BRIDGE  # split graph: the recorder runs on the host that runs this node
+    discovery: str | None = None  # "localhost" / "subnet" (None: the environment's, loopback by default)
+    peers: list[str] = field(default_factory=list)  # ROS_STATIC_PEERS to add
+    domain_id: int | None = None  # sets ROS_DOMAIN_ID for this run (a split graph needs one shared id)
+    peer_timeout_s: float = 5.0  # split graph: a host silent this long stops the run
 
 
 class ManagedProcess:
@@ -105,6 +121,29 @@ class Orchestrator:
         self.bag_dir = self.run_dir / "bag"
         self.processes: list[ManagedProcess] = []
         self._interrupted = False
+        self.local_nodes = self._local_nodes()
+        self.split = self.local_nodes != self.scenario.nodes
+        self.record_here = self.record and (not self.split or options.record_on in self.local_nodes)
+        self.peer_watch = None
+        self._peers_seen: list[dict[str, Any]] = []
+        if self.split and options.domain_id is None and DOMAIN_ID_VAR not in os.environ:
+            raise NdError(f"--nodes: a graph split across hosts needs the hosts' shared {DOMAIN_ID_VAR}: "
+                          f"set it (or --domain-id N) to the same value on every host")
+
+    def _local_nodes(self) -> list[str]:
+        """The scenario's nodes this host runs, in the scenario's order."""
+        nodes = self.scenario.nodes
+        if self.options.nodes is None:
+            return list(nodes)
+        chosen = [n for n in self.options.nodes if n]
+        unknown = [n for n in chosen if n not in nodes]
+        if unknown or not chosen:
+            raise NdError(f"--nodes: {', '.join(unknown) or 'no node'} is not a node of the scenario "
+                          f"{self.scenario.name} (its nodes: {', '.join(nodes)})")
+        if self.options.record_on not in nodes:
+            raise NdError(f"--record-on: {self.options.record_on} is not a node of the scenario "
+                          f"{self.scenario.name} (its nodes: {', '.join(nodes)})")
+        return [n for n in nodes if n in chosen]
 
     # -- set-up -------------------------------------------------------------------------------
     def _node_extras(self) -> dict[str, dict[str, Any]]:
@@ -112,8 +151,9 @@ class Orchestrator:
         extras: dict[str, dict[str, Any]] = {}
         for node in self.scenario.nodes:
             extra: dict[str, Any] = {"mode": self.mode, "stats_path": str(self.logs_dir / f"{node}.stats.json")}
-            if node == "nd_sim_bridge":
+            if node == BRIDGE:
                 extra.update({"run.duration_s": float(self.duration_s),
+                              "lockstep.graph_nodes": [n for n in self.scenario.nodes if n != BRIDGE] or [""],
                               "run.status_path": str(self.logs_dir / "bridge_status.json"),
                               "run.gui": self.options.gui,
                               "lockstep.wait_for_recorder": self.record and self.mode == "lockstep",
@@ -136,32 +176,35 @@ class Orchestrator:
 
     def _start(self, env: dict[str, str], params_path: Path) -> None:
         ros_args = ["--ros-args", "--params-file", str(params_path)]
-        if self.record:
+        if self.record_here:
             self.processes.append(ManagedProcess(
                 RECORDER, [sys.executable, "-m", "nd_tools.recorder_node", *ros_args],
                 self.logs_dir / f"{RECORDER}.log", env))
         if self.options.composed:
-            argv = [sys.executable, "-m", "nd_tools.composed", "--nodes", ",".join(self.scenario.nodes), *ros_args]
+            argv = [sys.executable, "-m", "nd_tools.composed", "--nodes", ",".join(self.local_nodes), *ros_args]
             self.processes.append(ManagedProcess(COMPOSED, argv, self.logs_dir / f"{COMPOSED}.log", env))
             return
-        for node in self.scenario.nodes:
+        for node in self.local_nodes:
             argv = [sys.executable, "-m", NODE_MODULES[node], *ros_args]
             self.processes.append(ManagedProcess(node, argv, self.logs_dir / f"{node}.log", env))
 
     @property
     def _bridge(self) -> ManagedProcess | None:
-        name = COMPOSED if self.options.composed else "nd_sim_bridge"
+        if BRIDGE not in self.local_nodes:
+            return None  # on another host: its orchestrator reports the end (nd_tools.peers)
+        name = COMPOSED if self.options.composed else BRIDGE
         return next((p for p in self.processes if p.name == name), None)
 
     # -- supervision -------------------------------------------------------------------------------
     def _progress(self, started: float) -> None:
         if self.options.quiet:
             return
-        status_path = self.logs_dir / "bridge_status.json"
-        try:
-            status = json.loads(status_path.read_text())
-        except (OSError, ValueError):
-            return
+        status = self._bridge_status()
+        if status is None:
+            remote = self.peer_watch.remote_sim_time_s() if self.peer_watch is not None else None
+            if remote is None:
+                return
+            status = {"sim_time_s": remote, "real_time_factor": remote / max(time.monotonic() - started, 1e-9)}
         line = (f"t = {status['sim_time_s']:7.2f} / {self.duration_s:.2f} s   "
                 f"real-time factor {status['real_time_factor']:5.2f}   wall {time.monotonic() - started:6.1f} s")
         if sys.stderr.isatty():
@@ -169,12 +212,22 @@ class Orchestrator:
         elif int(time.monotonic() - started) % 10 == 0:
             print(line, file=sys.stderr, flush=True)
 
+    def _bridge_status(self) -> dict[str, Any] | None:
+        try:
+            return json.loads((self.logs_dir / "bridge_status.json").read_text())
+        except (OSError, ValueError):
+            return None
+
     def _supervise(self) -> tuple[int, str]:
         started = time.monotonic()
         last_progress = 0.0
         while True:
             if self._interrupted:
                 return EXIT_INTERRUPTED, "interrupted: stopping the graph"
+            if self.peer_watch is not None:
+                verdict = self.peer_watch.verdict()
+                if verdict is not None:
+                    return verdict
             for process in self.processes:
                 code = process.poll()
                 if code is None:
@@ -189,7 +242,12 @@ class Orchestrator:
             if now - last_progress > 0.5:
                 self._progress(started)
                 last_progress = now
-            time.sleep(0.05)
+            if self.peer_watch is None:
+                time.sleep(0.05)
+            else:
+                status = self._bridge_status()
+                self.peer_watch.sim_time_s = status["sim_time_s"] if status else None
+                self.peer_watch.spin(0.05)
 
     def _stop_all(self) -> dict[str, int]:
         grace = self.scenario.run["node_shutdown_timeout_s"]
@@ -210,20 +268,31 @@ class Orchestrator:
         previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         lease = None
         try:
-            env_base = dict(__import__("os").environ)
-            if DOMAIN_ID_VAR not in env_base:
+            env = self._environment()
+            if DOMAIN_ID_VAR not in env:
                 lease = DomainLease(label=f"nd run {self.scenario.name}")  # `nd echo` finds the run's domain
-            env = ros_environment(env_base, lease.domain_id if lease else None)
+                env[DOMAIN_ID_VAR] = str(lease.domain_id)
             if not self.options.quiet:
-                print(f"nd run {self.scenario.name}: {', '.join(self.scenario.nodes)}"
+                here = (f"{', '.join(self.local_nodes)} of {', '.join(self.scenario.nodes)}"
+                        f"{' + recorder' if self.record_here else ''} (split graph)" if self.split
+                        else ', '.join(self.scenario.nodes))
+                print(f"nd run {self.scenario.name}: {here}"
                       f"{' (composed)' if self.options.composed else ''}, {self.mode}, {self.duration_s:g} s, "
-                      f"ROS_DOMAIN_ID={env[DOMAIN_ID_VAR]} -> {self.run_dir}", file=sys.stderr, flush=True)
+                      f"ROS_DOMAIN_ID={env[DOMAIN_ID_VAR]}, discovery {describe_discovery(env)} -> {self.run_dir}",
+                      file=sys.stderr, flush=True)
+            if self.split:
+                self.peer_watch = self._peer_watch(env)
             self._start(env, params_path)
             exit_code, message = self._supervise()
+            if self.peer_watch is not None:  # tell the other hosts first: they stop while this one does
+                self.peer_watch.finish(exit_code, message)
+                self._peers_seen = self.peer_watch.summary()
             codes = self._stop_all()
         finally:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
+            if self.peer_watch is not None:
+                self.peer_watch.close()
             if lease is not None:
                 lease.release()
         if sys.stderr.isatty() and not self.options.quiet:
@@ -235,6 +304,33 @@ class Orchestrator:
             print(f"nd run: the recorder ended with {describe_exit(recorder_code)}", file=sys.stderr)
         self._analyse(exit_code)
         return exit_code
+
+    def _environment(self) -> dict[str, str]:
+        """The children's environment: the user's, loopback discovery unless asked otherwise, the run's
+        domain; a split graph gets the split Fast DDS profile (short discovery lease) unless the user
+        chose a profile."""
+        base = dict(os.environ)
+        chose_profile = user_profile(base) is not None
+        if self.options.domain_id is not None:
+            base[DOMAIN_ID_VAR] = str(self.options.domain_id)
+        env = ros_environment(base)
+        apply_discovery(env, self.options.discovery, self.options.peers)
+        if self.split and not chose_profile:
+            for var in PROFILE_VARS:
+                env.pop(var, None)
+            env[PROFILE_VARS[0]] = str(write_split_profile(self.run_dir / "fastdds_split.xml"))
+        return env
+
+    def _peer_watch(self, env: dict[str, str]):
+        from nd_tools.peers import PeerWatch, config_digest
+
+        bridge = node_schema(BRIDGE).validate(self.scenario.sections.get(BRIDGE, {}))
+        return PeerWatch(env, scenario=self.scenario.name, local_nodes=self.local_nodes, all_nodes=self.scenario.nodes,
+                         record_here=self.record_here, needs_recorder=self.record,
+                         digest=config_digest(self.scenario.name, self.scenario.sections, self.duration_s, self.mode,
+                                              self.record),
+                         peer_timeout_s=self.options.peer_timeout_s,
+                         startup_timeout_s=float(bridge["lockstep.startup_timeout_s"]))
 
     def _task_rows(self) -> dict[str, tuple[str, ...]] | None:
         if "nd_ik" not in self.scenario.nodes:
@@ -297,6 +393,11 @@ class Orchestrator:
             print(f"nd run: rendering failed ({message}); the bag, metrics and plots are kept", file=sys.stderr)
             return {"error": message}
 
+    def _bag_line(self) -> str:
+        if self.record_here:
+            return str(self.bag_dir)
+        return f"(recorded on the host that runs {self.options.record_on})" if self.record else "(not recorded)"
+
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files; then the render
         (metrics.json is written before it and again with its outcome)."""
@@ -308,9 +409,12 @@ class Orchestrator:
                 continue
         summary: dict[str, Any] = {"scenario": self.scenario.name, "exit_code": exit_code, "mode": self.mode,
                                    "composed": self.options.composed, "duration_s": self.duration_s}
+        if self.split:
+            summary["split"] = {"nodes_here": self.local_nodes, "recorded_here": self.record_here,
+                                "other_hosts": self._peers_seen}
         metrics_path = self.run_dir / "metrics.json"
         rendered = None
-        if self.record and any(self.bag_dir.glob("*.mcap")):
+        if self.record_here and any(self.bag_dir.glob("*.mcap")):
             from nd_tools import analysis, metrics, plots
 
             run = analysis.load_run(self.bag_dir)  # decoded once for all
@@ -327,7 +431,7 @@ class Orchestrator:
             summary["node_stats"] = stats
         metrics_path.write_text(json.dumps(summary, indent=2, default=float))
         if not self.options.quiet:
-            lines = [f"run folder: {self.run_dir}", f"  bag: {self.bag_dir if self.record else '(not recorded)'}",
+            lines = [f"run folder: {self.run_dir}", f"  bag: {self._bag_line()}",
                      f"  metrics: {metrics_path}", f"  plots: {self.run_dir / 'plots'}"]
             if rendered is not None and "error" not in rendered:
                 if rendered.get("filmstrip"):
