@@ -60,3 +60,23 @@ def test_an_empty_yaml_list_declares_as_an_empty_list(tmp_path):
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_an_integer_for_a_float_parameter_declares_as_a_float(tmp_path):
+    """`-p node.timeout_s:=120` writes an integer into the parameter file; rclpy would refuse it for a DOUBLE."""
+    import rclpy
+
+    from nd_common.node import NdNode
+
+    params_file = tmp_path / "params.yaml"
+    params_file.write_text("/**:\n  ros__parameters:\n    timeout_s: 120\n    gains: [1, 2]\n")
+    context = rclpy.Context()
+    rclpy.init(args=["test", "--ros-args", "--params-file", str(params_file)], context=context)
+    try:
+        node = NdNode("int_floats", [Param("timeout_s", 10.0, "timeout"), Param("gains", [1.0], "gains")],
+                      context=context)
+        assert node.params["timeout_s"] == 120.0 and isinstance(node.params["timeout_s"], float)
+        assert node.params["gains"] == [1.0, 2.0]
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

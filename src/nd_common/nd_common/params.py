@@ -204,6 +204,12 @@ class Schema:
                               "float[]": Parameter.Type.DOUBLE_ARRAY, "str[]": Parameter.Type.STRING_ARRAY}
                 node._parameter_overrides[key] = Parameter(key, array_type[param.kind], [])
                 value = []
+            elif _has_int(param, _from_ros(value)):
+                # `-p node.gain:=100` reaches rclpy as an INTEGER override of a DOUBLE parameter: make it a float
+                from rclpy.parameter import Parameter
+
+                value = _ros_value(param, _from_ros(value))
+                node._parameter_overrides[key] = Parameter(key, value=value)
             raw[key] = value
         names = [n for n in self.params if not self.params[n].is_pattern] + [
             k for k in raw if self.params.get(k) is None
@@ -232,8 +238,14 @@ def _ros_value(param: Param, value: Any) -> Any:
     return value
 
 
+def _has_int(param: Param, value: Any) -> bool:
+    """A float parameter given as an integer (or a float list holding one)."""
+    items = value if param.kind == "float[]" and isinstance(value, (list, tuple)) else [value]
+    return param.kind in ("float", "float[]") and any(isinstance(v, int) and not isinstance(v, bool) for v in items)
+
+
 def _from_ros(value: Any) -> Any:
-    if hasattr(value, "tolist"):
+    if hasattr(value, "tolist"):  # numpy and array.array
         return value.tolist()
     if isinstance(value, tuple):
         return list(value)

@@ -12,10 +12,10 @@ import os
 import sys
 
 from nd_common.errors import NdError
-from nd_tools.commands import echo, info, play, plot, record, render, topics, train
+from nd_tools.commands import echo, info, play, plot, record, render, sweep, topics, train
 from nd_tools.commands import run as run_command
 
-COMMANDS = [run_command, train, topics, echo, record, play, info, plot, render]
+COMMANDS = [run_command, sweep, train, topics, echo, record, play, info, plot, render]
 
 EXIT_ERROR = 1
 EXIT_INTERRUPTED = 130

@@ -57,6 +57,7 @@ class RunOptions:
     peers: list[str] = field(default_factory=list)  # ROS_STATIC_PEERS to add
     domain_id: int | None = None  # sets ROS_DOMAIN_ID for this run (a split graph needs one shared id)
     peer_timeout_s: float = 5.0  # split graph: a host silent this long stops the run
+    parent_pid: int | None = None  # stop as on Ctrl-C once this process is no longer the parent (nd sweep)
 
 
 class ManagedProcess:
@@ -126,6 +127,7 @@ class Orchestrator:
         self.record_here = self.record and (not self.split or options.record_on in self.local_nodes)
         self.peer_watch = None
         self._peers_seen: list[dict[str, Any]] = []
+        self._domain_id: int | None = None
         if self.split and options.domain_id is None and DOMAIN_ID_VAR not in os.environ:
             raise NdError(f"--nodes: a graph split across hosts needs the hosts' shared {DOMAIN_ID_VAR}: "
                           f"set it (or --domain-id N) to the same value on every host")
@@ -224,6 +226,8 @@ class Orchestrator:
         while True:
             if self._interrupted:
                 return EXIT_INTERRUPTED, "interrupted: stopping the graph"
+            if self.options.parent_pid is not None and os.getppid() != self.options.parent_pid:
+                return EXIT_INTERRUPTED, "the process that started this run is gone: stopping the graph"
             if self.peer_watch is not None:
                 verdict = self.peer_watch.verdict()
                 if verdict is not None:
@@ -272,6 +276,7 @@ class Orchestrator:
             if DOMAIN_ID_VAR not in env:
                 lease = DomainLease(label=f"nd run {self.scenario.name}")  # `nd echo` finds the run's domain
                 env[DOMAIN_ID_VAR] = str(lease.domain_id)
+            self._domain_id = int(env[DOMAIN_ID_VAR])
             if not self.options.quiet:
                 here = (f"{', '.join(self.local_nodes)} of {', '.join(self.scenario.nodes)}"
                         f"{' + recorder' if self.record_here else ''} (split graph)" if self.split
@@ -408,7 +413,8 @@ class Orchestrator:
             except (OSError, ValueError):
                 continue
         summary: dict[str, Any] = {"scenario": self.scenario.name, "exit_code": exit_code, "mode": self.mode,
-                                   "composed": self.options.composed, "duration_s": self.duration_s}
+                                   "composed": self.options.composed, "duration_s": self.duration_s,
+                                   "ros_domain_id": self._domain_id}
         if self.split:
             summary["split"] = {"nodes_here": self.local_nodes, "recorded_here": self.record_here,
                                 "other_hosts": self._peers_seen}

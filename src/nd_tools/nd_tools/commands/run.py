@@ -39,6 +39,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     split.add_argument("--domain-id", type=int, metavar="N", help="ROS_DOMAIN_ID of the run (0-101)")
     split.add_argument("--peer-timeout", type=float, default=5.0, metavar="S",
                        help="with --nodes: stop when another host has been silent this long (default 5 s)")
+    # nd sweep: stop as on Ctrl-C when the process that started this run is gone
+    parser.add_argument("--parent-pid", type=int, help=argparse.SUPPRESS)
     return parser
 
 
@@ -58,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
             scenario=args.scenario, duration_s=args.duration, output_dir=args.output, mode=args.mode,
             composed=args.composed, record=False if args.no_record else None, gui=args.gui,
             overrides=args.overrides, quiet=args.quiet, nodes=args.nodes, record_on=args.record_on,
-            discovery=args.discovery, peers=args.peers, domain_id=args.domain_id, peer_timeout_s=args.peer_timeout))
+            discovery=args.discovery, peers=args.peers, domain_id=args.domain_id, peer_timeout_s=args.peer_timeout,
+            parent_pid=args.parent_pid))
     except NdError as error:
         print(f"nd run: {error}", file=sys.stderr)
         return 2
