@@ -37,7 +37,7 @@ lock:
 	rm -rf .lockvenv && python3 -m venv .lockvenv
 	.lockvenv/bin/pip install --quiet --dry-run --ignore-installed --report .lockvenv/report.json -r requirements.in
 	.lockvenv/bin/python -c "import json; r = json.load(open('.lockvenv/report.json')); \
-	  pins = sorted(f\"{i['metadata']['name']}=={i['metadata']['version']}\" for i in r['install']); \
+	  pins = [f'{n}=={v}' for n, v in sorted((i['metadata']['name'], i['metadata']['version']) for i in r['install'])]; \
 	  open('requirements.lock', 'w').write('# Generated from requirements.in by make lock: every distribution the project installs, pinned.\n' + '\n'.join(pins) + '\n')"
 	rm -rf .lockvenv
 

@@ -11,6 +11,10 @@ Benchmarks (time.perf_counter medians inside a process, or whole runs of the rea
   bench_ik.py          M-ZNN step vs DLS solve, Kronecker vs mixed product, CLIK vs PyBullet/Pinocchio,
                        cost vs chain length (issue 5)
   bench_control.py     one NAC update, three-link arm and Atlas (issue 6)
+  bench_split.py       the graph split over a veth link between two network namespaces against one
+                       host: lock-step RTF, realtime tracking error (issue 15; needs root)
+  bench_sweep.py       nd sweep on a LocalCluster of 2 workers against the same runs one after
+                       another (issue 15)
 Results (JSON, PNG) go to bench/results/ (not committed). The numbers depend on the machine and its
 load: quote the ratios, which compare things measured in the same run.
 """
@@ -38,6 +42,8 @@ def main() -> int:
         (["bench_trajectory.py"], [], ["--calls", "300"]),
         (["bench_ik.py"], [], ["--quick"]),
         (["bench_control.py"], [], ["--calls", "2000"]),
+        (["bench_split.py"], [], ["--lockstep-s", "1", "--realtime-s", "1"]),
+        (["bench_sweep.py"], [], ["--duration", "1"]),
     ]
     failed = []
     for command, full, short in benchmarks:

@@ -23,8 +23,8 @@ PROFILE_VARS = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE
 SPLIT_LEASE_S = 3
 SPLIT_ANNOUNCEMENT_S = 1
 
-_SPLIT_PARTICIPANT = """  <!-- nd run --nodes: a split graph. A participant that stops announcing itself for {lease} s
-       (its process died, its host is unreachable) is removed from the graph. -->
+_SPLIT_PARTICIPANT = """  <!-- A graph split across hosts (nd run with a share of the nodes): a participant that stops
+       announcing itself for {lease} s (its process died, its host is unreachable) leaves the graph. -->
   <participant profile_name="nd_split_participant" is_default_profile="true">
     <rtps>
       <builtin>
