@@ -74,6 +74,7 @@ def main() -> int:
     parser.add_argument("--scenario", default="three_link_linear")
     parser.add_argument("--lockstep-s", default="5")
     parser.add_argument("--realtime-s", default="5")
+    parser.add_argument("--rate-factor", default="1.0", help="realtime: simulated seconds per wall second")
     parser.add_argument("--rounds", type=int, default=1)
     args = parser.parse_args()
     try:
@@ -83,7 +84,8 @@ def main() -> int:
         return 2
     work = Path(tempfile.mkdtemp(prefix="nd_bench_split_"))
     lockstep = ["--duration", args.lockstep_s, "--no-record"]
-    realtime = ["--duration", args.realtime_s, "--mode", "realtime"]
+    realtime = ["--duration", args.realtime_s, "--mode", "realtime", "-p",
+                f"nd_sim_bridge.realtime.rate_factor:={args.rate_factor}"]
     rows: dict[str, list[dict]] = {}
     try:
         with DomainLease(label="bench_split") as lease:

@@ -427,7 +427,10 @@ def _cluster(options: SweepOptions):
     from distributed import Client, LocalCluster
 
     if options.scheduler:
-        return Client(options.scheduler, timeout="30s"), None
+        try:
+            return Client(options.scheduler, timeout="30s"), None
+        except (OSError, TimeoutError, ValueError) as error:
+            raise NdError(f"--scheduler: cannot reach the Dask scheduler at {options.scheduler}: {error}") from error
     jobs = options.jobs or max(1, os.cpu_count() or 1)
     # threads of this process: each task only starts and waits for an `nd run` subprocess; no ports, no dashboard
     cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=False, dashboard_address=None,
@@ -493,9 +496,9 @@ def _run_on_cluster(options: SweepOptions, todo: list[SweepPoint], tasks: dict[i
     """Submit the points, collect their results; True if interrupted (SIGINT / SIGTERM)."""
     from distributed import Event, as_completed
 
+    client, cluster = _cluster(options)
     stop_flag: list[int] = []
     previous = {s: signal.signal(s, lambda signum, _f: stop_flag.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
-    client, cluster = _cluster(options)
     try:
         event_name = f"nd-sweep-stop-{uuid.uuid4().hex}"
         stop_event = Event(event_name, client=client)
