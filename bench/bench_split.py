@@ -76,6 +76,7 @@ def main() -> int:
     parser.add_argument("--realtime-s", default="5")
     parser.add_argument("--rate-factor", default="1.0", help="realtime: simulated seconds per wall second")
     parser.add_argument("--rounds", type=int, default=1)
+    parser.add_argument("--only", choices=("lockstep", "realtime"), help="run only these rows")
     args = parser.parse_args()
     try:
         veth = VethPair.create(tag="bench")
@@ -99,6 +100,8 @@ def main() -> int:
                     "realtime, split over the veth link": lambda o: split(args.scenario, o, realtime, d, veth),
                 }
                 for label, run in runs.items():
+                    if args.only and not label.startswith(args.only):
+                        continue
                     row = run(work / f"r{index}" / label.replace(" ", "_").replace(",", ""))
                     row["load_average"] = os.getloadavg()[0]
                     rows.setdefault(label, []).append(row)
@@ -108,7 +111,9 @@ def main() -> int:
         veth.destroy()
         shutil.rmtree(work, ignore_errors=True)
     (HERE / "results").mkdir(exist_ok=True)
-    (HERE / "results" / "split.json").write_text(json.dumps({"scenario": args.scenario, "rows": rows}, indent=1))
+    name = f"split_{args.only}.json" if args.only else "split.json"
+    (HERE / "results" / name).write_text(json.dumps({"scenario": args.scenario, "rate_factor": args.rate_factor,
+                                                     "rows": rows}, indent=1))
     return 0
 
 
