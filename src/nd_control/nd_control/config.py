@@ -60,6 +60,10 @@ CONTROL_PARAMS: tuple[Param, ...] = (
     Param("pd.gravity_model", "fixed_base", "fixed_base: g(q) of the model; load_shared: humanoid double support, "
           "the weight shared between the feet (nd_control.load_sharing)", choices=("fixed_base", "load_shared")),
     Param("pd.load_ramp_s", 0.3, "load_shared: the feet take the weight over this time once both touch", minimum=0.0),
+    Param("pd.load_follows_contacts", False, "load_shared, walking: after the start the loaded feet and the flat "
+          "(support) foot follow /nd_sim/contacts (each foot's share ramps over pd.contact_ramp_s)"),
+    Param("pd.contact_ramp_s", 0.1, "load_follows_contacts: a foot's load weight ramps 0 <-> 1 over this time",
+          minimum=0.0),
     Param("computed_torque.kp", [100.0], "computed-torque K_p per joint (1/s^2)", check=_non_negative_items),
     Param("computed_torque.kd", [20.0], "computed-torque K_d per joint (1/s)", check=_positive_items),
     Param("computed_torque.model_urdf", "", "URDF of the controller's model; empty: the node's robot model"),
@@ -152,7 +156,9 @@ def _gravity_model(kind: str, snapshot: Mapping[str, Any], robot_model: Any, joi
     if kind == "load_shared":
         from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity
 
-        return ContactRampedGravity(LoadSharedGravity(robot_model, joint_names), _value(snapshot, "pd.load_ramp_s"))
+        return ContactRampedGravity(LoadSharedGravity(robot_model, joint_names), _value(snapshot, "pd.load_ramp_s"),
+                                    follow_contacts=_value(snapshot, "pd.load_follows_contacts"),
+                                    contact_ramp_s=_value(snapshot, "pd.contact_ramp_s"))
     return JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
 
 

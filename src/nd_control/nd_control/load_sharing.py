@@ -24,7 +24,7 @@ joint angles. ``gravity_torques(q, base_rotation=R)`` uses a measured base orien
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -87,8 +87,25 @@ class LoadSharedGravity:
         self.joint_names = order
         self._to_model = np.array([order.index(n) for n in names], dtype=int)  # model slot k <- our index
         self._data = robot.model.createData()
+        self.load_weights: dict[str, float] = {}
         self.set_contacts(contacts)
         self.last_wrenches: dict[str, np.ndarray] = {}
+
+    def set_reference_foot(self, side: str) -> None:
+        """The foot taken as flat on level ground (the support foot)."""
+        if side not in SIDES:
+            raise LoadSharingError("reference_foot must be left or right", got=side)
+        if side != self.config.reference_foot:
+            self.config = replace(self.config, reference_foot=side)
+
+    def set_load_weights(self, weights: Mapping[str, float]) -> None:
+        """Soft contact set: each foot's wrench weight in the distribution is divided by its weight in
+        (0, 1] (a foot at 1 is a full contact; towards 0 it carries less and less; 0 drops it)."""
+        loaded = tuple(side for side in SIDES if weights.get(side, 0.0) > 0.0)
+        if not loaded:
+            loaded = (self.config.reference_foot,)
+        self.load_weights = {side: float(min(1.0, weights.get(side, 1.0))) for side in loaded}
+        self.contacts = loaded
 
     def set_contacts(self, contacts: Sequence[str]) -> None:
         """The feet that carry load now (both in double support, one in single support)."""
@@ -96,6 +113,7 @@ class LoadSharedGravity:
         if not contacts or any(c not in SIDES for c in contacts) or len(set(contacts)) != len(contacts):
             raise LoadSharingError("contacts must be distinct sides from left, right", got=contacts)
         self.contacts = contacts
+        self.load_weights = {}
 
     def _full_q(self, q: np.ndarray, base_rotation: np.ndarray | None) -> np.ndarray:
         q = np.asarray(q, dtype=float)
@@ -134,7 +152,7 @@ class LoadSharedGravity:
                      for side in self.contacts]
         stacked = np.vstack(jacobians)  # (6 k) x nv
         base_map = stacked[:, :6].T  # 6 x 6k: g_base = base_map f
-        inv_weight = np.tile(self._inv_weight, len(self.contacts))
+        inv_weight = np.concatenate([self._inv_weight * self.load_weights.get(side, 1.0) for side in self.contacts])
         weighted = base_map * inv_weight
         wrench = inv_weight * (base_map.T @ np.linalg.solve(weighted @ base_map.T, gravity[:6]))
         wrench = support_fraction * wrench
@@ -180,22 +198,57 @@ class PdLoadSharedGravityController:
 class ContactRampedGravity:
     """Load-shared gravity for a harness start: the feet's share of the weight (the support
     fraction) ramps from 0 to 1 over ``ramp_s`` once every foot touches the ground, so the legs
-    hang while the harness holds the pelvis and the release transfers almost no load."""
+    hang while the harness holds the pelvis and the release transfers almost no load.
 
-    def __init__(self, gravity: LoadSharedGravity, ramp_s: float = 0.3) -> None:
-        if ramp_s < 0:
-            raise LoadSharingError("the load ramp must be >= 0 s", ramp_s=ramp_s)
+    Walking (``follow_contacts``): after that start, the contact phase decides which feet carry the
+    load: each foot's load weight ramps to 1 over ``contact_ramp_s`` while it touches and to 0 while it
+    does not (single support: the support foot alone; double support: the weight shared by the
+    distribution, i.e. by the COM's position between the feet), and the foot taken as flat is the
+    support foot (the one in contact; in double support the one that was). ``contact_names`` maps the
+    contact links (/nd_sim/contacts names) to sides."""
+
+    def __init__(self, gravity: LoadSharedGravity, ramp_s: float = 0.3, follow_contacts: bool = False,
+                 contact_ramp_s: float = 0.1, contact_names: Mapping[str, str] | None = None) -> None:
+        if ramp_s < 0 or contact_ramp_s < 0:
+            raise LoadSharingError("the load ramps must be >= 0 s", ramp_s=ramp_s, contact_ramp_s=contact_ramp_s)
         self.gravity = gravity
         self.joint_names = gravity.joint_names
         self.ramp_s = float(ramp_s)
         self.touchdown_s: float | None = None
         self.support_fraction = 0.0
+        self.follow_contacts = follow_contacts
+        self.contact_ramp_s = float(contact_ramp_s)
+        self.contact_names = dict(contact_names or {"l_foot": "left", "r_foot": "right"})
+        self.weights = {side: 1.0 for side in SIDES}
+        self.support = gravity.config.reference_foot
+        self._last_t: float | None = None
+        self.support_changes = 0
 
     def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None:
-        if self.touchdown_s is None and in_contact and all(in_contact.values()):
+        feet = {name: v for name, v in in_contact.items() if name != "other"}  # "other": a non-foot link (a fall)
+        if self.touchdown_s is None and feet and all(feet.values()):
             self.touchdown_s = t_s
         if self.touchdown_s is not None:
             self.support_fraction = 1.0 if self.ramp_s == 0 else min(1.0, (t_s - self.touchdown_s) / self.ramp_s)
+        dt = 0.0 if self._last_t is None else max(0.0, t_s - self._last_t)
+        self._last_t = t_s
+        if not self.follow_contacts or self.touchdown_s is None:
+            return
+        sides = {self.contact_names.get(name, name): bool(v) for name, v in feet.items()}
+        step = 1.0 if self.contact_ramp_s == 0 else dt / self.contact_ramp_s
+        for side in SIDES:
+            target = 1.0 if sides.get(side, False) else 0.0
+            w = self.weights[side]
+            self.weights[side] = min(target, w + step) if target > w else max(target, w - step)
+        down = [side for side in SIDES if sides.get(side, False)]
+        if len(down) == 1 and down[0] != self.support:
+            self.support = down[0]
+            self.support_changes += 1
+        self.gravity.set_reference_foot(self.support)
+        weights = dict(self.weights)
+        if weights[self.support] <= 0.0:
+            weights[self.support] = 1e-3
+        self.gravity.set_load_weights(weights)
 
     def gravity_torques(self, q: np.ndarray) -> np.ndarray:
         return self.gravity.gravity_torques(q, None, self.support_fraction)

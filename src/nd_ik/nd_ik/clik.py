@@ -219,6 +219,31 @@ class ClikSolver:
         self._cache = (self.q, self.x, final.targets, final)
         return self._output(final, reset=reset, clamped=clamped)
 
+    def rebase(self, stack: TaskStack) -> dict[str, float]:
+        """Switch to another task stack over the same joints (a humanoid's new support foot) without a
+        transient: the new task Jacobian at q_d is A' = L A (the new task rates are a linear map L of the
+        old ones: the same relative motions in another base), so the M-ZNN state is re-expressed as
+        X' = X L^-1, which keeps q_d' = X (x_d' + K e) unchanged for re-expressed targets, and the
+        posture projector I - X A unchanged. L = A' A^+ (least squares: exact when the new rows lie in the
+        old rows' span). Returns the residuals before and after, and the conditioning of L."""
+        if self.q is None:
+            self.stack = stack
+            return {}
+        configuration = self.robot.configuration(self.q, data=self._data)
+        old = self.stack.jacobian(configuration)
+        new = stack.jacobian(configuration)
+        report: dict[str, float] = {}
+        if self.x is not None:
+            link = new @ np.linalg.pinv(old)
+            report = {"residual_before": self.inverse.residual(self.x, old), "link_condition": float(np.linalg.cond(link)),
+                      "link_fit": float(np.linalg.norm(link @ old - new) / max(np.linalg.norm(new), 1e-12))}
+            self.x = np.linalg.solve(link.T, self.x.T).T  # X L^-1
+            report["residual_after"] = self.inverse.residual(self.x, new)
+            self._last_residual = report["residual_after"]
+        self.stack = stack
+        self._cache = None
+        return report
+
     # --- internals ------------------------------------------------------------------------------
     def _posture_rate(self, q: np.ndarray, x: np.ndarray, jacobian: np.ndarray) -> np.ndarray:
         pull = self.posture_gain_per_s * (self.posture - q)

@@ -120,6 +120,8 @@ class IkNode(NdNode):
         names = tuple(n for n in params["joints"] if n) or None
         urdf = resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf")
         self.robot = RobotModel(urdf, floating_base=params["robot.floating_base"], joint_names=names)
+        self.humanoid: HumanoidTasks | None = None
+        self.switches: list[dict] = []
         if params["task_set"] == "humanoid":
             self.humanoid = HumanoidTasks(self.robot, humanoid_config(params))
             self.stack = self.humanoid.stack
@@ -185,6 +187,8 @@ class IkNode(NdNode):
         q_measured = self.index.reorder(state.names, state.position)
         qdot_measured = self.index.reorder(state.names, state.velocity)
         t_s = seconds(reference.stamp_ns)
+        if reference.frame_id != self.base_frame and self.humanoid is not None:
+            self._switch_support(reference, t_s)
         if self.previous is None:
             result = self.solver.start(q_measured, reference, t_s)
         else:
@@ -212,6 +216,31 @@ class IkNode(NdNode):
         if period and (self.solved_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
         self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))
+
+    def _switch_support(self, reference: TaskReference, t_s: float) -> None:
+        """The reference arrives in the other foot's frame: make it the base (support) foot. The previous
+        reference (the start of this step's interpolation) and the M-ZNN state are re-expressed through the
+        pose of the new support foot in the old one at the joint reference q_d (``HumanoidTasks.switch_support``,
+        ``ClikSolver.rebase``), so q_d' does not jump."""
+        humanoid = self.humanoid
+        if reference.frame_id != humanoid.swing_frame:
+            raise ConfigError("nd_ik.humanoid.support_foot", f"reference in frame {reference.frame_id!r}: neither foot",
+                              feet=[humanoid.base_frame, humanoid.swing_frame])
+        q_d = getattr(self.solver, "q", None)
+        configuration = self.robot.configuration(q_d) if q_d is not None else None
+        previous = None
+        if self.previous is not None:
+            previous = humanoid.switch_support(self.previous.tasks, configuration)
+        else:
+            humanoid.switch_support({"swing_foot": reference.tasks["swing_foot"]}, configuration)
+        report = self.solver.rebase(humanoid.stack) if hasattr(self.solver, "rebase") else {}
+        self.stack = humanoid.stack
+        self.base_frame = humanoid.base_frame
+        if previous is not None:
+            self.previous = TaskReference(self.previous.stamp_ns, self.base_frame, previous)
+        self.switches.append({"t_s": t_s, "support": self.base_frame, **report})
+        self.get_logger().info(f"t = {t_s:.3f} s: support foot {self.base_frame}; "
+                               + ", ".join(f"{k} {v:.3g}" for k, v in report.items()))
 
     def _publish_extrapolated(self, stamp_ns: int) -> None:
         """Between solves: q_d + q_d' h + q_d'' h^2 / 2, q_d' + q_d'' h (h = time since the solve)."""
@@ -245,7 +274,7 @@ class IkNode(NdNode):
 
     def statistics(self) -> dict:
         return {"solver": self.params["solver"], "ticks": self.ticks, "solved_ticks": self.solved_ticks,
-                **self.solver.statistics()}
+                "support_switches": self.switches, **self.solver.statistics()}
 
 
 NODE_CLASS = IkNode

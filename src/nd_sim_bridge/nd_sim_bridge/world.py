@@ -72,6 +72,7 @@ class WorldSpec:
     solver_iterations: int = 50
     contact_links: tuple[str, ...] = ()
     contact_threshold_n: float = 5.0
+    report_other_contacts: bool = False  # add a contact "other": any other robot link touching the ground
     harness: HarnessSpec = field(default_factory=HarnessSpec)
     friction: FrictionSpec = field(default_factory=FrictionSpec)
     gui: bool = False
@@ -317,6 +318,11 @@ class SimWorld:
                 state = self._call(p.getLinkState, self.robot, index, computeLinkVelocity=True)
                 slip = float(np.linalg.norm(np.array(state[6])[:2]))
             states.append(ContactState(name, force > self.spec.contact_threshold_n, force, slip))
+        if self.spec.report_other_contacts and self.plane >= 0:
+            listed = set(self._contact_ids)
+            points = [pt for pt in self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane) if pt[3] not in listed]
+            force = float(sum(pt[9] for pt in points))
+            states.append(ContactState("other", force > self.spec.contact_threshold_n, force, 0.0))
         return states
 
     def close(self) -> None:

@@ -368,9 +368,11 @@ def node_timing(stats: Mapping[str, Any]) -> dict[str, dict[str, float | None]]:
 def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
             fall_height_m: float | None = None, task_rows: Mapping[str, Sequence[str]] | None = None,
             period_s: float | None = None, stance_from_s: float = 0.0,
-            foot_model: tuple[str | Path, Sequence[str]] | None = None) -> dict[str, Any]:
+            foot_model: tuple[str | Path, Sequence[str]] | None = None,
+            walk: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """All metrics of one run as a JSON-ready dict (missing data -> missing keys or None).
-    ``foot_model`` = (URDF, foot links) adds each foot's displacement in the world to ``stance``."""
+    ``foot_model`` = (URDF, foot links) adds each foot's displacement in the world to ``stance``; ``walk``
+    (keyword arguments of :func:`walk_metrics` but the data) adds ``walk``."""
     data = bag if isinstance(bag, RunData) else analysis.load_run(bag)
     stats = stats or {}
     times = [s.t for s in (data.joint_states, data.task_desired) if s is not None and len(s.t)]
@@ -403,4 +405,203 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     walking = walking_metrics(data, fall_height_m)
     if walking is not None:
         result["walking"] = walking
+    accuracy = dnn_accuracy(data)
+    if accuracy is not None:
+        result["dnn_learned_vs_desired"] = accuracy
+    if walk is not None:
+        measured = walk_metrics(data, **walk)
+        if measured is not None:
+            result["walk"] = measured
     return result
+
+
+# -- the DNN's accuracy and walking (issue 11) ---------------------------------------------------------------
+def dnn_accuracy(data: RunData) -> dict[str, dict[str, Any]] | None:
+    """Learned vs desired per task curve: the published reference (the DNN's output) against the designed
+    curve at the DNN's phase (/nd_trajectory/dnn ``desired.<task>.<x|y|z>``), position norm RMS and max (m)."""
+    dnn, reference = data.dnn, data.task_desired
+    if dnn is None or reference is None:
+        return None
+    ia, ib = match_times(dnn.t, reference.t)
+    if not len(ia):
+        return None
+    result: dict[str, dict[str, Any]] = {}
+    for task in reference.names:
+        axes = [i for i, axis in enumerate(AXES) if f"desired.{task}.{axis}" in dnn.labels]
+        if not axes:
+            continue
+        desired = np.column_stack([dnn.column(f"desired.{task}.{AXES[i]}")[ia] for i in axes])
+        learned = reference.position[ib, reference.task(task)][:, axes]
+        error = np.linalg.norm(learned - desired, axis=1)
+        result[task] = {"rms_m": _f(rms(error)), "max_m": _f(np.max(error)), "samples": len(ia),
+                        "axes": [AXES[i] for i in axes]}
+    return result or None
+
+
+def _world_tracks(data: RunData, urdf: str | Path, frames: Sequence[str], stride: int):
+    """Times and world poses (translation, rotation) of ``frames`` from the base pose and joint states."""
+    import pinocchio as pin
+
+    from nd_ik.robot_model import RobotModel
+
+    robot = RobotModel(urdf, floating_base=True)
+    states = data.joint_states
+    order = [states.names.index(name) for name in robot.joint_names]
+    i_state, i_pose = analysis.match_times(states.t, data.base_pose.t)
+    keep = np.arange(0, len(i_state), stride)
+    buffer = robot.model.createData()
+    times = states.t[i_state[keep]]
+    tracks = {f: (np.zeros((len(keep), 3)), np.zeros((len(keep), 3, 3))) for f in frames}
+    com = np.zeros((len(keep), 3))
+    for n, k in enumerate(keep):
+        pose = pin.XYZQUATToSE3(np.r_[data.base_pose.position[i_pose[k]], data.base_pose.quaternion[i_pose[k]]])
+        configuration = robot.configuration(states.position[i_state[k]][order], base_pose=pose, data=buffer)
+        for f in frames:
+            placement = configuration.frame_pose(f)
+            tracks[f][0][n] = placement.translation
+            tracks[f][1][n] = placement.rotation
+        com[n] = configuration.com()
+    return times, tracks, com
+
+
+def _intervals(t: np.ndarray, flag: np.ndarray) -> list[tuple[float, float]]:
+    """[start, end) times of the runs where ``flag`` is true."""
+    edges = np.diff(np.r_[0, flag.astype(int), 0])
+    starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
+    return [(float(t[s]), float(t[min(e, len(t) - 1)])) for s, e in zip(starts, ends, strict=True)]
+
+
+def _summary(values: np.ndarray) -> dict[str, float | None]:
+    values = np.asarray(values, dtype=float)
+    if not values.size:
+        return {"rms": None, "max": None}
+    return {"rms": _f(rms(values)), "max": _f(np.max(np.abs(values)))}
+
+
+def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Sequence[str] = ("l_foot", "r_foot"),
+                 torso_frame: str = "utorso", step_length_m: float = 0.35, fall_height_m: float | None = None,
+                 stride: int = 10, switch_window_s: float = 0.1) -> dict[str, Any] | None:
+    """Walking from ground truth (the simulator's base pose, joint states and contacts), from ``walk_start_s``:
+    steps (touchdowns on /nd_sim/contacts after >= 0.2 s in the air that moved the foot >= half a step in
+    the world), distance, falls, errors per phase (double support = both feet in contact), stance-foot slip
+    per stance, and what happens at the support switches (|q_d'| and cond(J) near them vs elsewhere)."""
+    if data.base_pose is None or data.joint_states is None or data.contacts is None:
+        return None
+    result: dict[str, Any] = {"from_s": _f(walk_start_s)}
+    times, tracks, com_world = _world_tracks(data, urdf, [*feet, torso_frame], stride)
+    contacts = data.contacts
+    walking = times >= walk_start_s
+    # contact state at the track's times
+    ic = np.clip(np.searchsorted(contacts.t, times), 0, len(contacts.t) - 1)
+    in_contact = {foot: contacts.position[ic, contacts.names.index(foot)] > 0.5 for foot in feet}
+    other = contacts.position[ic, contacts.names.index("other")] > 0.5 if "other" in contacts.names else \
+        np.zeros(len(times), dtype=bool)
+    # steps
+    touchdowns, per_foot = [], {}
+    for foot in feet:
+        position = tracks[foot][0]
+        flag = in_contact[foot]
+        last = position[np.argmax(walking)] if walking.any() else position[0]
+        count = 0
+        for start, _ in _intervals(times, ~flag & walking):
+            after = np.nonzero((times > start) & flag)[0]
+            air = (times[after[0]] - start) if len(after) else 0.0
+            if not len(after) or air < 0.2:
+                continue
+            land = position[min(after[0] + int(0.1 / max(times[1] - times[0], 1e-9)), len(times) - 1)]
+            moved = float(np.linalg.norm(land[:2] - last[:2]))
+            if moved >= 0.5 * step_length_m:
+                count += 1
+                touchdowns.append({"foot": foot, "t_s": _f(times[after[0]]), "moved_m": _f(moved),
+                                   "landed_xy_m": [_f(v) for v in land[:2]]})
+            last = land
+        per_foot[foot] = {"steps": count, "final_xy_m": [_f(v) for v in position[-1, :2]],
+                          "advance_x_m": _f(position[-1, 0] - position[np.argmax(walking), 0])}
+    touchdowns.sort(key=lambda d: d["t_s"])
+    result["steps_completed"] = len(touchdowns)
+    result["touchdowns"] = touchdowns
+    result["feet"] = per_foot
+    base = data.base_pose
+    start = np.searchsorted(base.t, walk_start_s)
+    result["distance_m"] = _f(base.position[-1, 0] - base.position[min(start, len(base.t) - 1), 0])
+    result["com_distance_m"] = _f(com_world[-1, 0] - com_world[np.argmax(walking), 0]) if walking.any() else None
+    threshold = fall_height_m if fall_height_m is not None else 0.6 * float(base.position[0, 2])
+    low = base.position[:, 2] < threshold
+    fell = np.nonzero(low & (base.t >= walk_start_s))[0]
+    other_t = times[other & walking]
+    first = ([float(base.t[fell[0]])] if len(fell) else []) + ([float(other_t[0])] if len(other_t) else [])
+    result["fall"] = {"base_height_threshold_m": _f(threshold), "base_low": bool(len(fell)),
+                      "other_link_contact": bool(len(other_t)), "first_s": _f(min(first)) if first else None}
+    result["fell"] = bool(len(fell) or len(other_t))
+    # stance slip: each contact interval, the foot's horizontal drift from where it was 50 ms after touchdown
+    slips = []
+    for foot in feet:
+        position = tracks[foot][0]
+        for start_s, end_s in _intervals(times, in_contact[foot] & walking):
+            inside = np.nonzero((times >= start_s + 0.05) & (times < end_s))[0]
+            if len(inside) < 2:
+                continue
+            drift = np.linalg.norm(position[inside, :2] - position[inside[0], :2], axis=1)
+            slips.append({"foot": foot, "from_s": _f(start_s), "to_s": _f(end_s), "slip_m": _f(np.max(drift))})
+    result["stance_slip_max_m"] = _f(max((s["slip_m"] for s in slips), default=math.nan))
+    result["stance_slip_m"] = slips
+    # errors per phase, in the support frame (reference vs the measured task state)
+    desired, actual = data.task_desired, data.task_actual
+    if desired is not None and actual is not None:
+        ia, ib = match_times(desired.t, actual.t)
+        t = desired.t[ia]
+        keep = t >= walk_start_s
+        jc = np.clip(np.searchsorted(contacts.t, t), 0, len(contacts.t) - 1)
+        both = np.all([contacts.position[jc, contacts.names.index(f)] > 0.5 for f in feet], axis=0)
+        phases = {"single_support": keep & ~both, "double_support": keep & both, "all": keep}
+        errors: dict[str, Any] = {}
+        for phase, mask in phases.items():
+            entry: dict[str, Any] = {"samples": int(mask.sum()), "duration_s": _f(mask.sum() * np.median(np.diff(t)))
+                                     if len(t) > 1 else None}
+            for task in ("com", "torso", "swing_foot", "left_hand", "right_hand"):
+                if task not in desired.names or task not in actual.names:
+                    continue
+                j, k = desired.task(task), actual.task(task)
+                if task != "torso":
+                    diff = desired.position[ia[mask], j] - actual.position[ib[mask], k]
+                    if task.endswith("hand"):
+                        diff = diff[:, :1]
+                    entry[f"{task}_position_m"] = {**_summary(np.linalg.norm(diff, axis=1)),
+                                                   "rms_per_axis": [_f(rms(diff[:, a])) for a in range(diff.shape[1])]}
+                if task in ("torso", "swing_foot"):
+                    angle = quaternion_angle_deg(desired.quaternion[ia[mask], j], actual.quaternion[ib[mask], k])
+                    entry[f"{task}_orientation_deg"] = _summary(angle)
+            errors[phase] = entry
+        result["errors"] = errors
+    # the switches: no spike in |q_d'| or cond(J)
+    switch_times = [t for (t, a), (_, b) in itertools.pairwise(data.support_foot) if a != b]
+    switch_times = [t for t, _ in data.support_foot[1:]] if not switch_times else switch_times
+    result["switches"] = len(switch_times)
+    spikes: dict[str, Any] = {}
+    reference = data.joint_reference
+    if reference is not None and len(reference.t):
+        speed = np.linalg.norm(reference.velocity, axis=1)
+        spikes["joint_reference_speed_rad_s"] = _near_switches(reference.t, speed, switch_times, walk_start_s,
+                                                               switch_window_s)
+        jump = np.r_[0.0, np.linalg.norm(np.diff(reference.velocity, axis=0), axis=1)]
+        spikes["joint_reference_speed_step_rad_s"] = _near_switches(reference.t, jump, switch_times, walk_start_s,
+                                                                    switch_window_s)
+    condition = data.scalar(analysis.CONDITION_NUMBER)
+    if condition is not None and len(condition.t):
+        spikes["condition_number"] = _near_switches(condition.t, condition.value, switch_times, walk_start_s,
+                                                    switch_window_s)
+    result["at_switches"] = spikes
+    return result
+
+
+def _near_switches(t: np.ndarray, value: np.ndarray, switches: Sequence[float], from_s: float,
+                   window_s: float) -> dict[str, float | None]:
+    """max within ±window of a switch vs max and median elsewhere (after ``from_s``)."""
+    after = t >= from_s
+    near = np.zeros(len(t), dtype=bool)
+    for s in switches:
+        near |= np.abs(t - s) <= window_s
+    inside, outside = value[after & near], value[after & ~near]
+    return {"max_near_switches": _f(np.max(inside)) if inside.size else None,
+            "max_elsewhere": _f(np.max(outside)) if outside.size else None,
+            "median_elsewhere": _f(np.median(outside)) if outside.size else None}

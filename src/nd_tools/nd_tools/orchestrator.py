@@ -113,7 +113,7 @@ class Orchestrator:
         self.options = options
         self.scenario: Scenario = load_scenario(options.scenario, options.overrides)
         run = self.scenario.run
-        self.duration_s = options.duration_s if options.duration_s is not None else run["duration_s"]
+        self.duration_s = options.duration_s if options.duration_s is not None else self._scenario_duration_s()
         self.mode = options.mode or run["mode"]
         self.record = run["record"] if options.record is None else options.record
         stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -146,6 +146,20 @@ class Orchestrator:
             raise NdError(f"--record-on: {self.options.record_on} is not a node of the scenario "
                           f"{self.scenario.name} (its nodes: {', '.join(nodes)})")
         return [n for n in nodes if n in chosen]
+
+    def _scenario_duration_s(self) -> float:
+        """duration_s, or for a walk the hold, the planned steps and ``duration_after_walk_s``."""
+        run = self.scenario.run
+        after = run["duration_after_walk_s"]
+        if after < 0 or "nd_trajectory" not in self.scenario.nodes:
+            return run["duration_s"]
+        params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
+        if not params["walk.enabled"]:
+            return run["duration_s"]
+        from nd_trajectory.spec import gait_config
+
+        gait = gait_config({k: v for k, v in params.items() if k.startswith("gait.")})
+        return float(params["hold_until_s"] + gait.duration_s + after)
 
     # -- set-up -------------------------------------------------------------------------------
     def _node_extras(self) -> dict[str, dict[str, Any]]:
@@ -349,6 +363,8 @@ class Orchestrator:
         if "nd_trajectory" not in self.scenario.nodes:
             return None
         params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
+        if params["walk.enabled"]:
+            return None  # a walk is not periodic in the joints
         return 2 * math.pi / params["oscillator.omega_rad_s"]
 
     def _stance_from_s(self) -> float:
@@ -403,6 +419,17 @@ class Orchestrator:
             return str(self.bag_dir)
         return f"(recorded on the host that runs {self.options.record_on})" if self.record else "(not recorded)"
 
+    def _walk(self) -> dict[str, Any] | None:
+        """Arguments of metrics.walk_metrics for a walking scenario (nd_trajectory.walk.enabled), else None."""
+        model = self._foot_model()
+        if model is None or "nd_trajectory" not in self.scenario.nodes:
+            return None
+        params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
+        if not params["walk.enabled"]:
+            return None
+        return {"urdf": model[0], "walk_start_s": float(params["hold_until_s"]), "feet": model[1],
+                "step_length_m": float(params["gait.step_length_m"])}
+
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files; then the render
         (metrics.json is written before it and again with its outcome)."""
@@ -426,7 +453,8 @@ class Orchestrator:
             run = analysis.load_run(self.bag_dir)  # decoded once for all
             foot_model = self._foot_model()
             summary.update(metrics.compute(run, stats, task_rows=self._task_rows(), period_s=self._period_s(),
-                                           stance_from_s=self._stance_from_s(), foot_model=foot_model))
+                                           stance_from_s=self._stance_from_s(), foot_model=foot_model,
+                                           walk=self._walk()))
             figures = plots.plot_run(run, self.run_dir / "plots", foot_model=foot_model)
             summary["plots"] = [str(f) for f in figures]
             metrics_path.write_text(json.dumps(summary, indent=2, default=float))

@@ -36,6 +36,8 @@ RUN_PARAMS = (
     Param("description", "", "what the scenario shows"),
     Param("nodes", ["nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"], "graph nodes to start, in order"),
     Param("duration_s", 10.0, "simulated duration of the run", minimum=0.0),
+    Param("duration_after_walk_s", -1.0, "walking scenarios: if >= 0, the duration is nd_trajectory's hold_until_s + "
+          "gait.steps x gait.step_period_s + this (so -p on the pace or the step count sets it); -1 = duration_s"),
     Param("mode", "lockstep", "lockstep or realtime", choices=("lockstep", "realtime")),
     Param("record", True, "record every topic of the run into DIR/bag"),
     Param("record_exclude_regex", "", "topics not to record"),
@@ -178,6 +180,9 @@ def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
         sections[node] = flatten(body["ros__parameters"])
     for text in overrides:
         node, param, value = parse_override(text)
+        spec = node_schema(node).lookup(param) if node == RUN_SECTION or node in NODE_MODULES else None
+        if spec is not None:
+            value = spec.coerce(f"{node}.{param}", value)  # -p x:=4 for a float parameter is 4.0
         sections.setdefault(node, {})[param] = value
     run = sections.get(RUN_SECTION, {})
     if isinstance(run.get("render"), bool):  # `render: true` / `-p nd_run.render:=false`

@@ -230,7 +230,7 @@ class PiecewiseCurve(Curve):
         return value, first, second
 
 
-CURVE_KINDS = ("circle", "figure_eight", "sinusoid", "constant", "piecewise")
+CURVE_KINDS = ("circle", "figure_eight", "sinusoid", "constant", "piecewise", "gait")
 
 
 def curve_to_dict(curve: Curve) -> dict:
@@ -249,6 +249,10 @@ def curve_to_dict(curve: Curve) -> dict:
     if isinstance(curve, PiecewiseCurve):
         return {"kind": "piecewise", "phases_rad": curve.phases_rad.tolist(), "keyframes": curve.keyframes.tolist(),
                 "phase_offset_rad": curve.phase_offset_rad}
+    from nd_trajectory.gait import GaitCurve
+
+    if isinstance(curve, GaitCurve):
+        return {"kind": "gait", "name": curve.name, "gait": curve.config.shape_dict(), "phase_offset_rad": curve.phase_offset_rad}
     raise TrajectoryError("cannot describe curve", curve=type(curve).__name__)
 
 
@@ -264,4 +268,8 @@ def curve_from_dict(data: dict) -> Curve:
         return Constant(tuple(data["value"]), offset)
     if kind == "piecewise":
         return PiecewiseCurve(np.asarray(data["phases_rad"]), np.asarray(data["keyframes"]), offset)
+    if kind == "gait":
+        from nd_trajectory.gait import GaitConfig, GaitCurve
+
+        return GaitCurve(GaitConfig.from_mapping(data["gait"]), data["name"], offset)
     raise TrajectoryError("unknown curve kind", kind=kind, known=CURVE_KINDS)

@@ -18,17 +18,20 @@ from pathlib import Path
 
 import numpy as np
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
 
 from nd_common.errors import ConfigError
 from nd_common.msgs import task_reference_to_msg
 from nd_common.node import NdNode, main_for
 from nd_common.params import Param
-from nd_common.qos import CLOCK_QOS, LATCHED_QOS
+from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.records import TaskReference, ViaPoint
-from nd_common.stamps import seconds, to_ns
+from nd_common.stamps import from_ns, seconds, to_ns
 from nd_trajectory.dnn import DnnOutput
+from nd_trajectory.walk import Walk
 from nd_trajectory.sources import AnalyticSource, DnnSource, ReferenceSource
 from nd_trajectory.spec import SPEC_PARAMS, DnnSpec
 from nd_trajectory.task_pose import COORDINATES, pose_sample
@@ -44,6 +47,15 @@ PARAMS = (
     Param("via.per_cycle", 0, "via points per cycle announced ahead for via-point planners; 0 = none", minimum=0),
     Param("cache_dir", "~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec"),
     Param("weights_path", "", "if set, the trained network is also saved here (.npz, no pickle)"),
+    Param("walk.enabled", False, "walk (thesis 8.5.2): the DNN's gait curves (tasks left_foot, right_foot, com) become "
+          "com, torso, swing_foot [, left_hand, right_hand] in the current support foot's frame, switching at touchdown"),
+    Param("walk.arm_swing", False, "gait 2: also publish left_hand and right_hand (x follows the swing-foot x curve)"),
+    Param("walk.confirm_contacts", True, "a switch needs the swing foot's contact on /nd_sim/contacts (the gait waits)"),
+    Param("walk.touchdown_timeout_s", 1.0, "longest wait for the touchdown contact; then the switch is forced (counted)",
+          minimum=0.0),
+    Param("walk.left_foot_frame", "l_foot", "left foot link (support frame, contact name)"),
+    Param("walk.right_foot_frame", "r_foot", "right foot link (support frame, contact name)"),
+    Param("walk.world_frame", "world", "frame of the planned footstep markers"),
     *SPEC_PARAMS,
 )
 
@@ -108,9 +120,22 @@ class TrajectoryNode(NdNode):
         self._via: ViaPoint | None = None
         self.reference_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_trajectory/reference")
         self.dnn_pub = self.counted_publisher(Float64MultiArray, "/nd_trajectory/dnn")
-        if params["support_foot"]:
-            self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS).publish(
-                String(data=params["support_foot"]))
+        self.walk: Walk | None = None
+        if params["walk.enabled"]:
+            if self.spec.gait is None:
+                raise ConfigError("nd_trajectory.walk.enabled", "needs gait tasks (task.<name>.curve: gait)")
+            frames = {"left": params["walk.left_foot_frame"], "right": params["walk.right_foot_frame"]}
+            self.walk = Walk(self.spec.gait, frames, arm_swing=params["walk.arm_swing"],
+                             confirm_contacts=params["walk.confirm_contacts"],
+                             touchdown_timeout_s=params["walk.touchdown_timeout_s"])
+            self._contacts: list[tuple[int, dict[str, bool]]] = []
+            self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
+            self.footsteps_pub = self.counted_publisher(MarkerArray, "/nd_trajectory/footsteps", LATCHED_QOS)
+            self.footsteps_pub.publish(self._footstep_markers())
+        self.support_pub = None
+        if params["support_foot"] or self.walk is not None:
+            self.support_pub = self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS)
+            self.support_pub.publish(String(data=self.walk.support_frame if self.walk else params["support_foot"]))
         self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
         self.get_logger().info(f"{params['source']} source, tasks {list(self.task_names)}, "
                                f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}")
@@ -126,21 +151,71 @@ class TrajectoryNode(NdNode):
         with self.timed():
             hold_s = self.params["hold_until_s"]
             t_s = seconds(stamp)
+            walk = self.walk
             if self.last_stamp is None:
                 output = self.source.start(max(0.0, t_s - hold_s))
                 self._held = output
+                if walk is not None:
+                    walk.start(output)
             elif t_s <= hold_s:
                 output = self._held
+            elif walk is not None:
+                advance, switched = walk.decide(t_s, self._contacts_before(stamp))
+                if switched:
+                    self.support_pub.publish(String(data=walk.support_frame))
+                    self.get_logger().info(f"t = {t_s:.3f} s: support {walk.support_frame} (step {walk.machine.state.step})")
+                if advance:
+                    output = walk.advanced(self.source.advance(min(t_s - hold_s, seconds(stamp - self.last_stamp))))
+                else:
+                    output = held_still(walk.last_output)
             else:
                 output = self.source.advance(min(t_s - hold_s, seconds(stamp - self.last_stamp)))
             if t_s < hold_s:
                 output = held_still(output)
             self.last_stamp = stamp
-            reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
+            if walk is not None:
+                self._last_output = output
+                reference = TaskReference(stamp, walk.support_frame, walk.samples(output))
+            else:
+                reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
             self.reference_msg = task_reference_to_msg(reference)
             self.diagnostics_msg = self._diagnostics(output)
         self.dnn_pub.publish(self.diagnostics_msg)  # first: the reference moves the graph to the next tick
         self.reference_pub.publish(self.reference_msg)
+
+    def _on_contacts(self, msg: JointState) -> None:
+        frames = self.walk.frames
+        sides = {frame: side for side, frame in frames.items()}
+        contacts = {sides[name]: value > 0.5 for name, value in zip(msg.name, msg.position, strict=True) if name in sides}
+        self._contacts.append((to_ns(msg.header.stamp), contacts))
+        del self._contacts[:-8]
+
+    def _contacts_before(self, stamp_ns: int) -> dict[str, bool] | None:
+        """The latest contact state stamped before this tick (lock-step: the previous tick's, which the bridge
+        published before it stepped, so the choice does not depend on message timing)."""
+        earlier = [c for s, c in self._contacts if s < stamp_ns]
+        return earlier[-1] if earlier else None
+
+    def _footstep_markers(self) -> MarkerArray:
+        """The planned footsteps (sole centres, world frame): ns footsteps, id = footstep index, text = side."""
+        markers = MarkerArray()
+        for step in self.walk.gait.footsteps():
+            marker = Marker()
+            marker.header.frame_id = self.params["walk.world_frame"]
+            marker.header.stamp = from_ns(0)
+            marker.ns = "footsteps"
+            marker.id = step.index
+            marker.type = Marker.CUBE
+            marker.action = Marker.ADD
+            marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = step.sole_centre.tolist()
+            marker.pose.orientation.w = 1.0
+            marker.scale.x, marker.scale.y, marker.scale.z = 0.26, 0.13, 0.005
+            left = step.side == "left"
+            marker.color.r, marker.color.g, marker.color.b, marker.color.a = (0.2, 0.4, 1.0, 0.6) if left else (1.0, 0.3, 0.2, 0.6)
+            marker.text = step.side
+            marker.frame_locked = True
+            markers.markers.append(marker)
+        return markers
 
     def _samples(self, output: DnnOutput) -> dict:
         return {task: pose_sample(task, self.coordinates[task], *output.tasks[task]) for task in self.task_names}
@@ -162,17 +237,29 @@ class TrajectoryNode(NdNode):
     def _diagnostics(self, output: DnnOutput) -> Float64MultiArray:
         labels = ["x1", "x2", "x3", "phase", "feedback_input", "relay_input"]
         values = [*output.oscillator_state.tolist(), output.phase_rad, output.feedback_input, output.relay_input]
+        if self.walk is not None:
+            for label, value in self.walk.diagnostics(output):
+                labels.append(label)
+                values.append(value)
+            return self._array(labels, values)
         for task in self.task_names:
             desired = np.atleast_1d(output.desired[task])
             for coord, value in zip(self.coordinates[task], desired, strict=True):
                 labels.append(f"desired.{task}.{coord}")
                 values.append(float(value))
+        return self._array(labels, values)
+
+    @staticmethod
+    def _array(labels: list[str], values: list[float]) -> Float64MultiArray:
         msg = Float64MultiArray(data=[float(v) for v in values])
         msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(values), stride=len(values))]
         return msg
 
     def statistics(self) -> dict:
-        return {"source": self.params["source"], "period_s": self.period_s, **self.source.statistics()}
+        stats = {"source": self.params["source"], "period_s": self.period_s, **self.source.statistics()}
+        if self.walk is not None:
+            stats["walk"] = self.walk.statistics()
+        return stats
 
 
 NODE_CLASS = TrajectoryNode

@@ -40,6 +40,8 @@ Keys (``SPEC_PARAMS`` declares them, with defaults, for the node; ``*`` is a tas
 | ``task.*.value`` | — | constant (required) |
 | ``task.*.keyframe_phases_rad`` | — | piecewise: K increasing phases in [0, 2π) (required) |
 | ``task.*.keyframes`` | — | piecewise: K x n values, row-major (required) |
+| ``task.*.gait_curve`` | — | gait: left_foot, right_foot or com (required; thesis 8.5.2, ``nd_trajectory.gait``) |
+| ``gait.*`` | see GaitConfig | the walk every gait curve comes from (step length, height, separation, timing, ...); with gait curves the oscillator runs at π / ``gait.step_period_s`` (two steps per cycle) and ``oscillator.omega_rad_s`` is ignored |
 
 Keys outside these groups are ignored (the node validates its own); a key inside them that
 is unknown, malformed, or not used by the task's curve raises ConfigError naming it.
@@ -72,6 +74,36 @@ from nd_trajectory.dnn import FEEDBACK_INPUTS, FEEDBACK_OUTPUTS
 from nd_trajectory.errors import TrajectoryError
 from nd_trajectory.ffnn import ACTIVATIONS
 from nd_trajectory.fit import METHODS
+from nd_trajectory.gait import GAIT_CURVES, GaitConfig, GaitCurve
+
+_GAIT_DEFAULTS = GaitConfig()
+GAIT_PARAMS: tuple[Param, ...] = (
+    Param("gait.step_length_m", _GAIT_DEFAULTS.step_length_m, "gait: step length s (footsteps s apart in x)", minimum=0.0),
+    Param("gait.swing_height_m", _GAIT_DEFAULTS.swing_height_m, "gait: swing-foot lift", minimum=0.0),
+    Param("gait.foot_separation_m", _GAIT_DEFAULTS.foot_separation_m, "gait: lateral distance of the feet", minimum=0.0),
+    Param("gait.step_period_s", _GAIT_DEFAULTS.step_period_s, "gait: time per step (the pace)", minimum=0.1),
+    Param("gait.double_support_fraction", _GAIT_DEFAULTS.double_support_fraction,
+          "gait: share of a step in double support (the COM shifts only then)", minimum=0.01, maximum=0.99),
+    Param("gait.lift_fraction", _GAIT_DEFAULTS.lift_fraction, "gait: share of single support lifting the foot",
+          minimum=0.01, maximum=0.98),
+    Param("gait.lower_fraction", _GAIT_DEFAULTS.lower_fraction, "gait: share of single support lowering it",
+          minimum=0.01, maximum=0.98),
+    Param("gait.steps", _GAIT_DEFAULTS.steps, "gait: number of steps", minimum=0),
+    Param("gait.first_support", _GAIT_DEFAULTS.first_support, "gait: first support foot (the front foot at the start)",
+          choices=("left", "right")),
+    Param("gait.com_height_m", _GAIT_DEFAULTS.com_height_m, "gait: COM height above the ground", minimum=0.1),
+    Param("gait.com_offset_x_m", _GAIT_DEFAULTS.com_offset_x_m, "gait: COM target ahead of the sole centre"),
+    Param("gait.ankle_height_m", _GAIT_DEFAULTS.ankle_height_m, "gait: foot link frame above the sole", minimum=0.0),
+    Param("gait.sole_offset_x_m", _GAIT_DEFAULTS.sole_offset_x_m, "gait: sole centre ahead of the foot link frame"),
+    Param("gait.arm_swing_gain", _GAIT_DEFAULTS.arm_swing_gain, "gait 2: hand x swing per unit of (x_rf - x_lf) / 2"),
+    Param("gait.hand_offset_x_m", _GAIT_DEFAULTS.hand_offset_x_m, "gait 2: the hands' x ahead of the COM at rest"),
+)
+
+
+def gait_config(values: Mapping[str, Any]) -> GaitConfig:
+    """The GaitConfig of flat ``gait.*`` keys (defaults for the others)."""
+    fields = {p.name[len("gait."):]: p.coerce(p.name, values.get(p.name, p.default)) for p in GAIT_PARAMS}
+    return GaitConfig.from_mapping(fields)
 
 
 def _check_activation(text: str) -> str | None:
@@ -129,10 +161,12 @@ SPEC_PARAMS: tuple[Param, ...] = (
     Param("task.*.value", [0.0], "constant value", kind="float[]"),
     Param("task.*.keyframe_phases_rad", [0.0, 2.0, 4.0], "piecewise keyframe phases", kind="float[]"),
     Param("task.*.keyframes", [0.0, 0.0, 0.0], "piecewise keyframes, row-major", kind="float[]"),
+    Param("task.*.gait_curve", "com", "gait curve: left_foot, right_foot or com", choices=GAIT_CURVES),
+    *GAIT_PARAMS,
 )
 
 _SCHEMA = Schema("dnn", SPEC_PARAMS)
-_GROUPS = ("oscillator.", "feedback.", "training.", "task.")
+_GROUPS = ("oscillator.", "feedback.", "training.", "task.", "gait.")
 _COMMON_TASK_KEYS = {"curve", "hidden", "activation", "phase_offset_rad"}
 _CURVE_KEYS = {
     "circle": ({"center", "diameter", "direction"}, set()),
@@ -140,6 +174,7 @@ _CURVE_KEYS = {
     "sinusoid": ({"mean", "amplitude"}, {"mean", "amplitude"}),
     "constant": ({"value"}, {"value"}),
     "piecewise": ({"keyframe_phases_rad", "keyframes"}, {"keyframe_phases_rad", "keyframes"}),
+    "gait": ({"gait_curve"}, {"gait_curve"}),
 }  # (allowed, required)
 
 
@@ -194,6 +229,7 @@ class DnnSpec:
     feedback: FeedbackSpec
     training: TrainingSpec
     tasks: tuple[TaskSpec, ...]
+    gait: GaitConfig | None = None  # the walk of the gait curves (thesis 8.5.2), if any
 
     @classmethod
     def from_mapping(cls, params: Mapping[str, Any]) -> DnnSpec:
@@ -226,12 +262,16 @@ class DnnSpec:
             if key.startswith("task.") and key.split(".")[1] not in names:
                 raise ConfigError(key, "names a task that is not in 'tasks'", tasks=names)
 
-        osc = OscillatorSpec(get("oscillator.omega_rad_s"), get("oscillator.amplitude"), get("oscillator.relay_d"),
+        omega = get("oscillator.omega_rad_s")
+        if any(values.get(f"task.{name}.curve") == "gait" for name in names):
+            omega = gait_config(values).omega_rad_s
+        osc = OscillatorSpec(omega, get("oscillator.amplitude"), get("oscillator.relay_d"),
                              get("oscillator.relay_sharpness"), get("oscillator.calibrate"), get("oscillator.substep_s"))
         training = TrainingSpec(get("training.seed"), get("training.method"), get("training.max_iterations"),
                                 get("training.restarts"), get("training.samples_per_cycle"), get("training.rate_weight"),
                                 get("training.acceleration_weight"), get("training.learning_rate"))
         tasks = tuple(_task_spec(name, values, get) for name in names)
+        gait = next((t.curve.config for t in tasks if isinstance(t.curve, GaitCurve)), None)
 
         enabled = get("feedback.enabled")
         task = get("feedback.task")
@@ -252,7 +292,7 @@ class DnnSpec:
                                 _activations("feedback.activation", get("feedback.activation"), len(hidden)),
                                 get("feedback.inputs"), get("feedback.output"), get("feedback.tube"),
                                 get("feedback.cycle_weight"), get("feedback.switch_weight"))
-        return cls(osc, feedback, training, tasks)
+        return cls(osc, feedback, training, tasks, gait)
 
     def to_dict(self) -> dict[str, Any]:
         """Canonical, JSON-able form (curves as their parameters)."""
@@ -288,13 +328,18 @@ def _task_spec(name: str, values: Mapping[str, Any], get) -> TaskSpec:
         raise ConfigError(prefix + "hidden", "needs at least one hidden layer")
     offset = get(prefix + "phase_offset_rad")
     try:
-        curve = _build_curve(kind, prefix, get, offset)
+        curve = _build_curve(kind, prefix, get, offset, values)
     except TrajectoryError as exc:
         raise ConfigError(prefix + "curve", exc.message, **exc.context) from exc
     return TaskSpec(name, curve, hidden, _activations(prefix + "activation", get(prefix + "activation"), len(hidden)))
 
 
-def _build_curve(kind: str, prefix: str, get, offset: float) -> Curve:
+def _build_curve(kind: str, prefix: str, get, offset: float, values: Mapping[str, Any] | None = None) -> Curve:
+    if kind == "gait":
+        try:
+            return GaitCurve(gait_config(values or {}), get(prefix + "gait_curve"), offset)
+        except TrajectoryError as exc:
+            raise ConfigError("gait", exc.message, **exc.context) from exc
     if kind in ("circle", "figure_eight"):
         center = tuple(get(prefix + "center"))
         if len(center) not in (2, 3):

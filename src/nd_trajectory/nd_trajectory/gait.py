@@ -1,0 +1,361 @@
+"""The statically stable gaits of thesis section 8.5.2 (ROS-free): the curves, the footstep plan and
+the support-foot state machine.
+
+Design (world frame = the simulator's, x forward, y left, z up; foot points are the foot *link*
+frames, i.e. the ankles, ``ankle_height_m`` above the ground when flat; the COM is over a foot when
+it is above that foot's sole centre, ``sole_offset_x_m`` ahead of the ankle):
+
+- The start stance has the feet one step apart (the first support foot ahead): footstep j has its
+  sole centre at x = (j - 1/2) s, y = +-w/2 (j = 0 the back foot, j = 1 the first support foot, and
+  step n lands footstep n + 2). The COM starts at the centre between the soles.
+- Each step n (gait phase Θ in [nπ, (n+1)π), two steps per oscillator cycle) is: the end of a
+  double support (the COM finishes its shift onto the support foot, first half of the step's
+  ``double_support_fraction``), single support (the swing foot is *lifted* by ``swing_height_m``,
+  then *moved* forward by 2 s, then *lowered*: lift : move : lower = ``lift_fraction`` :
+  rest : ``lower_fraction`` of the single support), touchdown, and the first half of the next double
+  support (the COM starts moving to the landed foot). The COM stays over the support foot in single
+  support and moves only in double support (statically stable); from the start's centre the first
+  shift is half the foot separation sideways and half a step forward. Every segment is a quintic
+  smoothstep, so positions, rates and accelerations are continuous and zero at the segment ends.
+- A world-frame walk is not periodic (everything advances by 2 s per cycle); in the frame that
+  moves forward at the mean walking speed v = s / T_step it is. The DNN's networks learn the curves
+  in that moving frame (:class:`GaitCurve`, period 2π = two steps); :meth:`Gait.world_from_moving`
+  adds the frame's motion back. The trajectory node then expresses them in the current support
+  foot's frame (planned footstep), which is where the jumps of thesis figs. 8.12/8.13 come from.
+- Gait 2: each hand's x follows the swing-foot x curve (the hand opposite the swing foot swings
+  forward with it): x_hand = x_com + hand_offset_x ± g (x_right_foot - x_left_foot) / 2 (+ for the
+  left hand), computed from the learned feet and COM (no extra network).
+
+:class:`SupportStateMachine` is the switching logic: the support foot changes at the planned
+touchdown once the contact state confirms the swing foot is down; while the gait has reached
+touchdown but the foot is not down yet, the gait clock waits (touchdown is an event, not a time),
+up to ``touchdown_timeout_s``, after which it switches anyway (counted).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from nd_trajectory.curves import Curve
+from nd_trajectory.errors import TrajectoryError
+
+SIDES = ("left", "right")
+GAIT_CURVES = ("left_foot", "right_foot", "com")
+TWO_PI = 2.0 * math.pi
+
+
+def other(side: str) -> str:
+    return "right" if side == "left" else "left"
+
+
+def smoothstep5(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quintic 10u³ - 15u⁴ + 6u⁵ on [0, 1] (clipped outside) and its first two derivatives in u."""
+    u = np.clip(u, 0.0, 1.0)
+    return u**3 * (10 - 15 * u + 6 * u * u), 30 * u * u * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
+
+
+@dataclass(frozen=True)
+class GaitConfig:
+    """Sizes (m), timing and the plan of a walk (see the module docstring)."""
+
+    step_length_m: float = 0.35
+    swing_height_m: float = 0.10
+    foot_separation_m: float = 0.27
+    step_period_s: float = 23.0
+    double_support_fraction: float = 1.0 / 3.0
+    lift_fraction: float = 0.25
+    lower_fraction: float = 0.25
+    steps: int = 10
+    first_support: str = "left"
+    com_height_m: float = 0.80  # above the ground
+    com_offset_x_m: float = 0.0  # COM target ahead of the sole centre
+    ankle_height_m: float = 0.081119
+    sole_offset_x_m: float = 0.048
+    arm_swing_gain: float = 0.5
+    hand_offset_x_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.first_support not in SIDES:
+            raise TrajectoryError("first_support must be left or right", got=self.first_support)
+        if not 0.0 < self.double_support_fraction < 1.0:
+            raise TrajectoryError("double_support_fraction must be in (0, 1)", got=self.double_support_fraction)
+        if self.lift_fraction <= 0 or self.lower_fraction <= 0 or self.lift_fraction + self.lower_fraction >= 1.0:
+            raise TrajectoryError("lift and lower fractions must be > 0 and leave time to move",
+                                  lift=self.lift_fraction, lower=self.lower_fraction)
+        if self.step_period_s <= 0 or self.steps < 0:
+            raise TrajectoryError("step period must be > 0 and steps >= 0", period=self.step_period_s, steps=self.steps)
+
+    @property
+    def omega_rad_s(self) -> float:
+        """Oscillator frequency: one cycle = two steps."""
+        return math.pi / self.step_period_s
+
+    @property
+    def speed_m_s(self) -> float:
+        return self.step_length_m / self.step_period_s
+
+    @property
+    def duration_s(self) -> float:
+        """Planned walking time: ``steps`` steps from the start's mid double support to the last one."""
+        return self.steps * self.step_period_s
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def shape_dict(self) -> dict[str, Any]:
+        """What the curves depend on (not the step count or the arm swing): a curve's identity, the DNN cache key."""
+        return {k: (float(v) if isinstance(v, int | float) else v) for k, v in asdict(self).items()
+                if k not in ("steps", "arm_swing_gain", "hand_offset_x_m")}
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> GaitConfig:
+        known = set(cls.__dataclass_fields__)
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise TrajectoryError("unknown gait parameter", unknown=unknown, known=sorted(known))
+        return cls(**{k: (int(v) if k == "steps" else v) for k, v in values.items()})
+
+
+@dataclass(frozen=True)
+class Footstep:
+    index: int
+    side: str
+    position: np.ndarray  # foot link frame (ankle), world
+    sole_centre: np.ndarray
+
+
+class Gait:
+    """The designed walk: world-frame curves at any gait phase Θ >= 0, the footsteps, and the
+    moving-frame periodic curves the DNN learns."""
+
+    def __init__(self, config: GaitConfig) -> None:
+        self.config = config
+        c = config
+        self.half_ds = 0.5 * math.pi * c.double_support_fraction
+        single = math.pi - 2 * self.half_ds
+        self.lift_end = self.half_ds + c.lift_fraction * single
+        self.lower_start = math.pi - self.half_ds - c.lower_fraction * single
+        self.touchdown_phase = math.pi - self.half_ds  # within a step
+
+    # -- the plan -------------------------------------------------------------------------------
+    def support_side(self, step: int) -> str:
+        c = self.config
+        return c.first_support if step % 2 == 0 else other(c.first_support)
+
+    def footstep_side(self, index: int) -> str:
+        return self.config.first_support if index % 2 == 1 else other(self.config.first_support)
+
+    def footstep(self, index: int) -> Footstep:
+        c = self.config
+        side = self.footstep_side(index)
+        y = 0.5 * c.foot_separation_m * (1 if side == "left" else -1)
+        sole = np.array([(index - 0.5) * c.step_length_m, y, 0.0])
+        ankle = sole + np.array([-c.sole_offset_x_m, 0.0, c.ankle_height_m])
+        return Footstep(index, side, ankle, sole)
+
+    def footsteps(self) -> list[Footstep]:
+        """Every planned footstep: the two of the start stance, then one per step."""
+        return [self.footstep(j) for j in range(self.config.steps + 2)]
+
+    def support_footstep(self, step: int) -> Footstep:
+        """The support foot's footstep during step ``step`` (it landed as footstep step + 1)."""
+        return self.footstep(step + 1)
+
+    # -- world-frame curves ------------------------------------------------------------------------
+    def _foot_world(self, side: str, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(value, d/dΘ, d²/dΘ²), each (N, 3), of a foot link frame."""
+        c = self.config
+        n = np.floor(theta / math.pi).astype(int)
+        phi = theta - n * math.pi
+        # the foot's last footstep before step n ends: it swings in step n when it is not the support
+        swinging = np.array([self.support_side(k) != side for k in n])
+        support_index = n + 1  # footstep of the support foot in step n
+        start_index = np.where(swinging, support_index - 1, support_index)  # where this foot stands at the step's start
+        value, d1, d2 = (np.zeros((theta.size, 3)) for _ in range(3))
+        x_start = (start_index - 0.5) * c.step_length_m - c.sole_offset_x_m
+        value[:, 0] = x_start
+        value[:, 1] = 0.5 * c.foot_separation_m * (1 if side == "left" else -1)
+        value[:, 2] = c.ankle_height_m
+        # move: x from its footstep to two steps ahead
+        span = self.lower_start - self.lift_end
+        s, s1, s2 = smoothstep5((phi - self.lift_end) / span)
+        dx = 2 * c.step_length_m
+        value[:, 0] += np.where(swinging, dx * s, 0.0)
+        d1[:, 0] = np.where(swinging, dx * s1 / span, 0.0)
+        d2[:, 0] = np.where(swinging, dx * s2 / span**2, 0.0)
+        # lift, then lower
+        up = self.lift_end - self.half_ds
+        down = self.touchdown_phase - self.lower_start
+        a, a1, a2 = smoothstep5((phi - self.half_ds) / up)
+        b, b1, b2 = smoothstep5((phi - self.lower_start) / down)
+        h = c.swing_height_m
+        value[:, 2] += np.where(swinging, h * (a - b), 0.0)
+        d1[:, 2] = np.where(swinging, h * (a1 / up - b1 / down), 0.0)
+        d2[:, 2] = np.where(swinging, h * (a2 / up**2 - b2 / down**2), 0.0)
+        return value, d1, d2
+
+    def _com_world(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        c = self.config
+        n = np.floor(theta / math.pi).astype(int)
+        phi = theta - n * math.pi
+        y_sup = np.array([0.5 * c.foot_separation_m * (1 if self.support_side(k) == "left" else -1) for k in n])
+        x_mid = n * c.step_length_m + c.com_offset_x_m  # centre between the feet at the step's start
+        half = 0.5 * c.step_length_m
+        hd = self.half_ds
+        a, a1, a2 = smoothstep5(phi / hd)  # the end of the double support: onto the support foot
+        b, b1, b2 = smoothstep5((phi - self.touchdown_phase) / hd)  # after touchdown: towards the landed foot
+        value, d1, d2 = (np.zeros((theta.size, 3)) for _ in range(3))
+        value[:, 0] = x_mid + half * (a + b)
+        d1[:, 0] = half * (a1 + b1) / hd
+        d2[:, 0] = half * (a2 + b2) / hd**2
+        value[:, 1] = y_sup * (a - b)
+        d1[:, 1] = y_sup * (a1 - b1) / hd
+        d2[:, 1] = y_sup * (a2 - b2) / hd**2
+        value[:, 2] = c.com_height_m
+        return value, d1, d2
+
+    def world(self, name: str, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World-frame curve ``name`` (left_foot, right_foot, com) at phases Θ >= 0: (value, d/dΘ, d²/dΘ²);
+        (3,) each for a scalar Θ, (N, 3) for an array."""
+        scalar = np.ndim(theta) == 0
+        th = np.atleast_1d(np.asarray(theta, dtype=float))
+        if name == "com":
+            out = self._com_world(th)
+        elif name in ("left_foot", "right_foot"):
+            out = self._foot_world(name.split("_")[0], th)
+        else:
+            raise TrajectoryError("unknown gait curve", name=name, known=GAIT_CURVES)
+        return tuple(o[0] for o in out) if scalar else out
+
+    # -- the moving frame ---------------------------------------------------------------------------
+    def drift(self, theta) -> np.ndarray:
+        """x advance of the moving frame at Θ: s Θ / π (m)."""
+        return self.config.step_length_m * np.asarray(theta, dtype=float) / math.pi
+
+    def moving(self, name: str, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The periodic curve the DNN learns (Θ taken modulo 2π): world minus the frame's advance."""
+        th = np.mod(np.asarray(theta, dtype=float), TWO_PI)
+        value, d1, d2 = self.world(name, th)
+        value = np.array(value, dtype=float)
+        d1 = np.array(d1, dtype=float)
+        value[..., 0] -= self.drift(th)
+        d1[..., 0] -= self.config.step_length_m / math.pi
+        return value, d1, d2
+
+    def world_from_moving(self, value: np.ndarray, rate_per_s: np.ndarray, theta_unwrapped: float
+                          ) -> tuple[np.ndarray, np.ndarray]:
+        """A learned moving-frame point (and its rate d/dt) back in the world at the unwrapped phase."""
+        value = np.array(value, dtype=float)
+        rate = np.array(rate_per_s, dtype=float)
+        value[0] += float(self.drift(theta_unwrapped))
+        rate[0] += self.config.speed_m_s
+        return value, rate
+
+    def hands_x(self, com_x: np.ndarray, left_x: np.ndarray, right_x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Gait 2: (left hand x, right hand x) from the COM and feet x (values, rates or accelerations:
+        the map is linear; pass ``hand_offset_x_m`` only with values)."""
+        swing = 0.5 * self.config.arm_swing_gain * (np.asarray(right_x) - np.asarray(left_x))
+        return np.asarray(com_x) + swing, np.asarray(com_x) - swing
+
+
+@dataclass(frozen=True)
+class GaitCurve(Curve):
+    """One gait curve in the moving frame, as a :class:`~nd_trajectory.curves.Curve` (periodic in θ)."""
+
+    config: GaitConfig
+    name: str
+    phase_offset_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.name not in GAIT_CURVES:
+            raise TrajectoryError("unknown gait curve", name=self.name, known=GAIT_CURVES)
+        object.__setattr__(self, "_gait", Gait(self.config))
+
+    @property
+    def gait(self) -> Gait:
+        return self._gait  # type: ignore[attr-defined]
+
+    @property
+    def dimension(self) -> int:
+        return 3
+
+    def _evaluate(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.gait.moving(self.name, theta)
+
+
+# -- the switching logic ---------------------------------------------------------------------------------
+@dataclass
+class SupportState:
+    step: int = 0  # current step (0 .. steps); == steps: the walk is over
+    support: str = "left"
+    waiting_since_s: float | None = None  # gait reached touchdown, swing foot not down yet
+    switches: list[dict[str, Any]] = field(default_factory=list)
+    forced_switches: int = 0
+    waited_s: float = 0.0
+
+
+class SupportStateMachine:
+    """Decides, once per tick, whether the gait clock may advance and when the support foot switches.
+
+    ``decide(t_s, theta, contacts)`` with the gait phase Θ the DNN has reached (unwrapped) and the
+    latest contact state {side: in contact} (None: no contact information, the planned phase alone
+    decides). Returns ``advance`` (may the gait clock run this tick) and ``switched`` (the support
+    foot changed at this tick). The walk ends at Θ = steps π (mid double support after the last
+    touchdown): from then on ``advance`` is False.
+    """
+
+    def __init__(self, gait: Gait, touchdown_timeout_s: float = 1.0, confirm: bool = True) -> None:
+        self.gait = gait
+        self.timeout_s = float(touchdown_timeout_s)
+        self.confirm = confirm
+        self.state = SupportState(support=gait.config.first_support)
+
+    @property
+    def support(self) -> str:
+        return self.state.support
+
+    @property
+    def swing(self) -> str:
+        return other(self.state.support)
+
+    @property
+    def done(self) -> bool:
+        return self.state.step >= self.gait.config.steps
+
+    def touchdown_theta(self, step: int) -> float:
+        return step * math.pi + self.gait.touchdown_phase
+
+    @property
+    def end_theta(self) -> float:
+        return self.gait.config.steps * math.pi
+
+    def decide(self, t_s: float, theta: float, contacts: Mapping[str, bool] | None) -> tuple[bool, bool]:
+        s = self.state
+        if theta >= self.end_theta - 1e-12:
+            return False, False
+        if s.step >= self.gait.config.steps or theta < self.touchdown_theta(s.step) - 1e-12:
+            return True, False
+        # the planned touchdown has been reached: switch when the swing foot is down
+        down = (not self.confirm) or contacts is None or bool(contacts.get(self.swing, False))
+        if not down:
+            if s.waiting_since_s is None:
+                s.waiting_since_s = t_s
+            if t_s - s.waiting_since_s < self.timeout_s:
+                return False, False
+            s.forced_switches += 1
+        waited = 0.0 if s.waiting_since_s is None else t_s - s.waiting_since_s
+        s.waited_s += waited
+        s.switches.append({"t_s": t_s, "step": s.step, "from": s.support, "to": self.swing, "waited_s": waited,
+                           "confirmed": down})
+        s.support = self.swing
+        s.step += 1
+        s.waiting_since_s = None
+        return True, True
+
+    def snapshot(self) -> SupportState:
+        return replace(self.state, switches=list(self.state.switches))

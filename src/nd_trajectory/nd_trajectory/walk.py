@@ -1,0 +1,135 @@
+"""The walking reference (ROS-free): the DNN's moving-frame gait curves -> the humanoid tasks in the
+current support foot's frame, with the support-foot switching of :class:`~nd_trajectory.gait.SupportStateMachine`.
+
+Per tick the trajectory node asks :meth:`Walk.decide` whether the gait clock may run (it waits at a
+planned touchdown until the contact confirms it, and stops after the last step), steps the DNN if so,
+and publishes :meth:`Walk.samples`:
+
+- ``com``: the learned COM, back in the world (:meth:`Gait.world_from_moving`), minus the planned
+  position of the support foot's link frame (feet flat and aligned with the world, so the support
+  frame is a translation of the world);
+- ``torso``: upright (rpy 0);
+- ``swing_foot``: the learned curve of the foot that is not the support, in the same frame, flat;
+- gait 2 (``arm_swing``): ``left_hand`` / ``right_hand`` x from the learned COM and feet x
+  (:meth:`Gait.hands_x`).
+
+The rates are the learned ones plus the moving frame's speed; accelerations are the learned ones.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from nd_common.records import TaskSample
+from nd_trajectory.dnn import DnnOutput
+from nd_trajectory.gait import Gait, GaitConfig, SupportStateMachine, other
+
+LABEL_TASKS = ("com", "swing_foot")
+
+
+class Walk:
+    def __init__(self, config: GaitConfig, frames: Mapping[str, str], arm_swing: bool = False,
+                 confirm_contacts: bool = True, touchdown_timeout_s: float = 1.0) -> None:
+        self.gait = Gait(config)
+        self.frames = dict(frames)
+        self.arm_swing = arm_swing
+        self.machine = SupportStateMachine(self.gait, touchdown_timeout_s, confirm_contacts)
+        self.theta = 0.0  # unwrapped gait phase
+        self._last_phase: float | None = None
+        self.last_output: DnnOutput | None = None
+
+    # -- the clock ----------------------------------------------------------------------------------
+    @property
+    def support(self) -> str:
+        return self.machine.support
+
+    @property
+    def support_frame(self) -> str:
+        return self.frames[self.machine.support]
+
+    def start(self, output: DnnOutput) -> None:
+        self._last_phase = output.phase_rad
+        self.theta = output.phase_rad if output.phase_rad < math.pi else output.phase_rad - 2 * math.pi
+        self.theta = max(self.theta, 0.0)
+        self.last_output = output
+
+    def decide(self, t_s: float, contacts: Mapping[str, bool] | None) -> tuple[bool, bool]:
+        return self.machine.decide(t_s, self.theta, contacts)
+
+    def advanced(self, output: DnnOutput) -> DnnOutput:
+        """Track the unwrapped phase of a new DNN output."""
+        if self._last_phase is not None:
+            delta = (output.phase_rad - self._last_phase + math.pi) % (2 * math.pi) - math.pi
+            self.theta += delta
+        self._last_phase = output.phase_rad
+        self.last_output = output
+        return output
+
+    # -- the tasks ----------------------------------------------------------------------------------
+    def _world(self, output: DnnOutput, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        value, rate, acc = output.tasks[name]
+        held = not np.any(rate) and not np.any(acc)  # held still: no frame motion either
+        position, velocity = self.gait.world_from_moving(value, rate, self.theta)
+        if held:
+            velocity = np.zeros(3)
+        return position, velocity, np.asarray(acc, dtype=float)
+
+    def support_origin(self) -> np.ndarray:
+        step = min(self.machine.state.step, self.gait.config.steps)
+        return self.gait.support_footstep(step).position
+
+    def samples(self, output: DnnOutput) -> dict[str, TaskSample]:
+        origin = self.support_origin()
+        com = self._world(output, "com")
+        swing = self._world(output, f"{other(self.support)}_foot")
+        tasks = {
+            "com": TaskSample("com", com[0] - origin, linear_velocity=com[1], linear_acceleration=com[2]),
+            "torso": TaskSample("torso"),
+            "swing_foot": TaskSample("swing_foot", swing[0] - origin, linear_velocity=swing[1],
+                                     linear_acceleration=swing[2]),
+        }
+        if self.arm_swing:
+            left = self._world(output, "left_foot")
+            right = self._world(output, "right_foot")
+            offset = self.gait.config.hand_offset_x_m
+            values = [self.gait.hands_x(com[i][0], left[i][0], right[i][0]) for i in range(3)]
+            for j, side in enumerate(("left", "right")):
+                x, xd, xdd = values[0][j] + offset - origin[0], values[1][j], values[2][j]
+                tasks[f"{side}_hand"] = TaskSample(f"{side}_hand", [float(x), 0.0, 0.0], linear_velocity=[float(xd), 0, 0],
+                                                   linear_acceleration=[float(xdd), 0, 0])
+        return tasks
+
+    def desired(self) -> dict[str, np.ndarray]:
+        """The designed curves at the current phase, in the support frame (for learned-vs-desired)."""
+        origin = self.support_origin()
+        theta = self.theta
+        com = np.asarray(self.gait.world("com", theta)[0]) - origin
+        swing = np.asarray(self.gait.world(f"{other(self.support)}_foot", theta)[0]) - origin
+        out = {"com": com, "swing_foot": swing}
+        if self.arm_swing:
+            left = self.gait.world("left_foot", theta)[0][0]
+            right = self.gait.world("right_foot", theta)[0][0]
+            lx, rx = self.gait.hands_x(com[0] + origin[0], left, right)
+            out["left_hand"] = np.array([lx + self.gait.config.hand_offset_x_m - origin[0]])
+            out["right_hand"] = np.array([rx + self.gait.config.hand_offset_x_m - origin[0]])
+        return out
+
+    def diagnostics(self, output: DnnOutput) -> list[tuple[str, float]]:
+        state = self.machine.state
+        items = [("walk.theta", self.theta), ("walk.step", float(state.step)),
+                 ("walk.support", 0.0 if self.support == "left" else 1.0),
+                 ("walk.waiting", 0.0 if state.waiting_since_s is None else 1.0)]
+        for task, value in self.desired().items():
+            coords = ("x",) if task.endswith("hand") else ("x", "y", "z")
+            items += [(f"desired.{task}.{c}", float(v)) for c, v in zip(coords, value, strict=False)]
+        return items
+
+    def statistics(self) -> dict[str, Any]:
+        state = self.machine.state
+        return {"steps_planned": self.gait.config.steps, "steps_switched": state.step, "switches": state.switches,
+                "forced_switches": state.forced_switches, "touchdown_wait_s": state.waited_s,
+                "final_theta": self.theta, "gait": self.gait.config.to_dict()}

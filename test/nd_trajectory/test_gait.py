@@ -1,0 +1,148 @@
+"""The gait of thesis 8.5.2 (nd_trajectory.gait / walk): curves, footsteps, the moving frame, and the
+support-foot state machine (ROS-free)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from nd_trajectory.curves import curve_from_dict, curve_to_dict
+from nd_trajectory.dnn import DnnOutput
+from nd_trajectory.gait import Gait, GaitConfig, GaitCurve, SupportStateMachine
+from nd_trajectory.spec import DnnSpec
+from nd_trajectory.walk import Walk
+
+CONFIG = GaitConfig(step_period_s=6.0, steps=4)
+
+
+def test_footsteps_alternate_one_step_apart():
+    gait = Gait(CONFIG)
+    steps = gait.footsteps()
+    assert [s.side for s in steps[:4]] == ["right", "left", "right", "left"]
+    assert np.allclose([s.sole_centre[0] for s in steps], (np.arange(len(steps)) - 0.5) * 0.35)
+    assert all(abs(abs(s.sole_centre[1]) - 0.135) < 1e-12 for s in steps)
+    assert len(steps) == CONFIG.steps + 2
+
+
+@pytest.mark.parametrize("name", ["left_foot", "right_foot", "com"])
+def test_moving_frame_curves_are_periodic_and_smooth(name):
+    gait = Gait(CONFIG)
+    theta = np.linspace(0.0, 2 * math.pi, 4001)
+    value, d1, d2 = gait.moving(name, theta)
+    assert np.allclose(value[0], value[-1], atol=1e-12) and np.allclose(d1[0], d1[-1], atol=1e-9)
+    h = 1e-6
+    inner = theta[1:-1]
+    ahead, behind = gait.moving(name, inner + h)[0], gait.moving(name, inner - h)[0]
+    assert np.max(np.abs((ahead - behind) / (2 * h) - d1[1:-1])) < 1e-6
+    step = np.max(np.abs(np.diff(value, axis=0)))
+    assert step < 5e-3  # continuous: no jumps between neighbouring samples
+
+
+def test_statically_stable_design():
+    """In single support the COM is over the support sole centre and the swing foot is lifted first, then
+    moved, then lowered; the COM moves only in double support."""
+    gait = Gait(CONFIG)
+    for step in range(3):
+        sole = gait.support_footstep(step).sole_centre
+        ss = np.linspace(step * math.pi + gait.half_ds, step * math.pi + gait.touchdown_phase, 200)
+        com = gait.world("com", ss)[0]
+        assert np.allclose(com[:, :2], sole[:2], atol=1e-12)
+        swing = "right_foot" if gait.support_side(step) == "left" else "left_foot"
+        foot, rate, _ = gait.world(swing, ss)
+        moving_x = np.abs(rate[:, 0]) > 1e-9
+        lifted = foot[:, 2] > CONFIG.ankle_height_m + CONFIG.swing_height_m - 1e-9
+        assert np.all(lifted[moving_x])  # x moves only at full height
+    start = gait.world("com", 0.0)[0]
+    assert np.allclose(start[:2], [0.0, 0.0])
+    after = gait.world("com", gait.half_ds)[0]
+    assert np.allclose(after[:2], [0.175, 0.135])  # the first shift: half a step forward, half the separation
+
+
+def test_world_from_moving_restores_the_walk():
+    gait = Gait(CONFIG)
+    for theta in (0.3, 2.0, 5.5, 9.0):
+        moving, rate, _ = gait.moving("left_foot", theta)
+        world, world_rate = gait.world_from_moving(moving, rate * CONFIG.omega_rad_s, theta)
+        expected, expected_rate, _ = gait.world("left_foot", theta)
+        assert np.allclose(world, expected) and np.allclose(world_rate, expected_rate * CONFIG.omega_rad_s)
+
+
+def test_gait_curve_round_trips_and_ignores_the_step_count():
+    curve = GaitCurve(CONFIG, "com")
+    back = curve_from_dict(curve_to_dict(curve))
+    assert np.allclose(back.value(1.0), curve.value(1.0))
+    other = GaitCurve(GaitConfig(step_period_s=6.0, steps=9), "com")
+    assert curve_to_dict(other) == curve_to_dict(curve)
+
+
+def test_spec_derives_the_oscillator_frequency_from_the_pace():
+    params = {"tasks": ["com"], "task.com.curve": "gait", "task.com.gait_curve": "com", "gait.step_period_s": 8.0,
+              "feedback.enabled": False}
+    spec = DnnSpec.from_mapping(params)
+    assert spec.oscillator.omega_rad_s == pytest.approx(math.pi / 8.0)
+    assert spec.gait is not None and spec.gait.step_period_s == 8.0
+
+
+# -- the switching logic ---------------------------------------------------------------------------------
+def test_switch_waits_for_the_touchdown_contact():
+    gait = Gait(CONFIG)
+    machine = SupportStateMachine(gait, touchdown_timeout_s=1.0)
+    td = machine.touchdown_theta(0)
+    assert machine.decide(0.0, td - 0.01, {"left": True, "right": False}) == (True, False)
+    # planned touchdown reached, the right foot still in the air: the gait clock waits
+    assert machine.decide(1.0, td, {"left": True, "right": False}) == (False, False)
+    assert machine.decide(1.5, td, {"left": True, "right": False}) == (False, False)
+    assert machine.decide(1.6, td, {"left": True, "right": True}) == (True, True)
+    assert machine.support == "right" and machine.state.step == 1
+    assert machine.state.switches[0]["waited_s"] == pytest.approx(0.6)
+    assert machine.state.forced_switches == 0
+
+
+def test_early_contact_does_not_switch_and_timeout_forces():
+    gait = Gait(CONFIG)
+    machine = SupportStateMachine(gait, touchdown_timeout_s=0.5)
+    td = machine.touchdown_theta(0)
+    assert machine.decide(0.0, td - 0.1, {"left": True, "right": True}) == (True, False)  # early: the plan decides
+    assert machine.decide(1.0, td, {"left": True, "right": False}) == (False, False)
+    assert machine.decide(1.6, td, {"left": True, "right": False}) == (True, True)
+    assert machine.state.forced_switches == 1
+
+
+def test_walk_ends_after_the_last_step():
+    gait = Gait(GaitConfig(step_period_s=6.0, steps=2))
+    machine = SupportStateMachine(gait)
+    sides = []
+    for k in range(2):
+        _, switched = machine.decide(float(k), machine.touchdown_theta(k), {"left": True, "right": True})
+        assert switched
+        sides.append(machine.support)
+    assert sides == ["right", "left"]
+    assert machine.decide(9.0, machine.end_theta, {"left": True, "right": True}) == (False, False)
+
+
+def _output(theta: float, gait: Gait) -> DnnOutput:
+    tasks = {name: tuple(np.asarray(v, dtype=float) * (gait.config.omega_rad_s ** i)
+                         for i, v in enumerate(gait.moving(name, theta))) for name in ("left_foot", "right_foot", "com")}
+    return DnnOutput(0.0, tasks, np.zeros(3), 0.0, 0.0, theta % (2 * math.pi))
+
+
+def test_walk_expresses_the_tasks_in_the_support_frame_and_jumps_at_the_switch():
+    """Replay of a switch: before it the swing foot (right) lands one step ahead of the left; after it the
+    frame is the right foot and the swing foot (left) is one step behind."""
+    config = GaitConfig(step_period_s=6.0, steps=4)
+    gait = Gait(config)
+    walk = Walk(config, {"left": "l_foot", "right": "r_foot"}, arm_swing=True)
+    walk.start(_output(0.0, gait))
+    td = walk.machine.touchdown_theta(0)
+    walk.theta = td
+    before = walk.samples(_output(td, gait))
+    assert walk.support_frame == "l_foot"
+    assert np.allclose(before["swing_foot"].position, [0.35, -0.27, 0.0], atol=1e-9)
+    advance, switched = walk.decide(1.0, {"left": True, "right": True})
+    assert advance and switched and walk.support_frame == "r_foot"
+    after = walk.samples(_output(td, gait))
+    assert np.allclose(after["swing_foot"].position, [-0.35, 0.27, 0.0], atol=1e-9)
+    assert np.allclose(after["com"].position[:2], before["com"].position[:2] - [0.35, -0.27], atol=1e-9)
+    assert set(after) == {"com", "torso", "swing_foot", "left_hand", "right_hand"}
+    # the hand opposite the swing foot (the left one, the right foot having swung) is ahead
+    assert after["left_hand"].position[0] > after["right_hand"].position[0]
