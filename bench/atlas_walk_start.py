@@ -20,14 +20,14 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).parent))
-import atlas_prototype as ap  # noqa: E402
+import atlas_prototype as ap
 
-from nd_common.records import TaskSample  # noqa: E402
-from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia  # noqa: E402
-from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture  # noqa: E402
-from nd_ik.robot_model import RobotModel  # noqa: E402
-from nd_sim_bridge.robots.atlas import ATLAS_URDF  # noqa: E402
-from nd_trajectory.gait import Gait, GaitConfig  # noqa: E402
+from nd_common.records import TaskSample
+from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
+from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture
+from nd_ik.robot_model import RobotModel
+from nd_sim_bridge.robots.atlas import ATLAS_URDF
+from nd_trajectory.gait import Gait, GaitConfig
 
 
 def main() -> None:

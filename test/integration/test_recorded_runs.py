@@ -10,9 +10,11 @@ import pytest
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
-def recorded_run(tmp_path, scenario: str, duration: str, *extra: str) -> tuple[dict, object]:
+def recorded_run(tmp_path, scenario: str, duration: str | None, *extra: str) -> tuple[dict, object]:
+    """``duration`` None: the scenario's own (a walk's follows its pace and step count)."""
     out = tmp_path / scenario
-    result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "run", scenario, "--duration", duration, "-o", str(out),
+    timing = [] if duration is None else ["--duration", duration]
+    result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "run", scenario, *timing, "-o", str(out),
                              "-q", *extra], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     return json.loads((out / "metrics.json").read_text()), out
@@ -91,3 +93,28 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     rendered = metrics["render"]
     assert rendered["filmstrip"] == str(out / "render" / "filmstrip.png") and (out / "render" / "video.mp4").is_file()
     assert rendered["video_frames"] == 19 and len(rendered["filmstrip_times_s"]) >= 4, rendered
+
+
+def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
+    """Issue 11 in the graph: the DNN gait (small, quickly trained networks) at a fast pace, two steps with
+    a support-foot switch at each confirmed touchdown (trajectory node, IK base foot, controller gravity);
+    measured on the simulated robot: two touchdowns that moved each foot about two step lengths, no fall, the
+    stance feet hold, and no spike of |q_d'| at the switches."""
+    metrics, _out = recorded_run(
+        tmp_path, "atlas_walk_gait1", None, "-p", "nd_trajectory.gait.step_period_s:=5.0", "-p", "nd_trajectory.gait.steps:=2",
+        "-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40",
+        "-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
+        "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
+        "-p", "nd_trajectory.hold_until_s:=1.5", "-p", "nd_run.duration_after_walk_s:=1.0",
+        "-p", "nd_control.controller.type:=pd", "--composed")
+    assert metrics["duration_s"] == pytest.approx(1.5 + 2 * 5.0 + 1.0)
+    assert metrics["recording"]["complete"], metrics["recording"]
+    walk = metrics["walk"]
+    assert not walk["fell"], walk["fall"]
+    assert walk["switches"] == 2 and walk["steps_completed"] == 2, walk["touchdowns"]
+    for touchdown in walk["touchdowns"]:
+        assert touchdown["moved_m"] == pytest.approx(0.7, abs=0.1), touchdown
+    assert walk["stance_slip_max_m"] < 0.01, walk["stance_slip_m"]
+    spikes = walk["at_switches"]["joint_reference_speed_step_rad_s"]
+    assert spikes["max_near_switches"] <= 2.0 * spikes["max_elsewhere"], spikes
+    assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < 5e-3

@@ -28,7 +28,7 @@ def test_footsteps_alternate_one_step_apart():
 def test_moving_frame_curves_are_periodic_and_smooth(name):
     gait = Gait(CONFIG)
     theta = np.linspace(0.0, 2 * math.pi, 4001)
-    value, d1, d2 = gait.moving(name, theta)
+    value, d1, _d2 = gait.moving(name, theta)
     assert np.allclose(value[0], value[-1], atol=1e-12) and np.allclose(d1[0], d1[-1], atol=1e-9)
     h = 1e-6
     inner = theta[1:-1]

@@ -496,6 +496,21 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     in_contact = {foot: contacts.position[ic, contacts.names.index(foot)] > 0.5 for foot in feet}
     other = contacts.position[ic, contacts.names.index("other")] > 0.5 if "other" in contacts.names else \
         np.zeros(len(times), dtype=bool)
+    base = data.base_pose
+    start = np.searchsorted(base.t, walk_start_s)
+    result["distance_m"] = _f(base.position[-1, 0] - base.position[min(start, len(base.t) - 1), 0])
+    result["com_distance_m"] = _f(com_world[-1, 0] - com_world[np.argmax(walking), 0]) if walking.any() else None
+    threshold = fall_height_m if fall_height_m is not None else 0.6 * float(base.position[0, 2])
+    low = base.position[:, 2] < threshold
+    fell = np.nonzero(low & (base.t >= walk_start_s))[0]
+    other_t = times[other & walking]
+    first = ([float(base.t[fell[0]])] if len(fell) else []) + ([float(other_t[0])] if len(other_t) else [])
+    result["fall"] = {"base_height_threshold_m": _f(threshold), "base_low": bool(len(fell)),
+                      "other_link_contact": bool(len(other_t)), "first_s": _f(min(first)) if first else None}
+    result["fell"] = bool(len(fell) or len(other_t))
+    fall_s = result["fall"]["first_s"]
+    if fall_s is not None:
+        walking &= times < fall_s  # steps, slip and errors up to the fall
     # steps
     touchdowns, per_foot = [], {}
     for foot in feet:
@@ -521,18 +536,6 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     result["steps_completed"] = len(touchdowns)
     result["touchdowns"] = touchdowns
     result["feet"] = per_foot
-    base = data.base_pose
-    start = np.searchsorted(base.t, walk_start_s)
-    result["distance_m"] = _f(base.position[-1, 0] - base.position[min(start, len(base.t) - 1), 0])
-    result["com_distance_m"] = _f(com_world[-1, 0] - com_world[np.argmax(walking), 0]) if walking.any() else None
-    threshold = fall_height_m if fall_height_m is not None else 0.6 * float(base.position[0, 2])
-    low = base.position[:, 2] < threshold
-    fell = np.nonzero(low & (base.t >= walk_start_s))[0]
-    other_t = times[other & walking]
-    first = ([float(base.t[fell[0]])] if len(fell) else []) + ([float(other_t[0])] if len(other_t) else [])
-    result["fall"] = {"base_height_threshold_m": _f(threshold), "base_low": bool(len(fell)),
-                      "other_link_contact": bool(len(other_t)), "first_s": _f(min(first)) if first else None}
-    result["fell"] = bool(len(fell) or len(other_t))
     # stance slip: each contact interval, the foot's horizontal drift from where it was 50 ms after touchdown
     slips = []
     for foot in feet:
@@ -550,7 +553,7 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     if desired is not None and actual is not None:
         ia, ib = match_times(desired.t, actual.t)
         t = desired.t[ia]
-        keep = t >= walk_start_s
+        keep = (t >= walk_start_s) & (t < (fall_s if fall_s is not None else np.inf))
         jc = np.clip(np.searchsorted(contacts.t, t), 0, len(contacts.t) - 1)
         both = np.all([contacts.position[jc, contacts.names.index(f)] > 0.5 for f in feet], axis=0)
         phases = {"single_support": keep & ~both, "double_support": keep & both, "all": keep}
@@ -575,7 +578,7 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
         result["errors"] = errors
     # the switches: no spike in |q_d'| or cond(J)
     switch_times = [t for (t, a), (_, b) in itertools.pairwise(data.support_foot) if a != b]
-    switch_times = [t for t, _ in data.support_foot[1:]] if not switch_times else switch_times
+    switch_times = switch_times if switch_times else [t for t, _ in data.support_foot[1:]]
     result["switches"] = len(switch_times)
     spikes: dict[str, Any] = {}
     reference = data.joint_reference

@@ -34,6 +34,7 @@ RUN_SECTION = "nd_run"
 
 RUN_PARAMS = (
     Param("description", "", "what the scenario shows"),
+    Param("extends", "", "another scenario whose sections this one starts from (its keys override them)"),
     Param("nodes", ["nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"], "graph nodes to start, in order"),
     Param("duration_s", 10.0, "simulated duration of the run", minimum=0.0),
     Param("duration_after_walk_s", -1.0, "walking scenarios: if >= 0, the duration is nd_trajectory's hold_until_s + "
@@ -165,7 +166,7 @@ class Scenario:
         return document
 
 
-def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
+def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> Scenario:
     path = find_scenario(name)
     try:
         document = read_yaml(path.read_text()) or {}
@@ -178,6 +179,12 @@ def load_scenario(name: str, overrides: Sequence[str] = ()) -> Scenario:
         if not isinstance(body, dict) or set(body) != {"ros__parameters"} or not isinstance(body["ros__parameters"], dict):
             raise ConfigError(str(node), "each section must be `<node>: {ros__parameters: {...}}`", path=str(path))
         sections[node] = flatten(body["ros__parameters"])
+    base = sections.get(RUN_SECTION, {}).pop("extends", "")
+    if base:
+        if _depth >= 4:
+            raise ConfigError(f"{RUN_SECTION}.extends", "scenarios extend each other too deeply", path=str(path))
+        parent = load_scenario(base, (), _depth + 1).sections
+        sections = {node: {**parent.get(node, {}), **sections.get(node, {})} for node in parent.keys() | sections.keys()}
     for text in overrides:
         node, param, value = parse_override(text)
         spec = node_schema(node).lookup(param) if node == RUN_SECTION or node in NODE_MODULES else None

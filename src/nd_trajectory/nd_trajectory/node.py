@@ -31,10 +31,10 @@ from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.records import TaskReference, ViaPoint
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_trajectory.dnn import DnnOutput
-from nd_trajectory.walk import Walk
 from nd_trajectory.sources import AnalyticSource, DnnSource, ReferenceSource
 from nd_trajectory.spec import SPEC_PARAMS, DnnSpec
 from nd_trajectory.task_pose import COORDINATES, pose_sample
+from nd_trajectory.walk import Walk
 
 PARAMS = (
     Param("source", "dnn", "dnn: the trained network; analytic: the curves themselves at phase omega t",
@@ -211,7 +211,8 @@ class TrajectoryNode(NdNode):
             marker.pose.orientation.w = 1.0
             marker.scale.x, marker.scale.y, marker.scale.z = 0.26, 0.13, 0.005
             left = step.side == "left"
-            marker.color.r, marker.color.g, marker.color.b, marker.color.a = (0.2, 0.4, 1.0, 0.6) if left else (1.0, 0.3, 0.2, 0.6)
+            rgba = (0.2, 0.4, 1.0, 0.6) if left else (1.0, 0.3, 0.2, 0.6)
+            marker.color.r, marker.color.g, marker.color.b, marker.color.a = rgba
             marker.text = step.side
             marker.frame_locked = True
             markers.markers.append(marker)

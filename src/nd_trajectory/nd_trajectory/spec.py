@@ -41,7 +41,8 @@ Keys (``SPEC_PARAMS`` declares them, with defaults, for the node; ``*`` is a tas
 | ``task.*.keyframe_phases_rad`` | — | piecewise: K increasing phases in [0, 2π) (required) |
 | ``task.*.keyframes`` | — | piecewise: K x n values, row-major (required) |
 | ``task.*.gait_curve`` | — | gait: left_foot, right_foot or com (required; thesis 8.5.2, ``nd_trajectory.gait``) |
-| ``gait.*`` | see GaitConfig | the walk every gait curve comes from (step length, height, separation, timing, ...); with gait curves the oscillator runs at π / ``gait.step_period_s`` (two steps per cycle) and ``oscillator.omega_rad_s`` is ignored |
+| ``gait.*`` | see GaitConfig | the walk of every gait curve (sizes, timing); with gait curves the oscillator |
+|  |  | runs at π / ``gait.step_period_s`` (two steps per cycle), ``oscillator.omega_rad_s`` is ignored |
 
 Keys outside these groups are ignored (the node validates its own); a key inside them that
 is unknown, malformed, or not used by the task's curve raises ConfigError naming it.
