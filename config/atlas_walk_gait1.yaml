@@ -26,6 +26,7 @@ nd_sim_bridge:
     robot.initial_joint_names: ['back_bkz', 'back_bky', 'back_bkx', 'l_arm_shy', 'l_arm_shx', 'l_arm_ely', 'l_arm_elx', 'l_arm_wry', 'l_arm_wrx', 'neck_ry', 'r_arm_shy', 'r_arm_shx', 'r_arm_ely', 'r_arm_elx', 'r_arm_wry', 'r_arm_wrx', 'l_leg_hpz', 'l_leg_hpx', 'l_leg_hpy', 'l_leg_kny', 'l_leg_aky', 'l_leg_akx', 'r_leg_hpz', 'r_leg_hpx', 'r_leg_hpy', 'r_leg_kny', 'r_leg_aky', 'r_leg_akx']
     robot.initial_positions: [0.003432, 0.132976, -0.013714, 0.000158, -1.30118, 0.300024, 0.499369, 0.200003, -9.9e-05, -7.8e-05, 0.000151, 1.301285, 0.30003, -0.499339, 0.200003, 0.000103, -0.002595, 0.045029, -0.705157, 1.132062, -0.293792, -0.059145, 0.014087, -0.079484, -0.141161, 1.000877, -0.726313, 0.066479]
     physics.time_step_s: 0.001
+    lockstep.startup_timeout_s: 1800.0 # the first run trains the gait's networks (minutes on 2 cores; cached after)
     world.ground_plane: true
     world.ground_friction: 1.0
     contacts.links: [l_foot, r_foot]
@@ -91,18 +92,19 @@ nd_control:
     robot.urdf: atlas/atlas.urdf
     robot.floating_base: true
     controller.type: nac
-    # legs and back K_p 5000 (walking needs the stiffness: shared/notes/walking.md), the rest 1000; K_d 50;
-    # both capped by each joint's effective inertia at 1 ms (bench/atlas_walk_start.py; ankles, wrists,
-    # elbows, neck get less)
-    pd.kp: [5000.0, 5000.0, 5000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.873, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.877, 1000.0, 5000.0, 5000.0, 5000.0, 5000.0, 2600.0, 1300.0, 5000.0, 5000.0, 5000.0, 5000.0, 2600.0, 1300.0]
-    pd.kd: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.109, 1.28, 4.492, 6.738, 50.0, 50.0, 8.978, 23.113, 1.28, 4.492, 44.879, 50.0, 50.0, 50.0, 5.2, 2.6, 44.879, 50.0, 50.0, 50.0, 5.2, 2.6]
+    # gains of atlas_com: K_p 1000, K_d 50, capped by each joint's effective inertia at 1 ms (K_d dt / I <= 0.5,
+    # K_p <= (0.5/dt)^2 I). Measured at 8 s per step: legs and back at K_p 5000 (K_d 50) walk but rock (COM
+    # +-20 mm at ~1 Hz: the stance ankle's capped K_d leaves the whole body undamped on it); K_d 200 clamps
+    # torques and falls; K_p 1000 walks without a clamp (README)
+    pd.kp: [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.872, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.885, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]
+    pd.kd: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.113, 1.28, 4.492, 6.739, 50.0, 50.0, 8.981, 23.114, 1.28, 4.492, 44.072, 50.0, 50.0, 50.0, 5.766, 2.728, 44.057, 50.0, 50.0, 50.0, 5.765, 2.728]
     pd.gravity_compensation: true
     pd.gravity_model: load_shared
     pd.load_ramp_s: 0.3
     pd.load_follows_contacts: true     # single support: the support foot carries the weight; double: shared
     pd.contact_ramp_s: 0.1
-    nac.kv: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.109, 1.28, 4.492, 6.738, 50.0, 50.0, 8.978, 23.113, 1.28, 4.492, 44.879, 50.0, 50.0, 50.0, 5.2, 2.6, 44.879, 50.0, 50.0, 50.0, 5.2, 2.6]
-    nac.lambda: [100.0, 100.0, 100.0, 20.0, 20.0, 111.402, 43.272, 500.0, 222.605, 148.417, 20.0, 20.0, 111.384, 43.265, 500.0, 222.608, 111.41, 100.0, 100.0, 100.0, 500.0, 500.0, 111.41, 100.0, 100.0, 100.0, 500.0, 500.0]
+    nac.kv: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.113, 1.28, 4.492, 6.739, 50.0, 50.0, 8.981, 23.114, 1.28, 4.492, 44.072, 50.0, 50.0, 50.0, 5.766, 2.728, 44.057, 50.0, 50.0, 50.0, 5.765, 2.728]
+    nac.lambda: [20.0, 20.0, 20.0, 20.0, 20.0, 111.396, 43.266, 499.9, 222.618, 148.39, 20.0, 20.0, 111.346, 43.264, 499.91, 222.618, 22.69, 20.0, 20.0, 20.0, 173.43, 366.569, 22.698, 20.0, 20.0, 20.0, 173.461, 366.569]
     nac.f: 200.0
     nac.g: 50.0
     nac.prior: load_shared

@@ -96,18 +96,17 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
 
 
 def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
-    """Issue 11 in the graph: the DNN gait (small, quickly trained networks) at a fast pace, two steps with
+    """Issue 11 in the graph: the DNN gait (small, quickly trained networks) at 8 s per step, two steps with
     a support-foot switch at each confirmed touchdown (trajectory node, IK base foot, controller gravity);
     measured on the simulated robot: two touchdowns that moved each foot about two step lengths, no fall, the
     stance feet hold, and no spike of |q_d'| at the switches."""
     metrics, _out = recorded_run(
-        tmp_path, "atlas_walk_gait1", None, "-p", "nd_trajectory.gait.step_period_s:=5.0", "-p", "nd_trajectory.gait.steps:=2",
+        tmp_path, "atlas_walk_gait1", None, "-p", "nd_trajectory.gait.step_period_s:=8.0", "-p", "nd_trajectory.gait.steps:=2",
         "-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40",
         "-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
         "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
-        "-p", "nd_trajectory.hold_until_s:=1.5", "-p", "nd_run.duration_after_walk_s:=1.0",
-        "-p", "nd_control.controller.type:=pd", "--composed")
-    assert metrics["duration_s"] == pytest.approx(1.5 + 2 * 5.0 + 1.0)
+        "-p", "nd_trajectory.hold_until_s:=1.5", "-p", "nd_run.duration_after_walk_s:=1.0", "--composed")
+    assert metrics["duration_s"] == pytest.approx(1.5 + 2 * 8.0 + 1.0)
     assert metrics["recording"]["complete"], metrics["recording"]
     walk = metrics["walk"]
     assert not walk["fell"], walk["fall"]

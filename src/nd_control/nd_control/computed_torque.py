@@ -13,14 +13,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from nd_control.controller import ControlError, Controller, DynamicsModel, per_joint
+from nd_control.controller import ControlError, Controller, DynamicsModel, GravityModel, per_joint
 
 
 class ComputedTorqueController(Controller):
     """Feedback linearisation; K_p (1/s^2) and K_d (1/s) per joint."""
 
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, model: DynamicsModel,
-                 kp, kd) -> None:
+                 kp, kd, gravity_model: GravityModel | None = None) -> None:
+        """``gravity_model``: a humanoid on its feet replaces the model's fixed-base g(q) by this one (e.g. the
+        contact-phase load-shared gravity): tau = M a + (C q' + g) - g + g_contact."""
         super().__init__(joint_names, torque_limits_n_m)
         self.kp = per_joint(kp, self.n_joints, "kp")
         self.kd = per_joint(kd, self.n_joints, "kd")
@@ -28,9 +30,18 @@ class ComputedTorqueController(Controller):
             raise ControlError("computed-torque gains: kp must be >= 0 and kd > 0",
                                kp=self.kp.tolist(), kd=self.kd.tolist())
         self.model = model
+        self.gravity_model = gravity_model
+        self.uses_contacts = hasattr(gravity_model, "update_contacts")
+
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
+        if self.uses_contacts:
+            self.gravity_model.update_contacts(t_s, in_contact)
 
     def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
         e, edot = q_d - q, qdot_d - qdot
         self._record_errors(e, edot + (self.kp / self.kd) * e)
         acceleration = qddot_d + self.kd * edot + self.kp * e
-        return self.model.mass_matrix(q) @ acceleration + self.model.bias_forces(q, qdot)
+        tau = self.model.mass_matrix(q) @ acceleration + self.model.bias_forces(q, qdot)
+        if self.gravity_model is not None:
+            tau = tau - self.model.gravity_torques(q) + self.gravity_model.gravity_torques(q)
+        return tau

@@ -67,6 +67,9 @@ CONTROL_PARAMS: tuple[Param, ...] = (
     Param("computed_torque.kp", [100.0], "computed-torque K_p per joint (1/s^2)", check=_non_negative_items),
     Param("computed_torque.kd", [20.0], "computed-torque K_d per joint (1/s)", check=_positive_items),
     Param("computed_torque.model_urdf", "", "URDF of the controller's model; empty: the node's robot model"),
+    Param("computed_torque.gravity_model", "model", "model: the model's own g(q); load_shared: a humanoid's "
+          "contact gravity (as pd.gravity_model, pd.load_* keys) instead of the fixed-base one",
+          choices=("model", "load_shared")),
     Param("computed_torque.model_mass_scale", 1.0, "the controller's model has every link mass and inertia times "
           "this (a deliberately wrong model, e.g. 1.3 for +30 %)", check=_positive),
     Param("nac.kv", [50.0], "K_v per joint (N m s/rad), eq. 7.11", check=_positive_items),
@@ -204,8 +207,11 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
             ordered = JointOrderedModel(model, model.joint_names, joint_names)
         except ControlError as error:
             raise ConfigError("computed_torque.model_urdf", str(error)) from error
+        contact_gravity = None
+        if _value(snapshot, "computed_torque.gravity_model") == "load_shared":
+            contact_gravity = _gravity_model("load_shared", snapshot, robot_model, joint_names)
         return ComputedTorqueController(joint_names, limits, ordered, _gains(snapshot, "computed_torque.kp", n),
-                                        _gains(snapshot, "computed_torque.kd", n))
+                                        _gains(snapshot, "computed_torque.kd", n), contact_gravity)
     if kind == "nac":
         prior_kind = _value(snapshot, "nac.prior")
         prior = None if prior_kind == "none" else _gravity_model(prior_kind, snapshot, robot_model, joint_names)
