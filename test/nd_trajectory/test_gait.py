@@ -146,3 +146,16 @@ def test_walk_expresses_the_tasks_in_the_support_frame_and_jumps_at_the_switch()
     assert set(after) == {"com", "torso", "swing_foot", "left_hand", "right_hand"}
     # the hand opposite the swing foot (the left one, the right foot having swung) is ahead
     assert after["left_hand"].position[0] > after["right_hand"].position[0]
+
+
+def test_a_late_touchdown_reaches_down():
+    config = GaitConfig(step_period_s=6.0, steps=4)
+    gait = Gait(config)
+    walk = Walk(config, {"left": "l_foot", "right": "r_foot"}, reach_down_m_s=0.02, reach_down_max_m=0.01)
+    walk.start(_output(0.0, gait))
+    walk.theta = walk.machine.touchdown_theta(0)
+    assert walk.decide(1.0, {"left": True, "right": False}) == (False, False)
+    assert walk.decide(1.25, {"left": True, "right": False}) == (False, False)
+    assert walk.samples(_output(walk.theta, gait))["swing_foot"].position[2] == pytest.approx(-0.005)
+    walk.decide(1.9, {"left": True, "right": False})
+    assert walk.samples(_output(walk.theta, gait))["swing_foot"].position[2] == pytest.approx(-0.01)

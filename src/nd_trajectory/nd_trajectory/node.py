@@ -53,6 +53,9 @@ PARAMS = (
     Param("walk.confirm_contacts", True, "a switch needs the swing foot's contact on /nd_sim/contacts (the gait waits)"),
     Param("walk.touchdown_timeout_s", 1.0, "longest wait for the touchdown contact; then the switch is forced (counted)",
           minimum=0.0),
+    Param("walk.reach_down_m_s", 0.0, "while waiting for a late touchdown, lower the swing foot's target at this "
+          "speed (0 = hold it at the plan)", minimum=0.0),
+    Param("walk.reach_down_max_m", 0.03, "... at most this far below the plan", minimum=0.0),
     Param("walk.left_foot_frame", "l_foot", "left foot link (support frame, contact name)"),
     Param("walk.right_foot_frame", "r_foot", "right foot link (support frame, contact name)"),
     Param("walk.world_frame", "world", "frame of the planned footstep markers"),
@@ -127,7 +130,8 @@ class TrajectoryNode(NdNode):
             frames = {"left": params["walk.left_foot_frame"], "right": params["walk.right_foot_frame"]}
             self.walk = Walk(self.spec.gait, frames, arm_swing=params["walk.arm_swing"],
                              confirm_contacts=params["walk.confirm_contacts"],
-                             touchdown_timeout_s=params["walk.touchdown_timeout_s"])
+                             touchdown_timeout_s=params["walk.touchdown_timeout_s"],
+                             reach_down_m_s=params["walk.reach_down_m_s"], reach_down_max_m=params["walk.reach_down_max_m"])
             self._contacts: list[tuple[int, dict[str, bool]]] = []
             self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
             self.footsteps_pub = self.counted_publisher(MarkerArray, "/nd_trajectory/footsteps", LATCHED_QOS)

@@ -33,7 +33,8 @@ LABEL_TASKS = ("com", "swing_foot")
 
 class Walk:
     def __init__(self, config: GaitConfig, frames: Mapping[str, str], arm_swing: bool = False,
-                 confirm_contacts: bool = True, touchdown_timeout_s: float = 1.0) -> None:
+                 confirm_contacts: bool = True, touchdown_timeout_s: float = 1.0, reach_down_m_s: float = 0.0,
+                 reach_down_max_m: float = 0.03) -> None:
         self.gait = Gait(config)
         self.frames = dict(frames)
         self.arm_swing = arm_swing
@@ -41,6 +42,9 @@ class Walk:
         self.theta = 0.0  # unwrapped gait phase
         self._last_phase: float | None = None
         self.last_output: DnnOutput | None = None
+        self.reach_down_m_s = float(reach_down_m_s)
+        self.reach_down_max_m = float(reach_down_max_m)
+        self._t_s = 0.0
 
     # -- the clock ----------------------------------------------------------------------------------
     @property
@@ -58,7 +62,17 @@ class Walk:
         self.last_output = output
 
     def decide(self, t_s: float, contacts: Mapping[str, bool] | None) -> tuple[bool, bool]:
+        self._t_s = t_s
         return self.machine.decide(t_s, self.theta, contacts)
+
+    def reach_down(self) -> tuple[float, float]:
+        """While waiting for a late touchdown the swing foot's target keeps going down at ``reach_down_m_s``
+        (at most ``reach_down_max_m`` below the plan): (offset m, its rate m/s)."""
+        since = self.machine.state.waiting_since_s
+        if since is None or self.reach_down_m_s <= 0.0:
+            return 0.0, 0.0
+        depth = self.reach_down_m_s * (self._t_s - since)
+        return (self.reach_down_max_m, 0.0) if depth >= self.reach_down_max_m else (depth, self.reach_down_m_s)
 
     def advanced(self, output: DnnOutput) -> DnnOutput:
         """Track the unwrapped phase of a new DNN output."""
@@ -86,6 +100,9 @@ class Walk:
         origin = self.support_origin()
         com = self._world(output, "com")
         swing = self._world(output, f"{other(self.support)}_foot")
+        depth, rate = self.reach_down()
+        if depth:
+            swing = (swing[0] - [0.0, 0.0, depth], swing[1] - [0.0, 0.0, rate], swing[2])
         tasks = {
             "com": TaskSample("com", com[0] - origin, linear_velocity=com[1], linear_acceleration=com[2]),
             "torso": TaskSample("torso"),
