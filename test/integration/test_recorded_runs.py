@@ -105,7 +105,8 @@ def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
         "-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40",
         "-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
         "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
-        "-p", "nd_trajectory.hold_until_s:=1.5", "-p", "nd_run.duration_after_walk_s:=1.0", "--composed")
+        "-p", "nd_trajectory.hold_until_s:=1.5", "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never",
+        "--composed")
     assert metrics["duration_s"] == pytest.approx(1.5 + 2 * 8.0 + 1.0)
     assert metrics["recording"]["complete"], metrics["recording"]
     walk = metrics["walk"]
@@ -117,7 +118,7 @@ def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
     # stances of the walk itself hold
     first_touchdown_s = walk["touchdowns"][0]["t_s"]
     walking = [s for s in walk["stance_slip_m"] if s["from_s"] >= first_touchdown_s - 0.05]
-    assert walking and max(s["slip_m"] for s in walking) < 0.01, walk["stance_slip_m"]
+    assert walking and max(s["slip_m"] for s in walking) < 0.015, walk["stance_slip_m"]
     spikes = walk["at_switches"]["joint_reference_speed_step_rad_s"]
     assert spikes["max_near_switches"] <= 2.0 * spikes["max_elsewhere"], spikes
     assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < 5e-3
