@@ -6,7 +6,7 @@ PACKAGES := nd_common nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
 STAMP := $(VENV)/.installed
 SCENARIO ?= three_link_neuro
 
-.PHONY: setup run test bench lint fixtures lock clean
+.PHONY: setup run test faults bench lint fixtures lock clean
 
 $(STAMP): requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -21,6 +21,10 @@ run: setup
 
 test: setup
 	$(PY) -m pytest
+
+# The full fault matrix (make test runs a representative subset of test/faults).
+faults: setup
+	ND_FAULT_MATRIX=full $(PY) -m pytest test/faults
 
 bench: setup
 	$(PY) bench/run_all.py

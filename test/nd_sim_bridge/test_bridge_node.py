@@ -102,9 +102,10 @@ def test_bad_commands_are_rejected_counted_and_never_applied(ros, tmp_path):
 
 def test_array_commands_of_the_wrong_length_are_rejected(ros, tmp_path):
     def answer(state, tick):
-        return [Float64MultiArray(data=[1.0, 2.0])] if tick is not None else []
+        return [Float64MultiArray(data=[1.0, 2.0])]  # every state, re-sent ones too: a rejected array is no answer
 
-    code, _, stats = run_bridge(ros, tmp_path, answer, "array", **{"lockstep.max_rejected_commands": 50})
+    code, _, stats = run_bridge(ros, tmp_path, answer, "array", **{"lockstep.max_rejected_commands": 50,
+                                                                    "lockstep.resend_period_s": 0.01})
     assert code != 0  # the run stops after 50 rejected commands
     assert stats["rejected_commands"] == {"wrong_length": 50} and stats["accepted_commands"] == 0
 
@@ -122,8 +123,8 @@ def test_realtime_goes_to_the_safe_state_after_the_command_timeout(ros, tmp_path
     state = {"sent": 0}
 
     def answer(msg, tick):
-        if tick is None or state["sent"] >= 100:
-            return []  # the controller stops answering after 100 commands
+        if tick is None or state["sent"] >= 100 or not ros.node.count_subscribers("/joint_commands"):
+            return []  # the controller answers once the bridge subscribes, and stops after 100 commands
         state["sent"] += 1
         return [command(JOINTS, [0.0, 0.0, 0.0])]
 

@@ -36,3 +36,19 @@ def test_array_commands():
     assert validator.from_array([1.0, 2.0]).reason == "wrong_length"
     assert validator.from_array([1.0, float("nan"), 3.0]).reason == "non_finite"
     assert validator.rejected_total == 2
+
+
+def test_huge_efforts_are_rejected_as_out_of_range():
+    validator = CommandValidator(JOINTS, max_abs_effort=1e4)
+    assert validator.from_array([1.0, 1e300, 3.0]).reason == "out_of_range"
+    assert validator.from_joint_state(JOINTS, [-2e4, 0.0, 0.0]).reason == "out_of_range"
+    assert validator.summary() == "out_of_range 2"
+
+
+def test_commands_stamped_for_another_tick_are_ignored_and_counted():
+    validator = CommandValidator(JOINTS)
+    assert validator.check_stamp(5, 5) is None  # lock-step: only the current tick
+    assert validator.check_stamp(4, 5) == "stale_stamp"
+    assert validator.check_stamp(6, 5) == "future_stamp"
+    assert validator.check_stamp(3, 5, stale_after_ns=2) is None  # realtime: recent enough
+    assert validator.ignored == {"stale_stamp": 1, "future_stamp": 1} and validator.rejected_total == 0

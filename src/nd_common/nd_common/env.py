@@ -74,6 +74,18 @@ class DomainLease:
         self.release()
 
 
+def lease_exactly(domain_id: int, label: str = "", lock_dir: Path | None = None) -> DomainLease | None:
+    """The lease of ``domain_id`` itself (for a domain the user chose), None if another process holds it."""
+    lock_dir = lock_dir or default_lock_dir()
+    if domain_id in held_domains(lock_dir):
+        return None
+    lease = DomainLease(preferred=domain_id, lock_dir=lock_dir, label=label)
+    if lease.domain_id != domain_id:  # taken in between: give the other one back
+        lease.release()
+        return None
+    return lease
+
+
 def default_lock_dir() -> Path:
     return Path(tempfile.gettempdir()) / "nd_ros_domains"
 

@@ -18,12 +18,15 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import String
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
+from nd_common.liveness import Heartbeat
 from nd_common.params import Param, ParamSnapshot, Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
 
@@ -32,8 +35,13 @@ COMMON_PARAMS = (
     Param("mode", "lockstep", "lockstep: answer every stamp of the bridge; realtime: use the latest inputs",
           choices=("lockstep", "realtime")),
     Param("stats_path", "", "if set, a JSON file with message counts and node statistics written at shutdown"),
+    Param("heartbeat_path", "", "if set, a file touched while the node makes progress (its executor runs, it "
+          "computes ticks): a supervisor tells a frozen process from a waiting one by its age"),
+    Param("heartbeat_period_s", 0.2, "touch the heartbeat file at most this often (wall time)", minimum=0.01),
     Param("debug.start_delay_s", 0.0, "test only: wait this long after joining the graph, before creating any "
           "publisher (a node that is slow to start, e.g. while it trains)", minimum=0.0),
+    Param("debug.compute_delay_s", 0.0, "test only: sleep this long in every timed tick (a node slower than the "
+          "control period)", minimum=0.0),
 )
 
 #: Latched std_msgs/String, one writer per node: the node's fully qualified name, published once the
@@ -44,6 +52,10 @@ NODE_READY_TOPIC = "/nd/node_ready"
 
 #: How often a node takes messages whose executor event was missed (s).
 POLL_PERIOD_S = 0.002
+#: At most this many messages per drain: a publisher flooding a topic must not keep the executor in
+#: one callback (its timers, e.g. the heartbeat and the realtime tick, would never run); the poll
+#: timer takes the rest.
+MAX_DRAIN = 64
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -82,6 +94,11 @@ class NdNode(Node):
         self._poll_timer = None
         self.drained_messages = 0  # messages taken by the drain / poll, not by their own executor event
         self._ready_pub: CountedPublisher | None = None
+        self.heartbeat = Heartbeat(self.params["heartbeat_path"], self.params["heartbeat_period_s"])
+        if self.heartbeat.path is not None:  # fires once the executor spins, i.e. after the constructor
+            # wall time: a node on sim time waits, with the clock stopped, for its lock-step inputs
+            self.create_timer(self.params["heartbeat_period_s"], self.heartbeat.touch,
+                              clock=RosClock(clock_type=ClockType.STEADY_TIME))
         if self.params["debug.start_delay_s"] > 0:
             time.sleep(self.params["debug.start_delay_s"])
 
@@ -94,12 +111,16 @@ class NdNode(Node):
 
     @contextmanager
     def timed(self) -> Iterator[None]:
-        """Times one tick's work (the per-node cost in the stats file)."""
+        """Times one tick's work (the per-node cost in the stats file); a computed tick is progress
+        (heartbeat) even when it keeps the executor's timers from running."""
         start = time.perf_counter()
         try:
+            if self.params["debug.compute_delay_s"] > 0:
+                time.sleep(self.params["debug.compute_delay_s"])
             yield
         finally:
             self._compute_s.append(time.perf_counter() - start)
+            self.heartbeat.beat()
 
     def timing(self) -> dict[str, float]:
         if not self._compute_s:
@@ -124,7 +145,9 @@ class NdNode(Node):
         return subscription
 
     def _drain(self, subscription, callback: Callable[[Any], None]) -> None:
-        while True:
+        for _ in range(MAX_DRAIN):
+            if self.finished:
+                return
             taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
             if taken is None:
                 return
@@ -159,8 +182,12 @@ class NdNode(Node):
             return
         payload = {"node": self.get_name(), "exit_code": self.exit_code, "published": dict(self.published),
                    "drained_messages": self.drained_messages, **self.timing(), **self.statistics()}
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(json.dumps(payload, indent=2, default=float))
+        try:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+            Path(path).write_text(json.dumps(payload, indent=2, default=float))
+        except OSError as error:  # e.g. the disk is full: say so, finish the shutdown anyway
+            print(f"[{self.get_name()}] cannot write the statistics to {path}: {error.strerror}", file=sys.stderr,
+                  flush=True)
 
 
 def make_executor():
@@ -208,6 +235,7 @@ def finish_node(node: NdNode, exit_code: int, error_label: str = "shutdown error
                 before_destroy: Callable[[], None] | None = None) -> int:
     """The end of a node's process: its own exit code folded in, ``on_shutdown`` (a failure there is
     reported and makes the exit code non-zero), its statistics written, the node destroyed."""
+    node.heartbeat.stopping()  # a supervisor allows a stopping process its shutdown time
     exit_code = max(exit_code, node.exit_code)
     try:
         node.on_shutdown()

@@ -4,8 +4,15 @@ Lock-step (default): publish /clock and the state for stamp k, wait for the comm
 apply it, step, publish k+1. Time stays at 0 until the graph answers the first state; a state
 whose answer does not come within ``lockstep.resend_period_s`` is published again (messages
 are lost while subscriptions are still matching); no answer within the timeout ends the run
-with an error naming the topic. Realtime: step on a wall-clock timer, hold the last valid
-command, and go to a safe state (zero effort plus joint damping) after a command timeout.
+with an error naming the topic and the node that publishes it. Realtime: step on a wall-clock
+timer, hold the last valid command, go to a safe state (zero effort plus joint damping) after a
+command timeout, and count the ticks whose command did not come in time (deadline misses).
+
+Commands are validated (``commands``): a malformed one is rejected and counted, a well-formed one
+stamped for another tick is ignored and counted; neither is ever applied. The bridge also checks the
+graph (``graph_check``) every ``graph.check_period_s``: a second publisher of its own topics (a second
+graph on the ROS domain) or a publisher of the command topics from outside the graph stops the run
+with a message naming it.
 
 Contacts are published on /nd_sim/contacts as sensor_msgs/JointState used as a named array:
 ``name`` = contact link, ``position`` = 1.0 in contact / 0.0 not, ``velocity`` = slip speed of
@@ -30,11 +37,22 @@ from nd_common.params import Param
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_sim_bridge.commands import CommandValidator, Rejection
+from nd_sim_bridge.graph_check import (
+    describe_foreign,
+    foreign_command_publishers,
+    node_label,
+    second_state_publishers,
+)
 from nd_sim_bridge.robots import resolve_urdf
 from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
 
 EXIT_TIMEOUT = 3
+EXIT_FOREIGN_PUBLISHER = 4
+ARRAY_COMMAND_TOPIC = "/effort_controller/commands"
+RECORDER_PROGRESS_TOPIC = "/nd_record/progress"
+#: After seeing a foreign publisher, stop stepping but stay visible this many graph checks before exiting.
+GRAPH_LINGER_CHECKS = 8
 ANSWER_TYPES = {"sensor_msgs/JointState": JointState, "trajectory_msgs/MultiDOFJointTrajectory": MultiDOFJointTrajectory}
 
 PARAMS = (
@@ -71,7 +89,9 @@ PARAMS = (
     Param("plant.viscous_friction_n_m_s", 0.0, "joint viscous friction of the simulated plant only", minimum=0.0),
     Param("plant.coulomb_friction_n_m", 0.0, "joint Coulomb friction of the simulated plant only", minimum=0.0),
     Param("run.duration_s", 0.0, "stop after this much simulated time; 0 = run until stopped", minimum=0.0),
-    Param("run.status_path", "", "if set, a JSON progress file (sim time, real-time factor) rewritten twice a second"),
+    Param("run.status_path", "", "if set, a JSON progress file (sim time, real-time factor) rewritten every "
+          "run.status_period_s"),
+    Param("run.status_period_s", 0.5, "how often the progress file is rewritten (wall time)", minimum=0.01),
     Param("run.gui", False, "open the PyBullet GUI instead of DIRECT"),
     Param("control.period_steps", 1, "physics steps per published state / command (the control period)", minimum=1),
     Param("lockstep.answer_topic", "/joint_commands", "topic whose message stamped k lets the bridge step past k"),
@@ -80,16 +100,23 @@ PARAMS = (
     Param("lockstep.resend_period_s", 0.2, "publish the current state again if unanswered for this long", minimum=0.01),
     Param("lockstep.timeout_s", 10.0, "fail the run if a state stays unanswered this long", minimum=0.1),
     Param("lockstep.startup_timeout_s", 120.0, "like timeout_s, for the first state (nodes are starting)", minimum=0.1),
-    Param("lockstep.wait_for_recorder", False, "do not publish the first state before the recorder is ready"),
+    Param("lockstep.wait_for_recorder", False, "do not publish the first state before the recorder is ready (in "
+          "realtime too: the recorder is ready once every node of the graph is, so the run starts with the graph)"),
     Param("lockstep.recorder_window_steps", 0, "never run more than this many ticks ahead of the recorder; 0 = off",
           minimum=0),
     Param("lockstep.graph_nodes", [""], "the other nodes of the graph (the orchestrator sets them): a lock-step timeout "
-          "names those missing from the ROS graph"),
+          "names those missing from the ROS graph, and a command publisher from any other node stops the run"),
     Param("lockstep.max_rejected_commands", 100, "fail the run after this many rejected commands; 0 = never", minimum=0),
+    Param("commands.max_abs_effort_n_m", 1e4, "reject a command with a larger effort magnitude (N m; N for a "
+          "prismatic joint): junk, not a torque the URDF's limit would merely clamp", minimum=0.0),
+    Param("graph.check_period_s", 0.25, "check the publishers of the bridge's topics this often (wall time); "
+          "0 = never", minimum=0.0),
     Param("realtime.rate_factor", 1.0, "realtime mode: simulated seconds per wall second", minimum=0.01),
     Param("realtime.command_timeout_s", 0.1, "realtime mode: go to the safe state after this long without a command",
           minimum=0.001),
     Param("realtime.safe_damping_n_m_s", 5.0, "realtime mode: joint damping applied in the safe state", minimum=0.0),
+    Param("realtime.max_command_age_s", 0.5, "realtime mode: ignore a command stamped more than this (sim time) "
+          "before the current tick: stale, never applied late", minimum=0.0),
 )
 
 
@@ -116,11 +143,15 @@ class SimBridge(NdNode):
             joint_names = self.world.joint_names
             if self._temporary_urdf is not None:
                 self._temporary_urdf.unlink(missing_ok=True)  # PyBullet has read it
-        self.validator = CommandValidator(joint_names)
+        self.validator = CommandValidator(joint_names, params["commands.max_abs_effort_n_m"])
         self.tick = 0
         self.last_command = np.zeros(len(joint_names))
         self.last_command_wall = -np.inf
         self.safe_state_ticks = 0
+        self.deadline_misses = 0  # realtime: ticks without a new command since the previous one
+        self._command_since_tick = False
+        self._commanded_once = False
+        self.stale_after_ns = round(params["realtime.max_command_age_s"] * 1e9)
         self.resends = 0
         self.recorder_ready = not params["lockstep.wait_for_recorder"]
         self.recorder_stamp_ns = -1
@@ -145,13 +176,21 @@ class SimBridge(NdNode):
         answer_type = ANSWER_TYPES[params["lockstep.answer_type"]]
         self.answer_topic = params["lockstep.answer_topic"]
         self.subscribe(answer_type, self.answer_topic, self._on_answer, DATA_QOS)
+        self.command_topics = [self.answer_topic]
         if self.world is not None:
-            self.subscribe(Float64MultiArray, "/effort_controller/commands", self._on_array_command, DATA_QOS)
+            self.subscribe(Float64MultiArray, ARRAY_COMMAND_TOPIC, self._on_array_command, DATA_QOS)
+            self.command_topics.append(ARRAY_COMMAND_TOPIC)
+        # this graph's nodes: only they may publish the command topics ([] = only a second one of a name is foreign)
+        others = _names(params["lockstep.graph_nodes"])
+        self.graph_nodes = [self.get_name(), *others] if others else []
+        self._refusal: tuple[float, str] | None = None  # (since, message): a foreign publisher was seen
+        if params["graph.check_period_s"] > 0:
+            self.create_timer(params["graph.check_period_s"], self._check_graph)
         if params["lockstep.wait_for_recorder"]:
             self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
         if params["lockstep.recorder_window_steps"] > 0:
             # latched: a progress report sent before this subscription matched is not lost
-            self.subscribe(Clock, "/nd_record/progress", self._on_recorder_progress, LATCHED_QOS)
+            self.subscribe(Clock, RECORDER_PROGRESS_TOPIC, self._on_recorder_progress, LATCHED_QOS)
 
         if self.lockstep:
             self.create_timer(min(0.05, params["lockstep.resend_period_s"] / 2), self._watchdog)
@@ -243,19 +282,20 @@ class SimBridge(NdNode):
         self.waiting_since = time.monotonic()
 
     def _publish_state_if_allowed(self) -> None:
-        if self.recorder_ready:
+        if self.recorder_ready and self._refusal is None:
             self._publish_state()
 
     def _write_status(self, force: bool = False) -> None:
         path = self.params["run.status_path"]
         now = time.monotonic()
-        if not path or (not force and now - self._last_status < 0.5):
+        if not path or (not force and now - self._last_status < self.params["run.status_period_s"]):
             return
         self._last_status = now
         wall = now - self.wall_start
         payload = {"sim_time_s": seconds(self.stamp_ns), "wall_time_s": wall,
                    "real_time_factor": seconds(self.stamp_ns) / wall if wall > 0 else 0.0,
-                   "ticks": self.tick, "resends": self.resends, "rejected_commands": self.validator.rejected_total}
+                   "ticks": self.tick, "resends": self.resends, "rejected_commands": self.validator.rejected_total,
+                   "ignored_commands": self.validator.ignored_total, "accepted_commands": self.validator.accepted}
         tmp = Path(path).with_suffix(".tmp")
         tmp.write_text(json.dumps(payload))
         tmp.replace(path)
@@ -293,19 +333,20 @@ class SimBridge(NdNode):
         if isinstance(efforts, Rejection):
             self.get_logger().warning(f"rejected command ({efforts.reason}): {efforts.detail}", throttle_duration_sec=1.0)
             limit = self.params["lockstep.max_rejected_commands"]
-            if limit and self.validator.rejected_total >= limit:
-                self.finish(EXIT_FAILURE, f"{self.validator.rejected_total} rejected commands: stopping the run")
+            if limit and self.validator.rejected_total >= limit and not self.finished:
+                self.finish(EXIT_FAILURE, f"{self.validator.rejected_total} rejected commands "
+                                          f"({self.validator.summary()}) on {', '.join(self.command_topics)}; "
+                                          f"{self._describe_command_publishers()}: stopping the run")
             return None
         self.last_command = efforts
         self.last_command_wall = time.monotonic()
+        self._command_since_tick = self._commanded_once = True
         return efforts
 
     def _lockstep_answer(self, stamp_ns: int | None, efforts: np.ndarray | None) -> None:
         """The graph answered the current state (stamp None: an unstamped array command)."""
-        if not self.lockstep or self.finished or not self.state_published:
+        if not self.lockstep or self.finished or not self.state_published or self._refusal is not None:
             return
-        if stamp_ns is not None and stamp_ns != self.stamp_ns:
-            return  # an answer to an older (re-sent) state
         self.wait_wall_s += time.monotonic() - self.waiting_since
         self.state_published = False
         # a rejected command is never applied: hold the last valid one
@@ -316,14 +357,20 @@ class SimBridge(NdNode):
         self._advance(command)
 
     def _on_answer(self, msg) -> None:
+        stamp_ns = to_ns(msg.header.stamp)
+        self._commanded_once = True  # from now on a tick without a fresh command is a deadline miss
+        # lock-step: only the current tick is answered (an older stamp answers a re-sent state again)
+        if self.validator.check_stamp(stamp_ns, self.stamp_ns, 0 if self.lockstep else self.stale_after_ns):
+            return
         efforts = None
         if isinstance(msg, JointState) and self.world is not None:
             efforts = self._accept(self.validator.from_joint_state(msg.name, msg.effort))
-        self._lockstep_answer(to_ns(msg.header.stamp), efforts)
+        self._lockstep_answer(stamp_ns, efforts)
 
     def _on_array_command(self, msg: Float64MultiArray) -> None:
         efforts = self._accept(self.validator.from_array(msg.data))
-        self._lockstep_answer(None, efforts)
+        if efforts is not None:  # unstamped: only a valid command is an answer (a stamped one proves its tick)
+            self._lockstep_answer(None, efforts)
 
     def _on_recorder_ready(self, msg: Bool) -> None:
         if msg.data and not self.recorder_ready:
@@ -338,9 +385,44 @@ class SimBridge(NdNode):
             command, self._deferred_step = self._deferred_step, None
             self._advance(command)
 
+    # -- the graph ------------------------------------------------------------------------------
+    def _publisher_nodes(self, topic: str) -> list[str]:
+        return [node_label(i.node_name, i.node_namespace) for i in self.get_publishers_info_by_topic(topic)]
+
+    def _describe_command_publishers(self) -> str:
+        foreign = foreign_command_publishers({t: self._publisher_nodes(t) for t in self.command_topics}, self.graph_nodes)
+        if foreign:
+            return describe_foreign(foreign, self.graph_nodes)
+        nodes = sorted({n for t in self.command_topics for n in self._publisher_nodes(t)})
+        return f"published by {', '.join(nodes) or 'no node'} (this graph's)"
+
+    def _check_graph(self) -> None:
+        """Stop the run if a second graph or a foreign node publishes on the bridge's topics. The bridge
+        stops stepping at once but keeps its publishers for GRAPH_LINGER_CHECKS periods, so that the
+        other graph (whose discovery of this one may lag) sees the conflict too and refuses as well."""
+        if self.finished:
+            return
+        if self._refusal is not None:
+            since, message = self._refusal
+            if time.monotonic() - since >= GRAPH_LINGER_CHECKS * self.params["graph.check_period_s"]:
+                self.finish(EXIT_FOREIGN_PUBLISHER, message)
+            return
+        state_topics = [p.topic for p in (self.clock_pub, self.state_pub, self.base_pub, self.contacts_pub) if p]
+        problem = second_state_publishers({t: self._publisher_nodes(t) for t in state_topics})
+        if problem is None:
+            foreign = foreign_command_publishers({t: self._publisher_nodes(t) for t in self.command_topics},
+                                                 self.graph_nodes)
+            problem = describe_foreign(foreign, self.graph_nodes) if foreign else None
+        if problem is not None:
+            message = (f"{problem}: stopping the run rather than mix them (rejected {self.validator.rejected_total} "
+                       f"commands{f' ({self.validator.summary()})' if self.validator.rejected else ''}, ignored "
+                       f"{self.validator.ignored_total}, applied none of them)")
+            self.get_logger().error(message)
+            self._refusal = (time.monotonic(), message)
+
     def _watchdog(self) -> None:
         """Re-send an unanswered state; fail the run when the graph stays silent."""
-        if self.finished:
+        if self.finished or self._refusal is not None:
             return
         now = time.monotonic()
         waited = now - self.waiting_since
@@ -349,9 +431,11 @@ class SimBridge(NdNode):
             if not self.recorder_ready:
                 what = "the recorder's ready signal on /nd_record/ready"
             elif self._deferred_step is not None:
-                what = "the recorder's progress on /nd_record/progress"
+                nodes = sorted(set(self._publisher_nodes(RECORDER_PROGRESS_TOPIC)))
+                what = f"the recorder's progress on {RECORDER_PROGRESS_TOPIC} from {', '.join(nodes) or 'the recorder'}"
             else:
-                what = f"an answer on {self.answer_topic}"
+                nodes = sorted(set(self._publisher_nodes(self.answer_topic)))
+                what = f"an answer on {self.answer_topic} from {', '.join(nodes) or 'any node (it has no publisher)'}"
             self.finish(EXIT_TIMEOUT, f"lock-step timeout: waited for {what} for stamp t={seconds(self.stamp_ns):.3f} s "
                                       f"within {timeout:.1f} s; {self._graph_report()}")
             return
@@ -378,9 +462,12 @@ class SimBridge(NdNode):
         return "; ".join(parts)
 
     def _realtime_tick(self) -> None:
-        if self.finished:
+        if self.finished or not self.recorder_ready or self._refusal is not None:
             return
         fresh = time.monotonic() - self.last_command_wall <= self.params["realtime.command_timeout_s"]
+        if self._commanded_once and not self._command_since_tick:
+            self.deadline_misses += 1
+        self._command_since_tick = False
         if self.world is not None and not fresh:
             # safe state: no effort, joint damping
             _, velocity = self.world.joint_positions_velocities()
@@ -401,7 +488,9 @@ class SimBridge(NdNode):
             "stepping_wall_s": time.monotonic() - self.first_step_wall if self.first_step_wall is not None else 0.0,
             "resends": self.resends, "rejected_commands": dict(self.validator.rejected),
             "rejected_commands_total": self.validator.rejected_total,
+            "ignored_commands": dict(self.validator.ignored), "ignored_commands_total": self.validator.ignored_total,
             "accepted_commands": self.validator.accepted, "safe_state_ticks": self.safe_state_ticks,
+            "deadline_misses": self.deadline_misses,
         }
         if self.world is not None:
             stats["saturation_counts"] = dict(zip(self.world.joint_names, self.world.saturation_counts.tolist(),

@@ -12,11 +12,14 @@ Crash safety: every closed chunk is handed to the operating system at once (the 
 unbuffered), and a chunk is closed when it reaches ``chunk_size_bytes`` or when ``flush_if_due``
 finds it older than ``max_chunk_interval_s``. A process killed with SIGKILL therefore leaves a
 file that is readable up to its last closed chunk (no summary, no footer, no metadata.yaml);
-``nd_tools.bag_reader`` reads it and reports ``finished_cleanly = False``.
+``nd_tools.bag_reader`` reads it and reports ``finished_cleanly = False``. A write that fails (the
+disk is full, the file size limit is reached) raises ``BagWriteError`` after cutting the file back to
+the end of the last complete write, so the file stays readable up to there; ``abandon`` then closes it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from collections.abc import Mapping, Sequence
@@ -57,19 +60,30 @@ LIBRARY = f"nd_tools bag_writer 0.1.0 (rosbag2_storage_mcap layout; mcap-python 
 COMPRESSIONS = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD}
 
 
+class BagWriteError(BagError):
+    """The bag file cannot be written any more (no space left, file too large, I/O error)."""
+
+
 class _UnbufferedSink:
     """The file object the mcap Writer writes to: every write goes to the OS immediately, so a
     closed chunk survives a SIGKILL of the writing process."""
 
     def __init__(self, path: Path) -> None:
+        self.path = path
         self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
         self._position = 0
 
     def write(self, data: bytes | bytearray | memoryview) -> int:
         view = memoryview(data)
-        while view:
-            written = os.write(self._fd, view)
-            view = view[written:]
+        try:
+            while view:
+                written = os.write(self._fd, view)
+                view = view[written:]
+        except OSError as error:
+            with contextlib.suppress(OSError):  # drop the part of this write that made it: the file ends with a whole record
+                os.ftruncate(self._fd, self._position)
+            raise BagWriteError(f"cannot write the bag: {error.strerror} (errno {error.errno})",
+                                path=str(self.path), bytes_written=self._position) from error
         self._position += len(data)
         return len(data)
 
@@ -137,6 +151,7 @@ class BagWriter:
         self._unflushed = 0
         self._last_flush = time.monotonic()
         self.closed = False
+        self.finished = False  # closed with summary, footer and metadata.yaml
 
     # -- topics ---------------------------------------------------------------------------------
 
@@ -241,8 +256,16 @@ class BagWriter:
             self._sink.close()
             self.closed = True
         (self.bag_dir / METADATA_FILENAME).write_text(metadata.metadata_yaml(), encoding="utf-8")
+        self.finished = True
         return BagSummary(self.bag_dir, self.mcap_path, metadata.message_count, self.counts(),
                           metadata.starting_time_ns, metadata.duration_ns)
+
+    def abandon(self) -> None:
+        """Close the file as it is, after a BagWriteError: no summary (it could not be written);
+        readers recover every complete chunk."""
+        if not self.closed:
+            self._sink.close()
+            self.closed = True
 
     def _check_open(self) -> None:
         if self.closed:

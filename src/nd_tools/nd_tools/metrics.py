@@ -392,6 +392,10 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     if isinstance(bridge, Mapping):
         result["real_time_factor"] = _f(bridge.get("real_time_factor"))
         result["rejected_commands"] = bridge.get("rejected_commands_total")
+        result["ignored_commands"] = bridge.get("ignored_commands_total")  # stamped for another tick
+        # realtime: ticks without a new command since the previous one, and ticks in the safe state
+        result["deadline_misses"] = bridge.get("deadline_misses")
+        result["safe_state_ticks"] = bridge.get("safe_state_ticks")
     timing = node_timing(stats)
     if timing:
         result["node_compute_ms_per_tick"] = timing

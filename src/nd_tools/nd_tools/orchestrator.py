@@ -3,8 +3,12 @@
 Every child runs with loopback-only discovery and the run's ROS domain (leased, unless the user
 set ROS_DOMAIN_ID). Children get their own session so a terminal Ctrl-C reaches only the
 orchestrator, which then stops them in order (graph nodes first, the recorder last so the bag
-holds everything) with SIGINT, then SIGTERM, then SIGKILL. A node that dies stops the run with a
-message naming it and a non-zero exit; the recording is finalised either way.
+holds everything) with SIGINT, then SIGTERM, then SIGKILL (each after a SIGCONT, so a frozen one
+can act on it); they receive SIGTERM if the orchestrator itself dies (``child_process``). Their PIDs
+are in ``logs/pids.json``. A node that dies, exits early, or stops touching its heartbeat file
+(``logs/<node>.heartbeat``, older than ``liveness_timeout_s``: frozen) stops the run with a message
+naming it and a non-zero exit; the recording is finalised either way. A user's ROS_DOMAIN_ID that
+another `nd run` holds is refused before anything starts.
 
 Split across hosts (``--nodes``): each host's orchestrator starts only its share of the scenario's
 nodes, on the ROS_DOMAIN_ID the user gives every host, and the recorder only on the host that runs
@@ -19,7 +23,6 @@ import json
 import math
 import os
 import signal
-import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
@@ -27,9 +30,19 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from nd_common.env import DOMAIN_ID_VAR, DomainLease, apply_discovery, describe_discovery, ros_environment
+from nd_common.env import (
+    DOMAIN_ID_VAR,
+    DomainLease,
+    apply_discovery,
+    describe_discovery,
+    held_domains,
+    lease_exactly,
+    ros_environment,
+)
 from nd_common.errors import NdError
 from nd_common.fastdds import PROFILE_VARS, user_profile, write_split_profile
+from nd_common.liveness import describe_process_state, heartbeat_age_s, is_stopping
+from nd_tools.child_process import ManagedProcess, describe_exit
 from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, node_schema, write_params
 
 EXIT_OK = 0
@@ -38,6 +51,11 @@ EXIT_INTERRUPTED = 130
 RECORDER = "nd_recorder"
 COMPOSED = "nd_graph"
 BRIDGE = "nd_sim_bridge"
+RUN_LABEL = "nd run"  # the lease label of a run's domain (`nd echo` finds it; a second run refuses it)
+
+
+class DomainInUse(NdError):
+    """The user's ROS_DOMAIN_ID is the domain of another run: a second graph there would mix two robots."""
 
 
 @dataclass
@@ -58,52 +76,6 @@ class RunOptions:
     domain_id: int | None = None  # sets ROS_DOMAIN_ID for this run (a split graph needs one shared id)
     peer_timeout_s: float = 5.0  # split graph: a host silent this long stops the run
     parent_pid: int | None = None  # stop as on Ctrl-C once this process is no longer the parent (nd sweep)
-
-
-class ManagedProcess:
-    """A child process with its log file; stopped politely, then firmly."""
-
-    def __init__(self, name: str, argv: list[str], log_path: Path, env: dict[str, str]) -> None:
-        self.name = name
-        self.log_path = log_path
-        self._log = open(log_path, "wb")  # noqa: SIM115 - closed in stop()
-        self.process = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT, env=env,
-                                        start_new_session=True)
-
-    def poll(self) -> int | None:
-        return self.process.poll()
-
-    def stop(self, grace_s: float) -> int:
-        for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
-            if self.process.poll() is not None:
-                break
-            try:
-                self.process.send_signal(sig)
-            except ProcessLookupError:
-                break
-            try:
-                self.process.wait(timeout=wait_s)
-            except subprocess.TimeoutExpired:
-                continue
-        code = self.process.wait()
-        self._log.close()
-        return code
-
-    def tail(self, lines: int = 8) -> str:
-        try:
-            text = self.log_path.read_text(errors="replace").splitlines()
-        except OSError:
-            return ""
-        return "\n".join(text[-lines:])
-
-
-def describe_exit(code: int) -> str:
-    if code < 0:
-        try:
-            return f"killed by {signal.Signals(-code).name}"
-        except ValueError:
-            return f"killed by signal {-code}"
-    return f"exit code {code}"
 
 
 class Orchestrator:
@@ -166,13 +138,14 @@ class Orchestrator:
         run = self.scenario.run
         extras: dict[str, dict[str, Any]] = {}
         for node in self.scenario.nodes:
-            extra: dict[str, Any] = {"mode": self.mode, "stats_path": str(self.logs_dir / f"{node}.stats.json")}
+            extra: dict[str, Any] = {"mode": self.mode, "stats_path": str(self.logs_dir / f"{node}.stats.json"),
+                                     "heartbeat_path": str(self._heartbeat_path(node))}
             if node == BRIDGE:
                 extra.update({"run.duration_s": float(self.duration_s),
                               "lockstep.graph_nodes": [n for n in self.scenario.nodes if n != BRIDGE] or [""],
                               "run.status_path": str(self.logs_dir / "bridge_status.json"),
                               "run.gui": self.options.gui,
-                              "lockstep.wait_for_recorder": self.record and self.mode == "lockstep",
+                              "lockstep.wait_for_recorder": self.record,  # realtime too: start with the graph
                               # composed: the recorder batches its takes for 1 ms, so allow a longer window
                               "lockstep.recorder_window_steps": (run["recorder_window_steps"] * (4 if self.options.composed
                                                                  else 1)) if self.record else 0})
@@ -187,8 +160,26 @@ class Orchestrator:
                 "output_dir": str(self.bag_dir), "exclude_regex": run["record_exclude_regex"],
                 "compression": run["compression"], "expected_nodes": list(self.scenario.nodes),
                 "stats_path": str(self.logs_dir / f"{RECORDER}.stats.json"), "mode": self.mode,
+                "heartbeat_path": str(self._heartbeat_path(RECORDER)),
             }
         return extras
+
+    @staticmethod
+    def _lease_users_domain(value: str, label: str) -> DomainLease | None:
+        """Refuse a domain another `nd run` holds; else hold it (if free) so that a second run refuses it."""
+        try:
+            domain_id = int(value)
+        except ValueError:
+            return None  # rmw reports a malformed ROS_DOMAIN_ID itself
+        holder = held_domains().get(domain_id, "")
+        if holder.startswith(RUN_LABEL):
+            raise DomainInUse(f"ROS_DOMAIN_ID={domain_id} is the domain of another run ({holder!r}); a second graph "
+                              f"there would mix two robots: refusing to start. Unset ROS_DOMAIN_ID (every run "
+                              f"leases a domain of its own) or stop the other run")
+        return lease_exactly(domain_id, label)
+
+    def _heartbeat_path(self, node: str) -> Path:
+        return self.logs_dir / f"{node}.heartbeat"
 
     def _start(self, env: dict[str, str], params_path: Path) -> None:
         ros_args = ["--ros-args", "--params-file", str(params_path)]
@@ -203,6 +194,15 @@ class Orchestrator:
         for node in self.local_nodes:
             argv = [sys.executable, "-m", NODE_MODULES[node], *ros_args]
             self.processes.append(ManagedProcess(node, argv, self.logs_dir / f"{node}.log", env))
+
+    def _write_pids(self) -> None:
+        """logs/pids.json: every child's PID and the nodes it runs (to find what outlived a run)."""
+        pids = {"orchestrator": os.getpid(), "ros_domain_id": self._domain_id,
+                "children": {p.name: {"pid": p.pid, "nodes": self._nodes_of(p)} for p in self.processes}}
+        (self.logs_dir / "pids.json").write_text(json.dumps(pids, indent=2))
+
+    def _nodes_of(self, process: ManagedProcess) -> list[str]:
+        return list(self.scenario.nodes) if process.name == COMPOSED else [process.name]
 
     @property
     def _bridge(self) -> ManagedProcess | None:
@@ -251,11 +251,21 @@ class Orchestrator:
                 if code is None:
                     continue
                 if process is self._bridge and code == 0:
-                    return EXIT_OK, "run complete"
+                    early = self._bridge_ended_early()
+                    if early is None:
+                        other = self._stopped_early()
+                        if other is None:
+                            return EXIT_OK, "run complete"
+                        return EXIT_NODE_FAILED, f"{other}; log {self.logs_dir}"
+                    return EXIT_NODE_FAILED, f"node {process.name} stopped the run (exit code 0 {early}); " \
+                                             f"log {process.log_path}:\n{process.tail()}"
                 detail = process.tail()
                 return (code if code > 0 else EXIT_NODE_FAILED,
                         f"node {process.name} stopped the run ({describe_exit(code)}); "
                         f"log {process.log_path}:\n{detail}")
+            frozen = self._frozen()
+            if frozen is not None:
+                return EXIT_NODE_FAILED, frozen
             now = time.monotonic()
             if now - last_progress > 0.5:
                 self._progress(started)
@@ -267,8 +277,63 @@ class Orchestrator:
                 self.peer_watch.sim_time_s = status["sim_time_s"] if status else None
                 self.peer_watch.spin(0.05)
 
+    def _bridge_ended_early(self) -> str | None:
+        """Why a bridge that exited with 0 did not complete the run (e.g. SIGTERM from outside), else None."""
+        if self.duration_s <= 0:
+            return None
+        try:
+            sim_time_s = json.loads((self.logs_dir / "nd_sim_bridge.stats.json").read_text())["sim_time_s"]
+        except (OSError, ValueError, KeyError):
+            return "without writing its statistics"
+        if sim_time_s < self.duration_s - 1e-9:
+            return f"at t = {sim_time_s:.3f} s of {self.duration_s:g} s"
+        return None
+
+    def _frozen(self) -> str | None:
+        """A message naming the process whose heartbeat is the oldest of those older than the liveness
+        timeout (a frozen process can hold up its peers: the first one to freeze is the cause)."""
+        timeout_s = self.scenario.run["liveness_timeout_s"]
+        if timeout_s <= 0:
+            return None
+        now_s = time.time()
+        stale: list[tuple[float, str, ManagedProcess, bool]] = []
+        for process in self.processes:
+            for node in self._nodes_of(process):
+                path = self._heartbeat_path(node)
+                age_s = heartbeat_age_s(path, now_s)
+                if age_s is None or age_s <= timeout_s:
+                    continue
+                stopping = is_stopping(path)
+                if stopping and age_s <= timeout_s + self.scenario.run["node_shutdown_timeout_s"]:
+                    continue  # shutting down (finalising a bag): its exit, or its silence, comes next
+                stale.append((age_s, node, process, stopping))
+        if not stale:
+            return None
+        stale.sort(key=lambda entry: -entry[0])
+        age_s, node, process, stopping = stale[0]
+        others = "".join(f"; {n} silent for {a:.1f} s" for a, n, _, _ in stale[1:])
+        return (f"node {node} is not responding{' while stopping' if stopping else ''}: no heartbeat for {age_s:.1f} s "
+                f"(liveness_timeout_s {timeout_s:g}; process {process.pid} is {describe_process_state(process.pid)}"
+                f"{others}); log {process.log_path}:\n{process.tail()}")
+
+    def _stopped_early(self) -> str | None:
+        """At the end of the run: a message naming a process (not the bridge's) that had begun to stop
+        on its own (e.g. a recorder that got SIGTERM and is finalising its bag), else None."""
+        bridge = self._bridge
+        for process in self.processes:
+            if process is bridge:
+                continue
+            code = process.poll()
+            if code is not None:
+                return f"node {process.name} stopped the run ({describe_exit(code)})"
+            if any(is_stopping(self._heartbeat_path(node)) for node in self._nodes_of(process)):
+                return f"node {process.name} stopped before the end of the run (it was shutting down already)"
+        return None
+
     def _stop_all(self) -> dict[str, int]:
         grace = self.scenario.run["node_shutdown_timeout_s"]
+        for process in self.processes:  # a frozen recorder catches up while the graph stops (their writers go)
+            process.resume()
         codes: dict[str, int] = {}
         for process in sorted(self.processes, key=lambda p: p.name == RECORDER):
             codes[process.name] = process.stop(grace)
@@ -278,17 +343,25 @@ class Orchestrator:
         self._interrupted = True
 
     # -- the run --------------------------------------------------------------------------------
+    def _lease(self) -> DomainLease | None:
+        """The run's domain: leased (labelled, `nd echo` finds it); or the user's, refused if another
+        `nd run` holds it (a split graph's hosts share theirs on purpose)."""
+        label = f"{RUN_LABEL} {self.scenario.name}"
+        requested = str(self.options.domain_id) if self.options.domain_id is not None else os.environ.get(DOMAIN_ID_VAR)
+        if requested is None:
+            return DomainLease(label=label)
+        return None if self.split else self._lease_users_domain(requested, label)
+
     def run(self) -> int:
+        lease = self._lease()  # before anything exists: a domain another run holds is refused
         self.logs_dir.mkdir(parents=True, exist_ok=True)
         params_path = self.run_dir / "params.yaml"
         write_params(self.scenario.params_file(self._node_extras()), params_path)
         (self.run_dir / "scenario.yaml").write_text(self.scenario.path.read_text())
         previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-        lease = None
         try:
             env = self._environment()
             if DOMAIN_ID_VAR not in env:
-                lease = DomainLease(label=f"nd run {self.scenario.name}")  # `nd echo` finds the run's domain
                 env[DOMAIN_ID_VAR] = str(lease.domain_id)
             self._domain_id = int(env[DOMAIN_ID_VAR])
             if not self.options.quiet:
@@ -302,6 +375,7 @@ class Orchestrator:
             if self.split:
                 self.peer_watch = self._peer_watch(env)
             self._start(env, params_path)
+            self._write_pids()
             exit_code, message = self._supervise()
             if self.peer_watch is not None:  # tell the other hosts first: they stop while this one does
                 self.peer_watch.finish(exit_code, message)

@@ -44,7 +44,9 @@ EventsExecutor for its timers and publishers.
 On SIGINT/SIGTERM (or when the ROS context shuts down, or after ``duration_s``) the recorder keeps
 taking messages until the graph is quiet for ``drain_quiet_s``, then finalises the bag (summary,
 indexes, metadata.yaml) and writes its statistics (``recorded``, ``lost``) to ``stats_path`` and
-stdout. After a SIGKILL the file is readable up to its last closed chunk (see ``bag_writer``).
+stdout. After a SIGKILL the file is readable up to its last closed chunk (see ``bag_writer``). When
+the bag cannot be written (disk full, file size limit) the recorder says so, stops, and exits with
+an error: the file is readable up to its last complete chunk.
 """
 
 from __future__ import annotations
@@ -81,7 +83,7 @@ from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
 from nd_tools import msgdefs
 from nd_tools.bag_format import DEFAULT_CHUNK_SIZE_BYTES, BagError, stamp_ns_from_cdr
-from nd_tools.bag_writer import BagSummary, BagWriter
+from nd_tools.bag_writer import BagSummary, BagWriteError, BagWriter
 from nd_tools.ros_qos import record_from_rclpy, request_for_offers
 
 CLOCK_TOPIC = "/clock"
@@ -327,6 +329,7 @@ class RecorderNode(NdNode):
                     break
                 entry.handler(result[0], result[1] or {})
                 taken += 1
+                self.heartbeat.beat()  # recording is progress, even when a busy graph keeps the timers waiting
         if taken:
             self._last_message_wall = time.monotonic()
         if self._pending:
@@ -475,7 +478,7 @@ class RecorderNode(NdNode):
             "message_count": int(sum(recorded.values())),
             "clock": "sim" if self._sim_clock else "wall",
             "log_time_offset_ns": self.log_time_offset_ns,
-            "finished_cleanly": self.writer.closed,
+            "finished_cleanly": self.writer.finished,
             "ready_after_s": None if self._ready_wall is None else self._ready_wall - self._started_wall,
             "wall_time_s": elapsed,
             "cpu_time_s": time.process_time(),
@@ -535,6 +538,7 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
                signal_handler_options=SignalHandlerOptions.NO)
     node: RecorderNode | None = None
     exit_code = EXIT_OK
+    failure = ""  # printed last, after the counts: the line a supervisor shows from the log's tail
     try:
         node = RecorderNode(context=context, parameter_overrides=overrides_from_mapping(overrides or {}))
         executor = EventsExecutor(context=context)
@@ -543,6 +547,12 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
             _step(executor, node)
         _drain(executor, node, context)
         node.publish_progress()
+    except BagWriteError as error:
+        failure = (f"[{NODE_NAME}] error: {error}: recording stopped; the bag holds every message up to its last "
+                   f"complete chunk (`nd info` recovers them)")
+        if node is not None:
+            node.writer.abandon()
+        exit_code = EXIT_FAILURE
     except NdError as error:
         print(f"[{NODE_NAME}] error: {error}", file=sys.stderr, flush=True)
         exit_code = EXIT_CONFIG if isinstance(error, ConfigError) else EXIT_FAILURE
@@ -555,6 +565,8 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
         rclpy.try_shutdown(context=context)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+        if failure:
+            print(failure, file=sys.stderr, flush=True)
     return exit_code
 
 

@@ -55,6 +55,8 @@ RUN_PARAMS = (
     Param("render_every_s", 0.0, "filmstrip: a frame every this many sim seconds; 0 = 12 frames on a round step",
           minimum=0.0),
     Param("node_shutdown_timeout_s", 5.0, "grace period for SIGINT before SIGTERM / SIGKILL", minimum=0.1),
+    Param("liveness_timeout_s", 5.0, "stop the run when a process's heartbeat file is older than this (a frozen "
+          "node: SIGSTOP, a deadlock, a callback that never returns); 0 = never", minimum=0.0),
     Param("compare_with", [""], "other scenarios whose recordings the plots may overlay (e.g. cond(J) of ch. 5/7)"),
 )
 RUN_SCHEMA = Schema(RUN_SECTION, RUN_PARAMS)
