@@ -1,4 +1,5 @@
-"""The orchestrator's children die with it (PR_SET_PDEATHSIG), and a frozen child can still be stopped."""
+"""The orchestrator's children die with it (each sets PR_SET_PDEATHSIG at start), and a frozen child can
+still be stopped."""
 
 import os
 import signal
@@ -13,7 +14,8 @@ PARENT = """
 import sys, time
 from pathlib import Path
 from nd_tools.child_process import ManagedProcess
-child = ManagedProcess("sleeper", [sys.executable, "-c", "import time; time.sleep(60)"], Path(sys.argv[1]), {})
+sleeper = "from nd_common.liveness import die_with_parent; die_with_parent(); import time; time.sleep(60)"
+child = ManagedProcess("sleeper", [sys.executable, "-c", sleeper], Path(sys.argv[1]), {})
 print(child.pid, flush=True)
 time.sleep(60)
 """

@@ -10,11 +10,33 @@ shutdown writes STOPPING into the file: finalising a bag is progress a timer can
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
+import signal
+import sys
 import time
 from pathlib import Path
 
 STOPPING = "stopping"
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+#: The signal a child receives when the orchestrator dies (a node finishes its shutdown on it).
+PARENT_DEATH_SIGNAL = signal.SIGTERM
+#: Set by the orchestrator in each child's environment: the PID the child must not outlive.
+PARENT_PID_VAR = "ND_PARENT_PID"
+
+
+def die_with_parent() -> None:
+    """Called at the start of a node process: receive PARENT_DEATH_SIGNAL when the orchestrator named by
+    PARENT_PID_VAR dies (and exit at once if it is gone already). No-op without the variable or prctl."""
+    value = os.environ.get(PARENT_PID_VAR)
+    if not value or not sys.platform.startswith("linux"):
+        return
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(PR_SET_PDEATHSIG, int(PARENT_DEATH_SIGNAL), 0, 0, 0)
+    if os.getppid() != int(value):  # the parent died before prctl took effect
+        os.kill(os.getpid(), PARENT_DEATH_SIGNAL)
+
+
 #: /proc/<pid>/stat state letters worth naming in a message.
 PROCESS_STATES = {"T": "stopped (SIGSTOP?)", "t": "stopped by a debugger", "Z": "a zombie", "D": "in uninterruptible I/O"}
 

@@ -26,7 +26,7 @@ from std_msgs.msg import String
 
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
-from nd_common.liveness import Heartbeat
+from nd_common.liveness import Heartbeat, die_with_parent
 from nd_common.params import Param, ParamSnapshot, Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
 
@@ -205,6 +205,7 @@ def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | N
     """Create the nodes, spin them on one executor until one finishes or a signal arrives,
     write their statistics, and return the process exit code."""
     ensure_loopback_discovery()
+    die_with_parent()  # never outlive the orchestrator (nd_tools.child_process)
     rclpy.init(args=list(args) if args is not None else sys.argv)
     nodes: list[NdNode] = []
     exit_code = EXIT_OK

@@ -2,38 +2,20 @@
 
 Each child runs in its own session (a terminal's Ctrl-C reaches only the orchestrator) and asks
 the kernel for SIGTERM when its parent dies (``prctl(PR_SET_PDEATHSIG)``, Linux): an orchestrator
-killed with SIGKILL leaves no node behind, and the recorder still finalises its bag on SIGTERM.
+killed with SIGKILL leaves no node behind, and the recorder still finalises its bag on SIGTERM. The
+child does it itself at start (``nd_common.liveness.die_with_parent``, from PARENT_PID_VAR): a ``preexec_fn`` is not safe
+in an orchestrator that already runs DDS threads (a split graph's peer watch).
 """
 
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import os
 import signal
 import subprocess
-import sys
-from collections.abc import Callable
 from pathlib import Path
 
-PR_SET_PDEATHSIG = 1  # linux/prctl.h
-#: The signal a child receives when the orchestrator dies (a node finishes its shutdown on it).
-PARENT_DEATH_SIGNAL = signal.SIGTERM
-
-
-def die_with_parent(parent_pid: int) -> Callable[[], None] | None:
-    """A ``preexec_fn`` that makes the child receive PARENT_DEATH_SIGNAL when ``parent_pid`` dies
-    (None where prctl does not exist)."""
-    if not sys.platform.startswith("linux"):
-        return None
-    libc = ctypes.CDLL(None, use_errno=True)  # loaded before the fork: the child only calls it
-
-    def preexec() -> None:
-        libc.prctl(PR_SET_PDEATHSIG, int(PARENT_DEATH_SIGNAL), 0, 0, 0)
-        if os.getppid() != parent_pid:  # the parent died before prctl took effect
-            os._exit(1)
-
-    return preexec
+from nd_common.liveness import PARENT_PID_VAR
 
 
 def describe_exit(code: int) -> str:
@@ -53,8 +35,8 @@ class ManagedProcess:
         self.name = name
         self.log_path = log_path
         self._log = open(log_path, "wb")  # noqa: SIM115 - closed in stop()
-        self.process = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT, env=env,
-                                        start_new_session=True, preexec_fn=die_with_parent(os.getpid()))
+        self.process = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT,
+                                        env={**env, PARENT_PID_VAR: str(os.getpid())}, start_new_session=True)
 
     @property
     def pid(self) -> int:

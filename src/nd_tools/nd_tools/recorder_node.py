@@ -78,6 +78,7 @@ from std_msgs.msg import Bool, String
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.fastdds import use_project_profile
+from nd_common.liveness import die_with_parent
 from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NODE_READY_TOPIC, NdNode, finish_node
 from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
@@ -526,6 +527,7 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
     """Run one recorder until SIGINT/SIGTERM, ``duration_s`` or the end of the ROS context; finalise
     the bag, write the statistics, print the counts. Returns the process exit code."""
     ensure_loopback_discovery()
+    die_with_parent()  # never outlive the orchestrator (nd_tools.child_process)
     use_project_profile()
     stop = _StopFlag()
     previous: dict[int, Any] = {}
