@@ -40,6 +40,10 @@ nd_ik:
     task.ee.frame: ee_link
     task.ee.rows: [x, y]               # the redundant 2 x 3 task: singular only with all links collinear
     solver: via_points
+    # chapter 5's planners interpolate linearly between via points (APF: between path points), so the
+    # joint reference steps in velocity by design; the limiter only counts (metrics "limits"), the
+    # approach still brings the arm to the first via point within the limits
+    limits.enforce: false
     via.method: linear
     via.ik: pinv
 nd_control:

@@ -7,6 +7,13 @@ M-ZNN or a baseline) and ``via_points`` (chapter 5: IK at via points announced b
 trajectory node, joint paths between them by linear interpolation or the APF planner).
 Diagnostics: cond(J) at the reference, the M-ZNN residual, the task error ||x_d - f(q_d)||, the
 actual task poses from the measured joints, and markers for the visualisation.
+
+Safe start (``approach.*``, ``nd_ik.approach``): when the first task reference is farther than
+``approach.start_tolerance_m`` from the measured pose, the node first moves along a minimum-jerk
+joint path to the IK solution of that reference within the joint limits, announces on
+/nd_ik/approach (latched) when that ends (the trajectory node holds its start until then), and
+starts the solver there. Every published joint reference passes the velocity / acceleration
+limiter (``limits.*``), counted in the statistics.
 """
 
 from __future__ import annotations
@@ -22,10 +29,11 @@ from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_reference_to_msg, joint_state_to_sample, msg_to_task_reference, task_reference_to_msg
 from nd_common.node import NdNode, main_for
 from nd_common.params import Param
-from nd_common.qos import DATA_QOS
+from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.records import JointReference, JointSample, TaskReference
-from nd_common.stamps import from_ns, seconds
-from nd_ik.clik import ClikSolver, make_inverse
+from nd_common.stamps import from_ns, ns_from_seconds, seconds
+from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
+from nd_ik.clik import ClikResult, ClikSolver, make_inverse
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import IK_PARAMS
 from nd_ik.inverses import WeightedInverse
@@ -58,6 +66,20 @@ PARAMS = (
     Param("rate_divisor", 1, "solve every n-th tick; in between the joint reference is extrapolated at constant "
           "acceleration and diagnostics are not published", minimum=1),
     Param("markers.period_ticks", 20, "publish /nd/markers every this many solved ticks; 0 = never", minimum=0),
+    Param("approach.enabled", True, "approach the first reference point from the measured start within the limits "
+          "before the solver starts (nd_ik.approach)"),
+    Param("approach.start_tolerance_m", 1e-3, "no approach when the first task reference is this close to the robot's "
+          "pose (norm of the task error)", minimum=0.0),
+    Param("approach.velocity_fraction", 0.5, "approach: fraction of the URDF joint velocity limits", minimum=1e-3,
+          maximum=1.0),
+    Param("approach.acceleration_rad_s2", [5.0], "approach: joint acceleration limit, one value or one per joint",
+          kind="float[]", minimum=1e-6),
+    Param("limits.enforce", True, "limit the published joint reference to limits.velocity_fraction x the URDF velocity "
+          "limits and limits.acceleration_rad_s2 (counted); false = count the samples over the limits only"),
+    Param("limits.velocity_fraction", 1.0, "limiter: fraction of the URDF joint velocity limits", minimum=1e-3,
+          maximum=1.0),
+    Param("limits.acceleration_rad_s2", [1000.0], "limiter: joint acceleration limit, one value or one per joint",
+          kind="float[]", minimum=1e-6),
     *IK_PARAMS,
 )
 
@@ -147,6 +169,19 @@ class IkNode(NdNode):
         self.rate_divisor = params["rate_divisor"]
         self.ticks = 0
         self.solved_ticks = 0
+        n = self.robot.n_joints
+        self.velocity_limit = joint_velocity_limits(self.robot)
+        self.limiter = JointLimiter(self.velocity_limit * params["limits.velocity_fraction"],
+                                    per_joint(params["limits.acceleration_rad_s2"], n, "nd_ik.limits.acceleration_rad_s2"),
+                                    enforce=params["limits.enforce"])
+        self.approach_acceleration = per_joint(params["approach.acceleration_rad_s2"], n,
+                                               "nd_ik.approach.acceleration_rad_s2")
+        self.approach: Approach | None = None
+        self.approach_end_ns: int | None = None  # set on the first tick
+        self.approach_ticks = 0
+        self.approach_report: dict = {}
+        self.published_stamp_ns: int | None = None
+        self.approach_pub = self.counted_publisher(Float64, "/nd_ik/approach", LATCHED_QOS)
         self.joint_reference_pub = self.counted_publisher(JointTrajectory, "/nd_ik/joint_reference")
         self.task_state_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_ik/task_state")
         self.condition_pub = self.counted_publisher(Float64, "/nd_ik/condition_number")
@@ -181,16 +216,23 @@ class IkNode(NdNode):
 
     def _compute_and_publish(self, reference: TaskReference, state: JointSample) -> None:
         self.ticks += 1
-        if self.last_result is not None and (self.ticks - 1) % self.rate_divisor:
-            self._publish_extrapolated(reference.stamp_ns)
-            return
         q_measured = self.index.reorder(state.names, state.position)
         qdot_measured = self.index.reorder(state.names, state.velocity)
         t_s = seconds(reference.stamp_ns)
+        if self.approach_end_ns is None:
+            self._decide_approach(q_measured, reference, t_s)
+        if reference.stamp_ns < self.approach_end_ns:
+            self.approach_ticks += 1
+            self._publish(reference, self._approach_result(reference, t_s), q_measured, qdot_measured)
+            return
+        if self.last_result is not None and (self.ticks - 1 - self.approach_ticks) % self.rate_divisor:
+            self._publish_extrapolated(reference.stamp_ns)
+            return
         if reference.frame_id != self.base_frame and self.humanoid is not None:
             self._switch_support(reference, t_s)
         if self.previous is None:
-            result = self.solver.start(q_measured, reference, t_s)
+            start = self.approach.q1 if self.approach is not None else q_measured
+            result = self.solver.start(start, reference, t_s)
         else:
             dt_s = t_s - seconds(self.previous.stamp_ns)
             if dt_s <= 0.0:
@@ -198,10 +240,59 @@ class IkNode(NdNode):
             result = self.solver.advance(self.previous, reference, t_s, dt_s)
         self.previous = reference
         self.solved_ticks += 1
+        self.last_result = JointReference(reference.stamp_ns, self.robot.joint_names, result.q, result.qdot,
+                                          result.qddot)
+        self._publish(reference, result, q_measured, qdot_measured)
+
+    # -- the safe start (nd_ik.approach) ------------------------------------------------------------
+    def _decide_approach(self, q_measured: np.ndarray, reference: TaskReference, t_s: float) -> None:
+        """On the first tick: approach the first reference point if the robot is not already on it."""
+        params = self.params
+        start_error = float(np.linalg.norm(self.stack.error(self.robot.configuration(q_measured), reference.tasks)))
+        self.approach_report = {"enabled": params["approach.enabled"], "start_task_error_m": start_error,
+                                "needed": start_error > params["approach.start_tolerance_m"]}
+        self.approach_end_ns = reference.stamp_ns
+        if params["approach.enabled"] and self.approach_report["needed"]:
+            target = solve_start(self.robot, self.stack, q_measured, reference.tasks)
+            velocity = self.velocity_limit * params["approach.velocity_fraction"]
+            self.approach = plan_approach(q_measured, target.q, t_s, velocity, self.approach_acceleration)
+            self.approach_end_ns = reference.stamp_ns + ns_from_seconds(self.approach.duration_s)
+            self.approach_report.update({
+                "duration_s": self.approach.duration_s, "end_s": seconds(self.approach_end_ns),
+                "target_task_error_m": target.task_error, "target_converged": target.converged,
+                "joint_distance_rad": float(np.max(np.abs(target.q - q_measured))),
+                "planned_peak_velocity_over_limit": float(np.max(
+                    1.875 * np.abs(target.q - q_measured) / self.approach.duration_s / self.velocity_limit))
+                if self.approach.duration_s > 0 else 0.0})
+            self.get_logger().info(f"approach: start {start_error * 1e3:.1f} mm off the first reference point; "
+                                   f"{self.approach.duration_s:.3f} s to it, then the solver starts")
+        self.approach_pub.publish(Float64(data=seconds(self.approach_end_ns)))
+
+    def _approach_result(self, reference: TaskReference, t_s: float) -> ClikResult:
+        """The approach path at t_s, with the diagnostics a solver reports."""
+        q, qdot, qddot = self.approach.sample(t_s)
+        configuration = self.robot.configuration(q)
+        singular_values = np.linalg.svd(self.stack.jacobian(configuration), compute_uv=False)
+        sigma_min = float(singular_values[-1])
+        return ClikResult(q, qdot, qddot, {
+            "condition_number": float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
+            "task_error": float(np.linalg.norm(self.stack.error(configuration, reference.tasks)))})
+
+    def _limited(self, joint_reference: JointReference) -> JointReference:
+        """The joint reference through the velocity / acceleration limiter."""
+        previous, self.published_stamp_ns = self.published_stamp_ns, joint_reference.stamp_ns
+        dt_s = seconds(joint_reference.stamp_ns - previous) if previous is not None else 0.0
+        q, qdot, qddot, changed = self.limiter.limit(joint_reference.position, joint_reference.velocity,
+                                                     joint_reference.acceleration, dt_s)
+        if not changed:
+            return joint_reference
+        return JointReference(joint_reference.stamp_ns, joint_reference.names, q, qdot, qddot)
+
+    def _publish(self, reference: TaskReference, result: ClikResult, q_measured: np.ndarray,
+                 qdot_measured: np.ndarray) -> None:
         stamp = from_ns(reference.stamp_ns)
-        joint_reference = JointReference(reference.stamp_ns, self.robot.joint_names, result.q, result.qdot,
-                                         result.qddot)
-        self.last_result = joint_reference
+        joint_reference = self._limited(JointReference(reference.stamp_ns, self.robot.joint_names, result.q,
+                                                       result.qdot, result.qddot))
         measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         diagnostics = result.diagnostics
         # diagnostics first: the joint reference lets the graph move on to the next tick, and unstamped
@@ -213,7 +304,7 @@ class IkNode(NdNode):
         self.cache.send(self.residual_pub.publish, Float64(data=float(diagnostics.get("mzn_residual", 0.0))))
         self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics["task_error"])))
         period = self.params["markers.period_ticks"]
-        if period and (self.solved_ticks - 1) % period == 0:
+        if period and (self.solved_ticks + self.approach_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
         self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))
 
@@ -249,7 +340,8 @@ class IkNode(NdNode):
         extrapolated = JointReference(stamp_ns, last.names, last.position + h * last.velocity + 0.5 * h * h * last.acceleration,
                                       last.velocity + h * last.acceleration, last.acceleration)
         self.cache.start(stamp_ns)
-        self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(extrapolated, self.base_frame))
+        self.cache.send(self.joint_reference_pub.publish,
+                        joint_reference_to_msg(self._limited(extrapolated), self.base_frame))
 
     def _markers(self, stamp, reference: TaskReference, measured) -> MarkerArray:
         """Desired task points as blue cubes, actual ones as green spheres (thesis fig. 8.8)."""
@@ -274,7 +366,11 @@ class IkNode(NdNode):
 
     def statistics(self) -> dict:
         return {"solver": self.params["solver"], "ticks": self.ticks, "solved_ticks": self.solved_ticks,
-                "support_switches": self.switches, **self.solver.statistics()}
+                "support_switches": self.switches, **self.solver.statistics(),
+                "approach": {**self.approach_report, "ticks": self.approach_ticks},
+                "limits": {**self.limiter.statistics(), "joints": list(self.robot.joint_names),
+                           "velocity_limit_rad_s": self.limiter.velocity_limit.tolist(),
+                           "acceleration_limit_rad_s2": self.limiter.acceleration_limit.tolist()}}
 
 
 NODE_CLASS = IkNode

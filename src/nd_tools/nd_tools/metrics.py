@@ -50,13 +50,17 @@ def quaternion_angle_deg(q_desired: np.ndarray, q_actual: np.ndarray) -> np.ndar
 AXES = ("x", "y", "z")
 
 
-def task_errors(data: RunData, task_rows: Mapping[str, Sequence[str]] | None = None) -> dict[str, dict[str, Any]]:
+def task_errors(data: RunData, task_rows: Mapping[str, Sequence[str]] | None = None,
+                from_s: float | None = None) -> dict[str, dict[str, Any]]:
     """Per task: position error over the task's position rows (all three when ``task_rows`` does not
-    say), per axis too, and orientation error for tasks with rotation rows."""
+    say), per axis too, and orientation error for tasks with rotation rows; samples from ``from_s`` on."""
     desired, actual = data.task_desired, data.task_actual
     if desired is None or actual is None:
         return {}
     ia, ib = match_times(desired.t, actual.t)
+    if from_s is not None:
+        keep = desired.t[ia] >= from_s
+        ia, ib = ia[keep], ib[keep]
     result: dict[str, dict[str, Any]] = {}
     for j, name in enumerate(desired.names):
         if name not in actual.names or not len(ia):
@@ -334,6 +338,26 @@ def footprints(data: RunData, urdf: str | Path, links: Sequence[str],
     result.sort(key=lambda footprint: (footprint.t, footprint.link))
     return result
 
+def safe_start_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The IK's approach to the first reference point and its joint-reference limiter (nd_ik.approach),
+    with the simulated joints' peak |qdot| / URDF velocity limit during the approach and over the run."""
+    ik = stats.get("nd_ik", {})
+    if not isinstance(ik, Mapping) or "limits" not in ik:
+        return None
+    approach = dict(ik.get("approach") or {})
+    limits = {k: v for k, v in dict(ik["limits"]).items() if k not in ("joints",)}
+    states = data.joint_states
+    names, velocity_limit = ik["limits"].get("joints"), ik["limits"].get("velocity_limit_rad_s")
+    if states is not None and names and velocity_limit and set(names) <= set(states.names) and len(states.t):
+        columns = [states.names.index(n) for n in names]
+        ratio = np.abs(states.velocity[:, columns]) / np.asarray(velocity_limit, dtype=float)
+        limits["arm_peak_velocity_over_limit"] = _f(np.nanmax(ratio))
+        end_s = approach.get("end_s")
+        if end_s is not None:
+            during = states.t <= end_s
+            approach["arm_peak_velocity_over_limit"] = _f(np.nanmax(ratio[during])) if during.any() else None
+    return {"approach": approach, "limits": limits}
+
 
 def recording_metrics(data: RunData, stats: Mapping[str, Any]) -> dict[str, Any]:
     result: dict[str, Any] = {"bag": str(data.path), "finished_cleanly": data.finished_cleanly,
@@ -392,6 +416,11 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     if isinstance(bridge, Mapping):
         result["real_time_factor"] = _f(bridge.get("real_time_factor"))
         result["rejected_commands"] = bridge.get("rejected_commands_total")
+    safe_start = safe_start_metrics(data, stats)
+    if safe_start is not None:
+        result.update(safe_start)
+        if safe_start["approach"].get("end_s"):  # the experiment proper: from the end of the approach
+            result["tasks_after_approach"] = task_errors(data, task_rows, from_s=safe_start["approach"]["end_s"])
     timing = node_timing(stats)
     if timing:
         result["node_compute_ms_per_tick"] = timing

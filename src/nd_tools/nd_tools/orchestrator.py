@@ -178,6 +178,8 @@ class Orchestrator:
                                                                  else 1)) if self.record else 0})
             else:
                 extra["use_sim_time"] = True
+            if node == "nd_trajectory" and "nd_ik" in self.scenario.nodes:
+                extra["approach.wait"] = True  # the IK says on /nd_ik/approach when its approach ends
             extras[node] = extra
         if self.record:
             bridge = self.scenario.sections.get("nd_sim_bridge", {})

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -44,6 +44,8 @@ PARAMS = (
     Param("output.*.coordinates", ["x", "y"], f"what the task's curve components are, in order; from {COORDINATES}"),
     Param("hold_until_s", 0.0, "publish the source's start (with zero rates) until this time, then run it "
           "(e.g. a humanoid stands after its harness release before the motion starts)", minimum=0.0),
+    Param("approach.wait", False, "hold the start until /nd_ik/approach says when the IK's approach to it ends "
+          "(the orchestrator sets it when nd_ik runs); lock-step waits for that message before tick 1"),
     Param("via.per_cycle", 0, "via points per cycle announced ahead for via-point planners; 0 = none", minimum=0),
     Param("cache_dir", "~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec"),
     Param("weights_path", "", "if set, the trained network is also saved here (.npz, no pickle)"),
@@ -121,6 +123,7 @@ class TrajectoryNode(NdNode):
         self.reference_msg: MultiDOFJointTrajectory | None = None
         self.diagnostics_msg: Float64MultiArray | None = None
         self._via: ViaPoint | None = None
+        self._via_key: tuple[int, float] | None = None
         self.reference_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_trajectory/reference")
         self.dnn_pub = self.counted_publisher(Float64MultiArray, "/nd_trajectory/dnn")
         self.walk: Walk | None = None
@@ -140,11 +143,29 @@ class TrajectoryNode(NdNode):
         if params["support_foot"] or self.walk is not None:
             self.support_pub = self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS)
             self.support_pub.publish(String(data=self.walk.support_frame if self.walk else params["support_foot"]))
+        self.hold_s = params["hold_until_s"]
+        self.approach_known = not params["approach.wait"]
+        self._pending_clock: Clock | None = None
+        self._held_until_s = 0.0  # the last stamp published as held
+        self._effective_hold_s = self.hold_s
+        if params["approach.wait"]:
+            self.subscribe(Float64, "/nd_ik/approach", self._on_approach, LATCHED_QOS)
         self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
         self.get_logger().info(f"{params['source']} source, tasks {list(self.task_names)}, "
                                f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}")
 
     # -- the step ---------------------------------------------------------------------------------
+    def _on_approach(self, msg: Float64) -> None:
+        """The IK's approach ends at msg.data (s): hold the start until then (and at least as long as held)."""
+        if self.approach_known:
+            return
+        self.approach_known = True
+        self.hold_s = max(self.params["hold_until_s"], float(msg.data), self._held_until_s)
+        self.get_logger().info(f"holding the start until t = {self.hold_s:.3f} s")
+        pending, self._pending_clock = self._pending_clock, None
+        if pending is not None:
+            self._on_clock(pending)
+
     def _on_clock(self, msg: Clock) -> None:
         stamp = to_ns(msg.clock)
         if self.last_stamp is not None and stamp <= self.last_stamp:
@@ -152,8 +173,13 @@ class TrajectoryNode(NdNode):
                 self.dnn_pub.publish(self.diagnostics_msg)
                 self.reference_pub.publish(self.reference_msg)
             return
+        if not self.approach_known and self.last_stamp is not None and self.lockstep:
+            self._pending_clock = msg  # tick 1 waits for the IK's word on the approach (deterministic)
+            return
         with self.timed():
-            hold_s = self.params["hold_until_s"]
+            # the IK decides on the approach at tick 0, so the first stamp is the start either way
+            hold_s = self.hold_s if self.approach_known or self.last_stamp is None else math.inf
+            self._effective_hold_s = hold_s
             t_s = seconds(stamp)
             walk = self.walk
             if self.last_stamp is None:
@@ -176,6 +202,7 @@ class TrajectoryNode(NdNode):
                 output = self.source.advance(min(t_s - hold_s, seconds(stamp - self.last_stamp)))
             if t_s < hold_s:
                 output = held_still(output)
+                self._held_until_s = t_s
             self.last_stamp = stamp
             if walk is not None:
                 self._last_output = output
@@ -233,10 +260,13 @@ class TrajectoryNode(NdNode):
         t_s = seconds(stamp_ns)
         index = math.floor(t_s / interval_s + 1e-9) + 1
         via_time_ns = round(index * interval_s * 1e9)
-        if self._via is None or self._via.time_ns != via_time_ns:
-            ahead = copy.deepcopy(self.source)
-            output = ahead.advance(seconds(via_time_ns - stamp_ns))
+        key = (via_time_ns, self._effective_hold_s)
+        if self._via is None or self._via_key != key:
+            # while held the source waits at its start (its time 0): the via point is hold_s later
+            lead_s = seconds(via_time_ns - stamp_ns) if t_s > key[1] else seconds(via_time_ns) - key[1]
+            output = copy.deepcopy(self.source).advance(lead_s) if lead_s > 0.0 else self._held
             self._via = ViaPoint(via_time_ns, self._samples(output))
+            self._via_key = key
         return self._via
 
     def _diagnostics(self, output: DnnOutput) -> Float64MultiArray:
