@@ -9,9 +9,18 @@ from __future__ import annotations
 import os
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 from nd_common.env import DOMAIN_ID_VAR, DomainLease
 from nd_common.fastdds import use_project_profile
+
+# Property-based tests (hypothesis): bounded and derandomized, so a run takes seconds and CI sees the
+# same examples every time; HYPOTHESIS_PROFILE=explore searches more, with fresh random examples.
+settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True, database=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("explore", max_examples=2000, deadline=None, database=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 use_project_profile()  # every process the tests start inherits it

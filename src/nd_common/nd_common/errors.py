@@ -27,4 +27,6 @@ class ConfigError(NdError):
 
     def __init__(self, key: str, message: str, **context: object) -> None:
         self.key = key
-        super().__init__(f"config key '{key}': {message}", **context)
+        self.detail = message
+        shown = key if key.isprintable() else repr(key)[1:-1]  # one line, whatever the key holds
+        super().__init__(f"config key '{shown}': {message}", **context)

@@ -12,6 +12,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
+from nd_common.errors import ConfigError, NdError
 from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_state_to_sample, msg_to_joint_reference
 from nd_common.node import NdNode, main_for
@@ -29,6 +30,23 @@ PARAMS = (
     Param("joints", [""], "controlled joints, in order; [''] = every actuated joint of the model"),
     *CONTROL_PARAMS,
 )
+
+
+def preflight(params) -> None:
+    """The orchestrator's check before any process starts: the model and the controller built from the
+    parameters (per-joint gains against the joints, networks, torque limits); errors name the key."""
+    names = tuple(n for n in params["joints"] if n) or None
+    urdf = resolve_urdf(params["robot.urdf"], "nd_control.robot.urdf")
+    try:
+        robot = RobotModel(urdf, floating_base=params["robot.floating_base"], joint_names=names)
+    except NdError as error:
+        raise ConfigError("nd_control.joints", str(error)) from error
+    try:
+        make_controller(params, robot, robot.joint_names)  # its ConfigErrors name the key without the node
+    except ConfigError:
+        raise
+    except NdError as error:
+        raise ConfigError("nd_control.controller", str(error)) from error
 
 
 class ControlNode(NdNode):

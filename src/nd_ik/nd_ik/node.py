@@ -24,7 +24,7 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from nd_common.errors import ConfigError
+from nd_common.errors import ConfigError, NdError
 from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_reference_to_msg, joint_state_to_sample, msg_to_task_reference, task_reference_to_msg
 from nd_common.node import NdNode, main_for
@@ -39,6 +39,7 @@ from nd_ik.ik_params import IK_PARAMS
 from nd_ik.inverses import WeightedInverse
 from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
+from nd_ik.tasks.base import POSE_ROWS
 from nd_ik.via_points import ViaPointPlanner
 from nd_sim_bridge.robots import resolve_urdf
 
@@ -131,6 +132,46 @@ def joint_weights(params, joint_names: tuple[str, ...]) -> np.ndarray | None:
     if params["task_set"] == "humanoid":
         return JointWeights.from_patterns(joint_names).weights
     return None
+
+
+def _as_config_error(key: str, step):
+    """Run ``step``; an IK or model error it raises becomes a ConfigError naming ``key``."""
+    try:
+        return step()
+    except ConfigError:
+        raise
+    except NdError as error:
+        raise ConfigError(key, str(error)) from error
+
+
+def preflight(params) -> None:
+    """The orchestrator's check before any process starts: the model, its frames and tasks, and every
+    list that must have one entry per joint or per task row."""
+    names = tuple(n for n in params["joints"] if n) or None
+    urdf = resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf")
+    robot = _as_config_error("nd_ik.joints", lambda: RobotModel(urdf, floating_base=params["robot.floating_base"],
+                                                                  joint_names=names))
+    if params["task_set"] == "humanoid":
+        stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, humanoid_config(params)).stack)
+    else:
+        _as_config_error("nd_ik.base_frame", lambda: robot.frame_id(params["base_frame"]))
+        for name in params["tasks"]:
+            rows = params.group("task").get(name, {}).get("rows", ("x", "y", "z"))  # as build_tasks
+            unknown = [r for r in rows if r not in POSE_ROWS]
+            if unknown or not rows:
+                raise ConfigError(f"nd_ik.task.{name}.rows", f"rows must be a non-empty subset of {list(POSE_ROWS)}, "
+                                  f"got {list(rows)}")
+        stack = build_tasks(params, params["base_frame"])
+        for task in stack.tasks:
+            if isinstance(task, FrameTask):
+                _as_config_error(f"nd_ik.task.{task.name}.frame", lambda t=task: robot.frame_id(t.frame))
+    gains = params["clik.gain_per_s"]
+    if len(gains) not in (1, stack.dim):
+        raise ConfigError("nd_ik.clik.gain_per_s", f"needs 1 or {stack.dim} values (one per task row), got {len(gains)}")
+    joint_weights(params, robot.joint_names)
+    for key in ("approach.acceleration_rad_s2", "limits.acceleration_rad_s2"):
+        if len(params[key]) not in (1, robot.n_joints):
+            raise ConfigError(f"nd_ik.{key}", f"needs 1 or {robot.n_joints} values (one per joint), got {len(params[key])}")
 
 
 class IkNode(NdNode):

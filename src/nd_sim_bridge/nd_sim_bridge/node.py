@@ -25,12 +25,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
+from nd_common.errors import ConfigError
 from nd_common.node import EXIT_FAILURE, NdNode, main_for
 from nd_common.params import Param
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_sim_bridge.commands import CommandValidator, Rejection
-from nd_sim_bridge.robots import resolve_urdf
+from nd_sim_bridge.robots import resolve_urdf, urdf_names
 from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
 
@@ -95,6 +96,36 @@ PARAMS = (
 
 def _names(values: list[str]) -> tuple[str, ...]:
     return tuple(v for v in values if v)
+
+
+def preflight(params) -> None:
+    """The orchestrator's check before any process starts: names against the URDF, parallel lists,
+    the base orientation."""
+    urdf = params["robot.urdf"]
+    if not urdf:
+        return  # clock only
+    names = urdf_names(resolve_urdf(urdf, "nd_sim_bridge.robot.urdf"), "nd_sim_bridge.robot.urdf")
+    for key in ("robot.joints", "robot.initial_joint_names"):
+        unknown = [n for n in _names(params[key]) if n not in names.joints]
+        if unknown:
+            raise ConfigError(f"nd_sim_bridge.{key}", f"joints not in the URDF: {unknown}", known=list(names.joints))
+    initial = _names(params["robot.initial_joint_names"])
+    if len(params["robot.initial_positions"]) != len(initial) and (initial or params["robot.initial_positions"] != [0.0]):
+        raise ConfigError("nd_sim_bridge.robot.initial_positions",
+                          f"needs one value per robot.initial_joint_names ({len(initial)}), got "
+                          f"{len(params['robot.initial_positions'])}")
+    if params["robot.initial_velocities"] != [0.0] and len(params["robot.initial_velocities"]) != len(initial):
+        raise ConfigError("nd_sim_bridge.robot.initial_velocities",
+                          f"needs one value per robot.initial_joint_names ({len(initial)}) or [0.0], got "
+                          f"{len(params['robot.initial_velocities'])}")
+    for link in _names(params["contacts.links"]):
+        if link not in names.links:
+            raise ConfigError("nd_sim_bridge.contacts.links", f"link {link!r} is not in the URDF", known=list(names.links))
+    if params["plant.payload_kg"] > 0.0 and params["plant.payload_link"] not in names.links:
+        raise ConfigError("nd_sim_bridge.plant.payload_link", f"link {params['plant.payload_link']!r} is not in the URDF",
+                          known=list(names.links))
+    if not np.linalg.norm(params["robot.base_orientation_xyzw"]) > 1e-9:
+        raise ConfigError("nd_sim_bridge.robot.base_orientation_xyzw", "a quaternion must not be zero")
 
 
 class SimBridge(NdNode):

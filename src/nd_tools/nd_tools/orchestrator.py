@@ -30,7 +30,7 @@ from typing import Any
 from nd_common.env import DOMAIN_ID_VAR, DomainLease, apply_discovery, describe_discovery, ros_environment
 from nd_common.errors import NdError
 from nd_common.fastdds import PROFILE_VARS, user_profile, write_split_profile
-from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, node_schema, write_params
+from nd_tools.scenario import NODE_MODULES, Scenario, ScenarioError, load_scenario, node_schema, write_params
 
 EXIT_OK = 0
 EXIT_NODE_FAILED = 1
@@ -281,6 +281,8 @@ class Orchestrator:
 
     # -- the run --------------------------------------------------------------------------------
     def run(self) -> int:
+        if self.record and self.bag_dir.is_dir() and any(self.bag_dir.iterdir()):
+            raise ScenarioError("the output folder already holds a bag: choose another -o", path=str(self.bag_dir))
         self.logs_dir.mkdir(parents=True, exist_ok=True)
         params_path = self.run_dir / "params.yaml"
         write_params(self.scenario.params_file(self._node_extras()), params_path)

@@ -120,7 +120,18 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     if "." not in key:
         raise ConfigError(key, "an override must name the node: node.param:=value")
     node, param = key.split(".", 1)
-    return node, param, read_yaml(value) if value else ""
+    try:
+        return node, param, read_yaml(value) if value else ""
+    except yaml.YAMLError as error:
+        raise ConfigError(key, f"the value is not YAML ({yaml_problem(error)}): {value!r}") from error
+
+
+def yaml_problem(error: yaml.YAMLError) -> str:
+    """A YAML error in one line: what, and where (line:column)."""
+    problem = getattr(error, "problem", None) or getattr(error, "context", None) or str(error)
+    mark = getattr(error, "problem_mark", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    return " ".join(str(problem).split()) + where
 
 
 def node_schema(node: str) -> Schema:
@@ -147,12 +158,20 @@ class Scenario:
         return list(self.run["nodes"])
 
     def validate(self) -> None:
+        """Check every section (schema, then the node's own preflight); the values are kept as coerced
+        (e.g. an integer list for a float list becomes floats: rclpy would refuse the integer array)."""
         for node, values in self.sections.items():
             snapshot = node_schema(node).validate(values)
+            self.sections[node] = {key: snapshot.get(key, value) for key, value in values.items()}
             module = importlib.import_module(NODE_MODULES[node]) if node in NODE_MODULES else None
             check = getattr(module, "preflight", None)
             if check is not None:
-                check(snapshot)  # deeper, node-specific checks (e.g. the DNN spec), raising ConfigError
+                try:
+                    check(snapshot)  # deeper, node-specific checks (e.g. the DNN spec), raising ConfigError
+                except ConfigError as error:
+                    if error.key.startswith(f"{node}."):
+                        raise
+                    raise ConfigError(f"{node}.{error.key}", error.detail, **error.context) from error
         for node in self.nodes:
             if node not in NODE_MODULES:
                 raise ConfigError(f"{RUN_SECTION}.nodes", f"unknown node {node!r}; known: {sorted(NODE_MODULES)}")
@@ -169,9 +188,14 @@ class Scenario:
 def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> Scenario:
     path = find_scenario(name)
     try:
-        document = read_yaml(path.read_text()) or {}
+        document = read_yaml(path.read_bytes().decode("utf-8")) or {}
+    except OSError as error:
+        raise ScenarioError(f"cannot read the scenario file: {error.strerror}", path=str(path)) from error
+    except UnicodeDecodeError as error:
+        raise ScenarioError(f"scenario file is not UTF-8 text ({error.reason} at byte {error.start})",
+                            path=str(path)) from error
     except yaml.YAMLError as error:
-        raise ScenarioError(f"scenario file is not valid YAML: {error}", path=str(path)) from error
+        raise ScenarioError(f"scenario file is not valid YAML: {yaml_problem(error)}", path=str(path)) from error
     if not isinstance(document, dict):
         raise ScenarioError("scenario file must be a mapping of node sections", path=str(path))
     sections: dict[str, dict[str, Any]] = {}
