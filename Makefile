@@ -6,7 +6,7 @@ PACKAGES := nd_common nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
 STAMP := $(VENV)/.installed
 SCENARIO ?= three_link_neuro
 
-.PHONY: setup run test bench lint fixtures lock clean
+.PHONY: setup run test bench lint fixtures lock clean soak test-stress
 
 $(STAMP): requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -24,6 +24,11 @@ test: setup
 
 bench: setup
 	$(PY) bench/run_all.py
+
+# Long runs (not part of `make test`): memory, lost messages and tick times over SOAK_MINUTES per run.
+SOAK_MINUTES ?= 30
+soak: setup
+	$(PY) bench/soak.py --minutes $(SOAK_MINUTES)
 
 lint: setup
 	$(VENV)/bin/ruff check src test bench

@@ -16,7 +16,6 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -26,6 +25,7 @@ from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.params import Param, ParamSnapshot, Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
+from nd_common.tick_times import TickTimes
 
 #: Parameters every node understands.
 COMMON_PARAMS = (
@@ -77,7 +77,7 @@ class NdNode(Node):
         self.published: Counter[str] = Counter()
         self.finished = False
         self.exit_code = EXIT_OK
-        self._compute_s: list[float] = []
+        self._tick_times = TickTimes()
         self._drained: list[tuple[Any, Callable[[Any], None]]] = []
         self._poll_timer = None
         self.drained_messages = 0  # messages taken by the drain / poll, not by their own executor event
@@ -99,14 +99,11 @@ class NdNode(Node):
         try:
             yield
         finally:
-            self._compute_s.append(time.perf_counter() - start)
+            self._tick_times.add(time.perf_counter() - start)
 
-    def timing(self) -> dict[str, float]:
-        if not self._compute_s:
-            return {}
-        ms = np.asarray(self._compute_s) * 1e3
-        return {"ticks_timed": int(ms.size), "compute_ms_mean": float(ms.mean()), "compute_ms_p50": float(np.median(ms)),
-                "compute_ms_p95": float(np.percentile(ms, 95)), "compute_ms_max": float(ms.max())}
+    def timing(self) -> dict[str, Any]:
+        """Compute time per tick: the run's mean / percentiles and per-window percentiles (bounded memory)."""
+        return self._tick_times.summary()
 
     def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos: QoSProfile = DATA_QOS):
         """A subscription whose queue is drained after every callback and polled every

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from nd_tools.bag_format import stamp_ns_from_cdr
+from nd_tools.bag_format import BagError, stamp_ns_from_cdr
 from nd_tools.bag_reader import BagMessage, BagReader
 
 TASK_REFERENCE = "/nd_trajectory/reference"
@@ -42,6 +42,18 @@ MZN_RESIDUAL = "/nd_ik/mzn_residual"
 TASK_ERROR = "/nd_ik/task_error"
 FILTERED_ERROR = "/nd_control/filtered_error"
 WEIGHT_NORM = "/nd_control/weight_norm"
+
+#: The message type of every graph topic the analysis decodes; a recording that holds one of these
+#: topics with another type is refused (BagError) rather than misread.
+GRAPH_TYPES = {
+    TASK_REFERENCE: "trajectory_msgs/msg/MultiDOFJointTrajectory", TASK_STATE: "trajectory_msgs/msg/MultiDOFJointTrajectory",
+    JOINT_REFERENCE: "trajectory_msgs/msg/JointTrajectory", JOINT_STATES: "sensor_msgs/msg/JointState",
+    JOINT_COMMANDS: "sensor_msgs/msg/JointState", BASE_POSE: "geometry_msgs/msg/PoseStamped",
+    CONTACTS: "sensor_msgs/msg/JointState", SUPPORT_FOOT: "std_msgs/msg/String",
+    DNN: "std_msgs/msg/Float64MultiArray",
+    **{topic: "std_msgs/msg/Float64" for topic in (CONDITION_NUMBER, MZN_RESIDUAL, TASK_ERROR, FILTERED_ERROR,
+                                                   WEIGHT_NORM)},
+}
 
 
 @dataclass
@@ -271,10 +283,16 @@ class _Decoder:
         self._reader = reader
 
     def __call__(self, message: BagMessage) -> Any:
-        if message.type == "std_msgs/msg/Float64":
-            return _Float64(_DOUBLE[message.data[1] & 1].unpack_from(message.data, 4)[0])
-        if message.type in self._known:
-            return self._store.deserialize_cdr(message.data, message.type)
+        from rosbags.serde import SerdeError
+
+        try:
+            if message.type == "std_msgs/msg/Float64":
+                return _Float64(_DOUBLE[message.data[1] & 1].unpack_from(message.data, 4)[0])
+            if message.type in self._known:
+                return self._store.deserialize_cdr(message.data, message.type)
+        except (SerdeError, struct.error, IndexError) as error:
+            raise BagError(f"cannot deserialize message: {error}", topic=message.topic, type=message.type,
+                           log_time_ns=message.log_time_ns) from error
         return message.decode()
 
 
@@ -293,7 +311,14 @@ def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
     ``topics`` limits the decoding to those (e.g. the joint states and base pose ``nd render`` needs)."""
     reader = BagReader(bag)
     info = reader.info
-    offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
+    for name, topic in info.topics.items():
+        expected = GRAPH_TYPES.get(name)
+        if expected is not None and topic.type != expected:
+            raise BagError(f"topic {name} has type {topic.type}, the graph publishes {expected}", bag=str(bag))
+    try:
+        offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
+    except ValueError as error:
+        raise BagError("the recording's nd.log_time_offset_ns is not an integer", bag=str(bag)) from error
     stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE, CONTACTS}
     float_topics = {name for name, t in info.topics.items() if t.type == "std_msgs/msg/Float64"}
     wanted = [t for t in info.topics if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN, FOOTSTEPS)]
