@@ -24,8 +24,11 @@ comparisons stay phase-aligned even when the feedback loop runs at a slightly di
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -106,6 +109,19 @@ class FeedbackNetwork:
         """e = f*(ẑ) (relay mode) or the net's output (linear mode)."""
         z = self.raw(features)
         return relay_activation(z, self.sharpness) if self.output == "relay" else z
+
+
+HASH_KEY = "content_sha256"
+
+
+def content_hash(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 over every array's name, dtype, shape and bytes, in name order."""
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        array = np.ascontiguousarray(arrays[name])
+        digest.update(f"{name}|{array.dtype.str}|{array.shape}|".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
 
 
 class DynamicNeuralNetwork:
@@ -257,19 +273,30 @@ class DynamicNeuralNetwork:
                    PhaseMap(arrays["phase_grid_rad"], arrays["phase_correction_rad"]), tasks, feedback, meta["info"])
 
     def save(self, path: Path | str) -> Path:
-        """Write the DNN as an .npz (numbers and a JSON string; loads without pickle)."""
+        """Write the DNN as an .npz (numbers and a JSON string; loads without pickle), with the SHA-256
+        of its arrays in ``content_sha256`` so a damaged or altered file is detected on load."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, **self.to_arrays())
+        arrays = self.to_arrays()
+        np.savez(tmp, **arrays, **{HASH_KEY: np.array(content_hash(arrays))})
         tmp.replace(path)
         return path
 
     @classmethod
     def load(cls, path: Path | str) -> DynamicNeuralNetwork:
+        """Read a file written by ``save``: no pickle, and its arrays must match their stored hash."""
         try:
             with np.load(Path(path), allow_pickle=False) as data:
                 arrays = {k: data[k] for k in data.files}
-        except (OSError, ValueError) as exc:
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
             raise TrajectoryError("cannot read DNN file", path=str(path), reason=str(exc)) from exc
-        return cls.from_arrays(arrays)
+        stored = arrays.pop(HASH_KEY, None)
+        if stored is None:
+            raise TrajectoryError("DNN file has no content hash (written by an older version)", path=str(path))
+        if stored.shape != () or str(stored) != content_hash(arrays):
+            raise TrajectoryError("DNN file does not match its content hash (damaged or altered)", path=str(path))
+        try:
+            return cls.from_arrays(arrays)
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise TrajectoryError("DNN file is not a valid network", path=str(path), reason=str(exc)) from exc

@@ -32,7 +32,7 @@ class DnnSource:
     @classmethod
     def trained(cls, spec: DnnSpec, cache_dir: Path, logger=None) -> DnnSource:
         start = time.perf_counter()
-        dnn = load_or_train(spec, cache_dir)
+        dnn = load_or_train(spec, cache_dir, warn=logger.warning if logger is not None else None)
         elapsed = time.perf_counter() - start
         if logger is not None:
             logger.info(f"DNN ready in {elapsed:.2f} s (cache {cache_dir})")

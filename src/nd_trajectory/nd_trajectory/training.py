@@ -23,6 +23,8 @@ from __future__ import annotations
 import json
 import math
 import time
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -216,12 +218,19 @@ def train(spec: DnnSpec, out_dir: Path | str) -> Path:
     return npz
 
 
-def load_or_train(spec: DnnSpec, cache_dir: Path | str) -> DynamicNeuralNetwork:
-    """The cached DNN for this spec (and code version), training and caching it if missing or unreadable."""
+def load_or_train(spec: DnnSpec, cache_dir: Path | str,
+                  warn: Callable[[str], None] | None = None) -> DynamicNeuralNetwork:
+    """The cached DNN for this spec (and code version), training and caching it if missing; a cache
+    file that cannot be read or does not match its content hash is never used: ``warn`` (default
+    ``warnings.warn``) says so, and the network is trained again and the file replaced."""
     npz, _ = _paths(spec, Path(cache_dir))
     if npz.exists():
         try:
             return DynamicNeuralNetwork.load(npz)
-        except TrajectoryError:
-            pass  # stale or damaged cache entry: retrain below
+        except TrajectoryError as error:
+            (warn or _warn)(f"DNN cache entry rejected, training again: {error}")
     return DynamicNeuralNetwork.load(train(spec, cache_dir))
+
+
+def _warn(message: str) -> None:
+    warnings.warn(message, RuntimeWarning, stacklevel=3)
