@@ -30,6 +30,11 @@ SOAK_MINUTES ?= 30
 soak: setup
 	$(PY) bench/soak.py --minutes $(SOAK_MINUTES)
 
+# The ROS tests STRESS_ROUNDS times in a row beside two CPU burners (timeouts scale with the load).
+STRESS_ROUNDS ?= 20
+test-stress: setup
+	$(PY) bench/stress_tests.py --rounds $(STRESS_ROUNDS)
+
 lint: setup
 	$(VENV)/bin/ruff check src test bench
 

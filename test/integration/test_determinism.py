@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from nd_common.testing import scaled
 from nd_tools.bag_reader import messages_by_stamp
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -16,7 +17,7 @@ TOPICS = ("/joint_states", "/joint_commands")
 def record(tmp_path, name: str, *extra: str) -> dict[str, dict[int, bytes]]:
     out = tmp_path / name
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "run", "three_link_linear", "--duration", DURATION_S,
-                             "-o", str(out), "-q", *extra], capture_output=True, text=True, timeout=300)
+                             "-o", str(out), "-q", *extra], capture_output=True, text=True, timeout=scaled(300))
     assert result.returncode == 0, result.stdout + result.stderr
     return messages_by_stamp(out / "bag", TOPICS)  # a re-sent stamp repeats the same bytes: kept once
 

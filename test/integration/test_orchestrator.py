@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from nd_common.testing import scaled
+
 pytestmark = pytest.mark.ros
 
 
@@ -44,7 +46,7 @@ def alive(pid: int) -> bool:
 
 def wait_for_ticks(run_dir: Path, process: subprocess.Popen, ticks: int, timeout_s: float = 120.0) -> None:
     status = run_dir / "logs" / "bridge_status.json"
-    deadline = time.monotonic() + timeout_s
+    deadline = time.monotonic() + scaled(timeout_s)
     while time.monotonic() < deadline:
         assert process.poll() is None, process.stdout.read()
         try:
@@ -64,7 +66,7 @@ def test_a_killed_node_stops_the_run_naming_it(tmp_path):
     ik = [pid for pid, cmd in nodes.items() if "nd_ik.node" in cmd]
     assert len(ik) == 1 and len(nodes) == 4, nodes
     os.kill(ik[0], signal.SIGKILL)
-    output, _ = process.communicate(timeout=60)
+    output, _ = process.communicate(timeout=scaled(60))
     assert process.returncode != 0
     assert "node nd_ik stopped the run (killed by SIGKILL)" in output
     assert not any(alive(pid) for pid in nodes), "a graph process outlived the run"
@@ -78,7 +80,7 @@ def test_ctrl_c_stops_every_node_cleanly(tmp_path):
     wait_for_ticks(run_dir, process, 100)
     nodes = children(process.pid)
     process.send_signal(signal.SIGINT)
-    output, _ = process.communicate(timeout=60)
+    output, _ = process.communicate(timeout=scaled(60))
     assert process.returncode == 130, output
     assert not any(alive(pid) for pid in nodes)
     for node in ("nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"):  # each node wrote its stats on the way out
@@ -87,7 +89,7 @@ def test_ctrl_c_stops_every_node_cleanly(tmp_path):
 
 def test_a_config_typo_fails_before_anything_starts(tmp_path):
     process = nd_run("three_link_linear", "-p", "nd_control.computed_torque.kpp:=[1.0]", "-o", str(tmp_path / "run"))
-    output, _ = process.communicate(timeout=60)
+    output, _ = process.communicate(timeout=scaled(60))
     assert process.returncode == 2
     assert "nd_control.computed_torque.kpp" in output and "unknown parameter" in output
     assert not (tmp_path / "run").exists()
@@ -95,5 +97,5 @@ def test_a_config_typo_fails_before_anything_starts(tmp_path):
 
 def test_an_unknown_scenario_lists_the_known_ones(tmp_path):
     process = nd_run("no_such_scenario", "-o", str(tmp_path / "run"))
-    output, _ = process.communicate(timeout=60)
+    output, _ = process.communicate(timeout=scaled(60))
     assert process.returncode == 2 and "three_link_linear" in output

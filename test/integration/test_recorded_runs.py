@@ -7,6 +7,8 @@ import sys
 
 import pytest
 
+from nd_common.testing import scaled
+
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
@@ -15,7 +17,7 @@ def recorded_run(tmp_path, scenario: str, duration: str | None, *extra: str) -> 
     out = tmp_path / scenario
     timing = [] if duration is None else ["--duration", duration]
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "run", scenario, *timing, "-o", str(out),
-                             "-q", *extra], capture_output=True, text=True, timeout=600)
+                             "-q", *extra], capture_output=True, text=True, timeout=scaled(600))
     assert result.returncode == 0, result.stdout + result.stderr
     return json.loads((out / "metrics.json").read_text()), out
 

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 import pytest
 
+from nd_common.testing import scaled
 from nd_tools import analysis
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -19,7 +20,7 @@ OFF_START = ("-p", "nd_trajectory.task.ee.center:=[1.1,0.5]", "-p", "nd_trajecto
 def run(tmp_path, *extra: str) -> tuple[dict, object]:
     out = tmp_path / "run"
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "run", "three_link_apf", "--duration", "1.5",
-                             "-o", str(out), "-q", *OFF_START, *extra], capture_output=True, text=True, timeout=600)
+                             "-o", str(out), "-q", *OFF_START, *extra], capture_output=True, text=True, timeout=scaled(600))
     assert result.returncode == 0, result.stdout + result.stderr
     return json.loads((out / "metrics.json").read_text()), out
 

@@ -1,4 +1,4 @@
-"""Tick compute times in bounded memory: the histogram's percentiles and the per-window figures."""
+"""Tick compute times in bounded memory (histogram percentiles, per-window figures); test timeouts scaled with the load."""
 
 import numpy as np
 import pytest
@@ -39,3 +39,18 @@ def test_windows_hold_their_own_percentiles_and_memory_stays_bounded():
     assert [round(w["p99_ms"], 6) for w in windows] == [1.0, 1.0, 2.0]
     assert len(times._window) == 0 and times._counts.size == 4202
     assert not TickTimes().summary()
+
+
+def test_test_timeouts_scale_with_the_load(monkeypatch):
+    from nd_common import testing
+
+    monkeypatch.setenv(testing.TIME_SCALE_VAR, "3")
+    assert testing.scaled(10.0) == 30.0
+    monkeypatch.setenv(testing.TIME_SCALE_VAR, "0.5")  # never shorter than the written timeout
+    assert testing.scaled(10.0) == 10.0
+    monkeypatch.delenv(testing.TIME_SCALE_VAR)
+    monkeypatch.setattr(testing.os, "getloadavg", lambda: (8.0, 0.0, 0.0))
+    monkeypatch.setattr(testing.os, "cpu_count", lambda: 2)
+    assert testing.time_scale() == 4.0  # load 8 on 2 CPUs
+    monkeypatch.setattr(testing.os, "getloadavg", lambda: (100.0, 0.0, 0.0))
+    assert testing.time_scale() == testing.MAX_TIME_SCALE

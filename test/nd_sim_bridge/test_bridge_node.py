@@ -8,7 +8,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from nd_common.qos import DATA_QOS
-from nd_common.testing import start_node
+from nd_common.testing import scaled, start_node
 
 pytestmark = pytest.mark.ros
 JOINTS = ["joint1", "joint2", "joint3"]
@@ -112,7 +112,7 @@ def test_array_commands_of_the_wrong_length_are_rejected(ros, tmp_path):
 def test_missing_controller_is_a_clear_timeout_not_a_deadlock(tmp_path):
     process = start_node("nd_sim_bridge.node", bridge_params(tmp_path, **{"lockstep.startup_timeout_s": 1.5}),
                          tmp_path, "lonely")
-    code = process.wait(timeout=30)
+    code = process.wait(timeout=scaled(30))
     log = (tmp_path / "lonely.log").read_text()
     assert code == 3
     assert "lock-step timeout" in log and "/joint_commands" in log and "t=0.000 s" in log

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from nd_common.node import NODE_READY_TOPIC
-from nd_common.testing import start_node, stop_process
+from nd_common.testing import scaled, start_node, stop_process
 from nd_tools.traffic import MARKER_TOPIC, SUPPORT_TOPIC, TICK_TOPICS, TrafficSpec
 
 RECORDED_TOPICS = [*TICK_TOPICS, MARKER_TOPIC, SUPPORT_TOPIC, NODE_READY_TOPIC]
@@ -44,7 +44,7 @@ def traffic_process(*args: str, timeout_s: float = 90.0) -> dict[str, int]:
     """Run ``python -m nd_tools.traffic ARGS`` (its own process, like a node of the graph) and return
     the count it published per topic."""
     result = subprocess.run([sys.executable, "-m", "nd_tools.traffic", *args], capture_output=True, text=True,
-                            timeout=timeout_s)
+                            timeout=scaled(timeout_s))
     assert result.returncode == 0, result.stderr
     return json.loads(result.stdout.strip().splitlines()[-1])["published"]
 

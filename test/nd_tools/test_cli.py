@@ -10,7 +10,7 @@ import time
 import pytest
 import yaml
 
-from nd_common.testing import RosHarness
+from nd_common.testing import RosHarness, scaled
 from nd_tools import msgdefs
 from nd_tools.bag_reader import BagReader
 from nd_tools.msg_yaml import message_csv, message_yaml
@@ -20,7 +20,7 @@ LIVE = "/cli_test/joint_states"  # not a topic of the session's synthetic record
 
 
 def nd(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess:
-    return subprocess.run([*ND, *args], capture_output=True, text=True, timeout=timeout_s)
+    return subprocess.run([*ND, *args], capture_output=True, text=True, timeout=scaled(timeout_s))
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +120,7 @@ def test_play_reproduces_the_recorded_bytes(recorded_run):
                                    "--wait-for-subscribers", "20"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                   text=True)
         done = harness.spin_until(lambda: all(len(got[t]) >= len(expected[t]) for t in topics), 60)
-        _, stderr = player.communicate(timeout=60)
+        _, stderr = player.communicate(timeout=scaled(60))
         harness.spin_for(0.2)
     finally:
         harness.close()
@@ -168,7 +168,7 @@ def test_nd_train_writes_weights_and_a_report(tmp_path):
     import numpy as np
 
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "train", "dnn_circle", "-o", str(tmp_path)],
-                            capture_output=True, text=True, timeout=300)
+                            capture_output=True, text=True, timeout=scaled(300))
     assert result.returncode == 0, result.stderr
     weights = list(tmp_path.glob("dnn-*.npz"))
     assert len(weights) == 1 and weights[0].with_suffix(".json").is_file()
@@ -183,5 +183,5 @@ def test_nd_train_refuses_a_scenario_without_a_dnn(tmp_path):
     import sys
 
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "train", "three_link_linear", "-o", str(tmp_path)],
-                            capture_output=True, text=True, timeout=120)
+                            capture_output=True, text=True, timeout=scaled(120))
     assert result.returncode == 2 and "not a DNN" in result.stderr

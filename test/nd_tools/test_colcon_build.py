@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from nd_common.testing import scaled
+
 REPO = Path(__file__).resolve().parents[2]
 PACKAGES = sorted(p.name for p in (REPO / "src").iterdir() if (p / "package.xml").is_file())
 
@@ -18,7 +20,7 @@ def test_colcon_builds_every_package(tmp_path):
         pytest.skip("colcon is not installed in this environment")
     shutil.copytree(REPO / "src", tmp_path / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     result = subprocess.run([str(colcon), "build", "--event-handlers", "console_direct-"], cwd=tmp_path,
-                            capture_output=True, text=True, timeout=600)
+                            capture_output=True, text=True, timeout=scaled(600))
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert f"{len(PACKAGES)} packages finished" in result.stdout + result.stderr
     for package in PACKAGES:

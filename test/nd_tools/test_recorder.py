@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from nd_common.testing import start_node, stop_process
+from nd_common.testing import scaled, start_node, stop_process
 from nd_tools import msgdefs
 from nd_tools.bag_reader import BagReader
 from nd_tools.traffic import TICK_TOPICS
@@ -87,7 +87,7 @@ def test_lockstep_backpressure_with_contract_qos_and_sigterm(tmp_path, make_reco
         published = run_traffic_process("--ticks", "600", "--lockstep", "4", "--wait-ready", "30")
     finally:
         recorder.send_signal(signal.SIGTERM)
-        code = recorder.wait(timeout=20)
+        code = recorder.wait(timeout=scaled(20))
     assert code == 0
     result = json.loads(stats.read_text())
     assert {t: n for t, n in result["recorded"].items() if t != "/rosout"} == published
@@ -108,7 +108,7 @@ def test_sigkill_leaves_a_file_readable_up_to_its_last_chunk(tmp_path, make_reco
         time.sleep(0.3)  # let the recorder close a chunk after the last message
     finally:
         recorder.kill()
-        recorder.wait(timeout=10)
+        recorder.wait(timeout=scaled(10))
     assert not (bag / "metadata.yaml").exists() and not stats.exists()
     info = BagReader(bag).info
     assert not info.finished_cleanly
@@ -117,7 +117,7 @@ def test_sigkill_leaves_a_file_readable_up_to_its_last_chunk(tmp_path, make_reco
         assert 0 < info.topics[topic].message_count <= published[topic]
     assert sum(1 for _ in BagReader(bag).messages()) == info.message_count
     result = subprocess.run([sys.executable, "-m", "nd_tools.cli", "info", str(bag)], capture_output=True, text=True,
-                            timeout=60)
+                            timeout=scaled(60))
     assert result.returncode == 0
     assert "NOT finished cleanly" in result.stdout
     assert "Topic: /joint_states | Type: sensor_msgs/msg/JointState" in result.stdout
@@ -126,6 +126,6 @@ def test_sigkill_leaves_a_file_readable_up_to_its_last_chunk(tmp_path, make_reco
 def test_bad_parameters_exit_with_a_config_error(tmp_path):
     params = {"/**": {"ros__parameters": {"output_dir": str(tmp_path / "bag"), "regex": "(unclosed"}}}
     process = start_node("nd_tools.recorder_node", params, tmp_path, "recorder")
-    code = stop_process(process, timeout_s=30) if process.wait(timeout=30) is None else process.returncode
+    code = stop_process(process, timeout_s=30) if process.wait(timeout=scaled(30)) is None else process.returncode
     assert code == 2
     assert "not a regular expression" in (tmp_path / "recorder.log").read_text()

@@ -7,6 +7,7 @@ suite's conftest sets to loopback discovery and a leased, private ROS_DOMAIN_ID.
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -14,6 +15,27 @@ import time
 from pathlib import Path
 
 from nd_common.params import write_params_file
+
+TIME_SCALE_VAR = "ND_TEST_TIME_SCALE"
+MAX_TIME_SCALE = 10.0
+
+
+def time_scale() -> float:
+    """How much longer than on an idle machine the tests' waits may take: ND_TEST_TIME_SCALE if set,
+    else the measured load (1-minute load average per CPU), at least 1 and at most MAX_TIME_SCALE."""
+    forced = os.environ.get(TIME_SCALE_VAR)
+    if forced:
+        return max(1.0, float(forced))
+    try:
+        load = os.getloadavg()[0] / (os.cpu_count() or 1)
+    except OSError:
+        return 1.0
+    return min(MAX_TIME_SCALE, max(1.0, load))
+
+
+def scaled(seconds: float) -> float:
+    """A test timeout for the machine as loaded now (see time_scale)."""
+    return seconds * time_scale()
 
 
 class RosHarness:
@@ -31,7 +53,8 @@ class RosHarness:
         self.executor.add_node(self.node)
 
     def spin_until(self, predicate, timeout_s: float = 10.0) -> bool:
-        deadline = time.monotonic() + timeout_s
+        """Spin until ``predicate()`` holds or ``timeout_s`` (scaled with the machine's load) passes."""
+        deadline = time.monotonic() + scaled(timeout_s)
         while time.monotonic() < deadline:
             if predicate():
                 return True
@@ -59,7 +82,7 @@ def stop_process(process: subprocess.Popen, timeout_s: float = 10.0) -> int:
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
         try:
-            return process.wait(timeout=timeout_s)
+            return process.wait(timeout=scaled(timeout_s))
         except subprocess.TimeoutExpired:
             process.kill()
     return process.wait()

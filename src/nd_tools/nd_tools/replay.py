@@ -21,7 +21,7 @@ from rclpy.serialization import deserialize_message
 
 from nd_common.errors import NdError
 from nd_common.qos import CLOCK_QOS, DATA_QOS
-from nd_common.testing import RosHarness, start_node, stop_process
+from nd_common.testing import RosHarness, scaled, start_node, stop_process
 from nd_tools import msgdefs
 from nd_tools.bag_reader import BagReader
 
@@ -131,7 +131,9 @@ class _Collector:
 
 
 def replay_node(node: str, fixture: Path, work_dir: Path, ticks: int, timeout_s: float = 20.0) -> ReplayResult:
-    """Run ``node`` on the fixture's recorded inputs for ``ticks`` stamps and compare its outputs."""
+    """Run ``node`` on the fixture's recorded inputs for ``ticks`` stamps and compare its outputs
+    (``timeout_s`` per stamp, scaled with the machine's load)."""
+    timeout_s = scaled(timeout_s)
     inputs, outputs = NODE_IO[node]
     recorded = load_fixture(fixture, inputs + outputs)
     types = {name: info.type for name, info in BagReader(fixture / "bag").info.topics.items()}
