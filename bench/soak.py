@@ -89,14 +89,18 @@ def soak_run(scenario: str, mode: str, minutes: float, out: Path) -> dict:
 
 def evaluate(run_dir: Path, samples: list[dict], wall_s: float) -> dict:
     result: dict = {"checks": {}}
-    span_s = samples[-1]["t_s"] if samples else wall_s
-    warm = [s for s in samples if s["t_s"] >= WARM_UP_FRACTION * span_s and s["rss_kib"]]
+    # per process, over the samples while it ran (nodes end before the orchestrator's analysis)
+    names = sorted({name for s in samples for name in s["rss_kib"]})
     growth = {}
-    if warm:
-        for name in warm[0]["rss_kib"]:
-            first, last = warm[0]["rss_kib"].get(name), warm[-1]["rss_kib"].get(name)
-            if first and last:
-                growth[name] = {"after_warm_up_kib": first, "end_kib": last, "growth": (last - first) / first}
+    for name in names:
+        alive = [(s["t_s"], s["rss_kib"][name]) for s in samples if s["rss_kib"].get(name)]
+        if len(alive) < 2:
+            continue
+        warm = [(t, rss) for t, rss in alive if t >= alive[0][0] + WARM_UP_FRACTION * (alive[-1][0] - alive[0][0])]
+        first, last = warm[0][1], warm[-1][1]
+        growth[name] = {"after_warm_up_kib": first, "end_kib": last, "growth": (last - first) / first,
+                        "samples": len(alive)}
+    span_s = max((t for s in samples for t in [s["t_s"]] if s["rss_kib"]), default=wall_s)
     result["rss"] = growth
     result["checks"]["rss_growth_below_5_percent"] = bool(growth) and all(
         g["growth"] < RSS_GROWTH_LIMIT for g in growth.values())
