@@ -212,6 +212,8 @@ def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> 
     for text in overrides:
         node, param, value = parse_override(text)
         spec = node_schema(node).lookup(param) if node == RUN_SECTION or node in NODE_MODULES else None
+        if node == RUN_SECTION and param == "render" and isinstance(value, bool):
+            value = "always" if value else "never"  # `-p nd_run.render:=false`, before the str coercion
         if spec is not None:
             value = spec.coerce(f"{node}.{param}", value)  # -p x:=4 for a float parameter is 4.0
         sections.setdefault(node, {})[param] = value
