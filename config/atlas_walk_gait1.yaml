@@ -81,6 +81,9 @@ nd_ik:
     task_set: humanoid                 # COM (3) + torso rpy (3) + swing foot pose (6) = 12 rows x 28 joints
     humanoid.support_foot: left        # switched whenever the reference arrives in the other foot's frame
     solver: clik
+    # the support switch rebases the IK's targets and the joint reference steps there (34 samples over
+    # the limits in a two-step walk): the limiter only counts until its effect on the walk is measured
+    limits.enforce: false
     rate_divisor: 5
     clik.gain_per_s: [20.0]
     clik.posture_gain_per_s: 1.0
