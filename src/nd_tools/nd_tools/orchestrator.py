@@ -43,7 +43,7 @@ from nd_common.errors import NdError
 from nd_common.fastdds import PROFILE_VARS, user_profile, write_split_profile
 from nd_common.liveness import describe_process_state, heartbeat_age_s, is_stopping
 from nd_tools.child_process import ManagedProcess, describe_exit
-from nd_tools.scenario import NODE_MODULES, Scenario, load_scenario, node_schema, write_params
+from nd_tools.scenario import NODE_MODULES, Scenario, ScenarioError, load_scenario, node_schema, write_params
 
 EXIT_OK = 0
 EXIT_NODE_FAILED = 1
@@ -151,6 +151,8 @@ class Orchestrator:
                                                                  else 1)) if self.record else 0})
             else:
                 extra["use_sim_time"] = True
+            if node == "nd_trajectory" and "nd_ik" in self.scenario.nodes:
+                extra["approach.wait"] = True  # the IK says on /nd_ik/approach when its approach ends
             extras[node] = extra
         if self.record:
             bridge = self.scenario.sections.get("nd_sim_bridge", {})
@@ -353,6 +355,8 @@ class Orchestrator:
         return None if self.split else self._lease_users_domain(requested, label)
 
     def run(self) -> int:
+        if self.record and self.bag_dir.is_dir() and any(self.bag_dir.iterdir()):
+            raise ScenarioError("the output folder already holds a bag: choose another -o", path=str(self.bag_dir))
         lease = self._lease()  # before anything exists: a domain another run holds is refused
         self.logs_dir.mkdir(parents=True, exist_ok=True)
         params_path = self.run_dir / "params.yaml"
