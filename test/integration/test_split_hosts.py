@@ -119,9 +119,9 @@ def test_split_over_a_veth_link_is_bit_identical_to_one_host(tmp_path, veth):
         assert veth.ip_counters(side)["OutNoRoutes"] == 0
 
 
-@pytest.mark.skip(reason="known regression, open: since the fault-matrix merge the orchestrators' peer watch sees no "
-                         "other host over the veth (metrics.json other_hosts = []), so the bridge's host stops on its "
-                         "lock-step timeout instead of the peer's verdict")
+@pytest.mark.skip(reason="known regression, open: after this session's merges the orchestrators' peer watch "
+                         "receives no status from the other host over the veth (metrics.json other_hosts = [] on both "
+                         "sides), so the bridge's host stops on its lock-step timeout instead of the peer's verdict")
 def test_both_sides_stop_when_the_other_dies_or_the_link_goes_down(tmp_path, veth):
     # 1. a node dies on the control host: that host stops, and tells the bridge's host, which stops too
     sim, control = tmp_path / "sim_a", tmp_path / "control_a"
