@@ -1,4 +1,4 @@
-"""Per-joint PD gains capped by the effective joint inertia (DESIGN.md section 7)."""
+"""Per-joint PD gains capped by the effective joint inertia (docs/ARCHITECTURE.md, Thesis pitfalls)."""
 
 import numpy as np
 import pinocchio as pin

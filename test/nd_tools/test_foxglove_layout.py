@@ -10,7 +10,7 @@ from rosidl_parser.definition import AbstractNestedType, NamespacedType
 from nd_tools import msgdefs
 
 LAYOUT = Path(__file__).resolve().parents[2] / "config" / "foxglove_layout.json"
-TOPIC_TYPES = {  # DESIGN.md section 2
+TOPIC_TYPES = {  # docs/ARCHITECTURE.md, Topics
     "/joint_states": "sensor_msgs/msg/JointState", "/nd_trajectory/reference": "trajectory_msgs/msg/MultiDOFJointTrajectory",
     "/nd_ik/task_state": "trajectory_msgs/msg/MultiDOFJointTrajectory",
     "/nd_ik/joint_reference": "trajectory_msgs/msg/JointTrajectory", "/nd_ik/condition_number": "std_msgs/msg/Float64",

@@ -1,4 +1,4 @@
-"""QoS profiles of the interface contract (DESIGN.md section 2)."""
+"""QoS profiles of the interface contract (docs/ARCHITECTURE.md, Topics)."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ PyBullet applies the torque computed from the previous step's state (explicit in
 so a joint of effective inertia I under tau = -K_p e - K_d e' is stable only while, roughly,
 K_d dt / I < 2 and omega_n dt = sqrt(K_p / I) dt < 2, and rings (chatters at the torque limit,
 positions looking still) well before that. A uniform K_d of 50 at dt = 1 ms breaks the wrists
-(I ~ 0.003 kg m^2), the neck and the ankles (DESIGN.md section 7). So we cap, per joint:
+(I ~ 0.003 kg m^2), the neck and the ankles (docs/ARCHITECTURE.md, Thesis pitfalls). So we cap, per joint:
 
     K_p <= (kp_frequency_cap / dt)^2 I        (omega_n dt <= kp_frequency_cap)
     K_d <= kd_ratio_cap I / dt                 (K_d dt / I <= kd_ratio_cap)

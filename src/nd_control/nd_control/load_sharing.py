@@ -13,7 +13,7 @@ each foot's centre of pressure stays as close to its sole centre as the balance 
 vertical load splits between the feet by the COM's position between them.
 
 Plain fixed-base gravity torques (g_joints with f = 0) are not this: they hold every link as if the
-pelvis were bolted down and give a wrong, one-sided load (DESIGN.md section 7).
+pelvis were bolted down and give a wrong, one-sided load (docs/ARCHITECTURE.md, Thesis pitfalls).
 
 Frames. Gravity torques depend on the base orientation, which joint states alone do not give. By
 default the ``reference_foot``'s sole is assumed flat on level ground (its axes world-aligned), which

@@ -97,7 +97,7 @@ class HumanoidTasks:
     """The thesis's task vector (COM, torso, swing foot [, hands]) in the support foot's frame.
 
     Row order: ``com`` (x, y, z), ``torso`` (rx, ry, rz), ``swing_foot`` (x, y, z, rx, ry, rz), then
-    ``left_hand`` / ``right_hand`` (``hand_rows``). Task names follow DESIGN.md's trajectory topic.
+    ``left_hand`` / ``right_hand`` (``hand_rows``). Task names follow the trajectory topic (docs/ARCHITECTURE.md, Topics).
     """
 
     def __init__(self, robot: RobotModel, config: HumanoidTaskConfig | None = None) -> None:

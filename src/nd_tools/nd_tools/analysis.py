@@ -1,4 +1,4 @@
-"""A recording as numpy time series, per topic of DESIGN.md section 2 (what metrics and plots use).
+"""A recording as numpy time series, per topic of docs/ARCHITECTURE.md (Topics) (what metrics and plots use).
 
 Times are simulation seconds: the header stamp for stamped messages; for the unstamped
 std_msgs/Float64 diagnostics the recorder's log time minus its offset, i.e. the sim time of the

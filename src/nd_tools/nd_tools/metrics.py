@@ -1,4 +1,4 @@
-"""The metrics every run writes (DESIGN.md section 6), from a recording alone plus, when given, the
+"""The metrics every run writes (docs/ARCHITECTURE.md, Metrics), from a recording alone plus, when given, the
 nodes' statistics files (real-time factor, saturations and rejected commands come from the bridge).
 
 Errors are taken between samples of the same stamp: desired task poses (/nd_trajectory/reference,

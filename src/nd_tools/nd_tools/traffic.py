@@ -1,5 +1,5 @@
 """Synthetic graph traffic for tests and benchmarks: publishes, tick by tick, the topics of
-DESIGN.md section 2 with the contract's types and QoS, and deterministic content with known
+docs/ARCHITECTURE.md (Topics) with the contract's types and QoS, and deterministic content with known
 errors, so recordings, analysis and metrics can be checked without the real nodes.
 
 Tick k (sim time t = k * period_s) publishes: ``/clock``; ``/joint_states`` (q = q_d + joint_offset);

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Planar three-link arm of the project (thesis appendix A; lengths from DESIGN.md 5).
+<!-- Planar three-link arm of the project (thesis appendix A; lengths in docs/ARCHITECTURE.md, Scenarios).
      Generated table: links are uniform rods, 3 kg/m, radius 0.04 m. The world->base_link joint
      turns base_link so that its x-y plane is vertical (base y = world up): the arm moves
      in the vertical plane under gravity; q = 0 is the arm stretched along +x. -->
