@@ -90,7 +90,11 @@ def test_lockstep_backpressure_with_contract_qos_and_sigterm(tmp_path, make_reco
         code = recorder.wait(timeout=scaled(20))
     assert code == 0
     result = json.loads(stats.read_text())
-    assert {t: n for t, n in result["recorded"].items() if t != "/rosout"} == published
+    recorded = {t: n for t, n in result["recorded"].items() if t != "/rosout"}
+    # every discovered topic is recorded: a publisher that an earlier test of the session left in the
+    # graph shows up as a topic, but none of its messages may (it sent none during this run)
+    assert {t: n for t, n in recorded.items() if t not in published} == dict.fromkeys(set(recorded) - set(published), 0)
+    assert {t: n for t, n in recorded.items() if t in published} == published
     assert result["lost_total"] == 0
     info = BagReader(bag).info
     assert (bag / "metadata.yaml").is_file() and info.finished_cleanly
