@@ -24,6 +24,8 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+from nd_common.liveness import child_argvs
+
 SAMPLE_PERIOD_S = 10.0
 WARM_UP_FRACTION = 0.2
 RSS_GROWTH_LIMIT = 0.05
@@ -35,18 +37,9 @@ RUNS = (("three_link_neuro", "lockstep"), ("atlas_stand", "realtime"))
 def children(pid: int) -> dict[int, str]:
     """Direct children of ``pid`` with a short name (the module they run)."""
     found = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            if int(fields[1]) != pid:
-                continue
-            argv = (entry / "cmdline").read_bytes().split(b"\0")
-            module = next((argv[i + 1].decode() for i, a in enumerate(argv) if a == b"-m" and i + 1 < len(argv)), "?")
-            found[int(entry.name)] = module.rsplit(".", 1)[0] if module.endswith(".node") else module
-        except (OSError, IndexError, ValueError):
-            continue
+    for child, argv in child_argvs(pid).items():
+        module = next((argv[i + 1] for i, a in enumerate(argv) if a == "-m" and i + 1 < len(argv)), "?")
+        found[child] = module.rsplit(".", 1)[0] if module.endswith(".node") else module
     return found
 
 

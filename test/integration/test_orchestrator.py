@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from nd_common.liveness import child_argvs
 from nd_common.testing import scaled
 
 pytestmark = pytest.mark.ros
@@ -22,17 +23,7 @@ def nd_run(*args, **kwargs) -> subprocess.Popen:
 
 def children(pid: int) -> dict[int, str]:
     """Child processes of ``pid`` (Linux /proc), with their command lines."""
-    found = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            if int(fields[1]) == pid:
-                found[int(entry.name)] = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except (OSError, IndexError, ValueError):
-            continue
-    return found
+    return {child: " ".join(argv) + " " for child, argv in child_argvs(pid).items()}
 
 
 def alive(pid: int) -> bool:

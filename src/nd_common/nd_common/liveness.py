@@ -105,3 +105,18 @@ def describe_process_state(pid: int) -> str:
     if state is None:
         return "gone"
     return PROCESS_STATES.get(state, f"state {state}")
+
+
+def child_argvs(pid: int) -> dict[int, list[str]]:
+    """The direct children of ``pid`` (Linux /proc) with their argument vectors."""
+    found: dict[int, list[str]] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            if int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                argv = (entry / "cmdline").read_bytes().rstrip(b"\0").split(b"\0")
+                found[int(entry.name)] = [a.decode(errors="replace") for a in argv]
+        except (OSError, IndexError, ValueError):
+            continue
+    return found
