@@ -125,9 +125,13 @@ class _Collector:
     def __init__(self, topic: str, type_name: str) -> None:
         self.topic, self.cls = topic, msgdefs.message_class(type_name)
         self.by_stamp: dict[int, bytes] = {}
+        self.received = 0  # messages, re-sent ones included
+        self.latest_stamp = -1
 
     def __call__(self, data: bytes) -> None:
-        self.by_stamp.setdefault(stamp_of(self.topic, deserialize_message(data, self.cls)), data)
+        self.received += 1
+        self.latest_stamp = stamp_of(self.topic, deserialize_message(data, self.cls))
+        self.by_stamp.setdefault(self.latest_stamp, data)
 
 
 def replay_node(node: str, fixture: Path, work_dir: Path, ticks: int, timeout_s: float = 20.0) -> ReplayResult:
@@ -149,18 +153,37 @@ def replay_node(node: str, fixture: Path, work_dir: Path, ticks: int, timeout_s:
             harness.node.create_subscription(msgdefs.message_class(types[topic]), topic, collector, DATA_QOS, raw=True)
         publishers = {t: harness.node.create_publisher(msgdefs.message_class(types[t]), t,
                                                        CLOCK_QOS if t == "/clock" else DATA_QOS) for t in inputs}
+        _wait_until_nobody_else_publishes(harness, outputs, timeout_s)
         process = start_node(MODULES[node], node_params(fixture, node, work_dir, ticks), work_dir, node)
-        if node == "nd_sim_bridge":
-            _drive_bridge(harness, process, publishers["/joint_commands"], recorded["/joint_commands"],
-                          collectors["/joint_states"], stamps, timeout_s)
-        else:
-            _drive(harness, process, publishers, recorded, collectors[outputs[0]], stamps, timeout_s)
+        try:
+            if node == "nd_sim_bridge":
+                _drive_bridge(harness, process, publishers["/joint_commands"], recorded["/joint_commands"],
+                              collectors["/joint_states"], timeout_s)
+            else:
+                _drive(harness, process, publishers, recorded, collectors[outputs[0]], stamps, timeout_s)
+        except ReplayError as error:
+            raise ReplayError(error.message, **error.context, log=_log_tail(work_dir / f"{node}.log")) from None
     finally:
         if process is not None:
             stop_process(process)
         harness.close()
     comparisons = {t: _compare(t, types[t], recorded[t], collectors[t].by_stamp, stamps) for t in outputs}
     return ReplayResult(node, len(stamps), comparisons)
+
+
+def _log_tail(path: Path, lines: int = 12) -> str:
+    return "\n".join(path.read_text(errors="replace").splitlines()[-lines:]) if path.is_file() else ""
+
+
+def _wait_until_nobody_else_publishes(harness: RosHarness, topics: tuple[str, ...], timeout_s: float) -> None:
+    """A process of an earlier test of the session that was killed stays in the ROS graph until its DDS
+    participant's lease runs out (20 s by default); the node under test would see a second publisher of its
+    outputs (the bridge refuses to run beside a second simulator), so wait until it has gone."""
+    def others() -> list[str]:
+        return [f"{t} by {i.node_name}" for t in topics for i in harness.node.get_publishers_info_by_topic(t)]
+    harness.spin_for(0.5)  # let discovery of the graph's present participants settle
+    if not harness.spin_until(lambda: not others(), max(timeout_s, 30.0)):
+        raise ReplayError("another process of this ROS domain publishes the node's outputs", publishers=others())
 
 
 def _wait_for_subscribers(harness: RosHarness, publishers: Mapping[str, Any], process, timeout_s: float) -> None:
@@ -186,21 +209,22 @@ def _drive(harness: RosHarness, process, publishers: Mapping[str, Any], recorded
 
 
 def _drive_bridge(harness: RosHarness, process, publisher, commands: Mapping[int, bytes], states: _Collector,
-                  stamps: list[int], timeout_s: float) -> None:
-    answered: set[int] = set()
-
-    def answer() -> None:
-        for stamp in list(states.by_stamp):
-            if stamp not in answered and stamp in commands:
-                publisher.publish(commands[stamp])
-                answered.add(stamp)
-
+                  timeout_s: float) -> None:
+    """Answer every state the bridge publishes (a re-sent one too: the first answer may have gone out before
+    the bridge's subscription matched) with the recorded command of its stamp, until the bridge finishes."""
+    answered_receipts = 0
     deadline = time.monotonic() + timeout_s * 5
     while process.poll() is None and time.monotonic() < deadline:
-        harness.spin_until(lambda: any(s not in answered for s in states.by_stamp), 0.05)
-        answer()
+        harness.spin_until(lambda n=answered_receipts: states.received > n, 0.05)
+        if states.received > answered_receipts:
+            answered_receipts = states.received
+            if states.latest_stamp in commands:
+                publisher.publish(commands[states.latest_stamp])
     if process.poll() is None:
-        raise ReplayError("the bridge did not finish its replay")
+        raise ReplayError("the bridge did not finish its replay", states_received=states.received)
+    if process.returncode != 0:
+        raise ReplayError("the bridge stopped with an error", exit_code=process.returncode,
+                          states_received=states.received)
 
 
 def _compare(topic: str, type_name: str, recorded: Mapping[int, bytes], replayed: Mapping[int, bytes],
