@@ -65,8 +65,13 @@ class RosHarness:
         self.spin_until(lambda: False, seconds)
 
     def close(self) -> None:
+        """Destroy the node, its executor and its context: only a destroyed context takes the DDS
+        participant, with every publisher it had, out of the graph (a shut-down one stays in it, and the
+        bridge of the next test would see this harness's /joint_commands publisher as a second graph's)."""
         self.node.destroy_node()
+        self.executor.shutdown()
         self.rclpy.shutdown(context=self.context)
+        self.context.destroy()
 
 
 def start_node(module: str, params: dict, tmp_path: Path, name: str) -> subprocess.Popen:
