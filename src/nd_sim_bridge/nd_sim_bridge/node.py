@@ -44,6 +44,7 @@ from nd_sim_bridge.graph_check import (
     node_label,
     second_state_publishers,
 )
+from nd_sim_bridge.lockstep_protocol import LockstepProtocol, LockstepTiming, PollAction, WaitingFor
 from nd_sim_bridge.robots import resolve_urdf, urdf_names
 from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
@@ -175,7 +176,11 @@ class SimBridge(NdNode):
             if self._temporary_urdf is not None:
                 self._temporary_urdf.unlink(missing_ok=True)  # PyBullet has read it
         self.validator = CommandValidator(joint_names, params["commands.max_abs_effort_n_m"])
-        self.tick = 0
+        self.protocol: LockstepProtocol[np.ndarray] = LockstepProtocol(LockstepTiming(
+            tick_ns=self.tick_ns, resend_period_s=params["lockstep.resend_period_s"],
+            timeout_s=params["lockstep.timeout_s"], startup_timeout_s=params["lockstep.startup_timeout_s"],
+            wait_for_recorder=params["lockstep.wait_for_recorder"],
+            recorder_window_steps=params["lockstep.recorder_window_steps"]), time.monotonic())
         self.last_command = np.zeros(len(joint_names))
         self.last_command_wall = -np.inf
         self.safe_state_ticks = 0
@@ -183,17 +188,10 @@ class SimBridge(NdNode):
         self._command_since_tick = False
         self._commanded_once = False
         self.stale_after_ns = round(params["realtime.max_command_age_s"] * 1e9)
-        self.resends = 0
-        self.recorder_ready = not params["lockstep.wait_for_recorder"]
-        self.recorder_stamp_ns = -1
-        self.state_published = False
-        self.waiting_since = time.monotonic()
         self.wall_start = time.monotonic()
         self.physics_wall_s = 0.0
         self.first_step_wall: float | None = None
-        self.wait_wall_s = 0.0
         self._last_status = 0.0
-        self._deferred_step: np.ndarray | None = None
 
         self.clock_pub = self.counted_publisher(Clock, "/clock")
         self.state_pub = self.counted_publisher(JointState, "/joint_states")
@@ -275,11 +273,15 @@ class SimBridge(NdNode):
         )
 
     @property
+    def tick(self) -> int:
+        return self.protocol.tick
+
+    @property
     def stamp_ns(self) -> int:
-        return self.tick * self.tick_ns
+        return self.protocol.stamp_ns
 
     # -- publishing -------------------------------------------------------------------------
-    def _publish_state(self) -> None:
+    def _publish_state(self, resend: bool = False) -> None:
         stamp = from_ns(self.stamp_ns)
         self.clock_pub.publish(Clock(clock=stamp))
         if self.world is not None:
@@ -309,12 +311,15 @@ class SimBridge(NdNode):
                 msg.velocity = [c.slip_speed_m_s for c in contacts]
                 msg.effort = [c.normal_force_n for c in contacts]
                 self.contacts_pub.publish(msg)
-        self.state_published = True
-        self.waiting_since = time.monotonic()
+        self.protocol.published(time.monotonic(), resend)
 
     def _publish_state_if_allowed(self) -> None:
-        if self.recorder_ready and self._refusal is None:
+        if self.protocol.may_publish:
             self._publish_state()
+
+    def finish(self, exit_code: int = 0, reason: str = "") -> None:
+        self.protocol.halt()
+        super().finish(exit_code, reason)
 
     def _write_status(self, force: bool = False) -> None:
         path = self.params["run.status_path"]
@@ -325,7 +330,7 @@ class SimBridge(NdNode):
         wall = now - self.wall_start
         payload = {"sim_time_s": seconds(self.stamp_ns), "wall_time_s": wall,
                    "real_time_factor": seconds(self.stamp_ns) / wall if wall > 0 else 0.0,
-                   "ticks": self.tick, "resends": self.resends, "rejected_commands": self.validator.rejected_total,
+                   "ticks": self.tick, "resends": self.protocol.resends, "rejected_commands": self.validator.rejected_total,
                    "ignored_commands": self.validator.ignored_total, "accepted_commands": self.validator.accepted}
         tmp = Path(path).with_suffix(".tmp")
         tmp.write_text(json.dumps(payload))
@@ -346,7 +351,7 @@ class SimBridge(NdNode):
                 self.world.apply_efforts(efforts if efforts is not None else np.zeros(len(self.world.joints)))
                 self.world.step()
         self.physics_wall_s += time.monotonic() - start
-        self.tick += 1
+        self.protocol.stepped()
         self._write_status()
         duration = self.params["run.duration_s"]
         if duration > 0 and seconds(self.stamp_ns) >= duration - 1e-12:
@@ -355,10 +360,6 @@ class SimBridge(NdNode):
             return
         if self.lockstep:
             self._publish_state_if_allowed()
-
-    def _recorder_behind(self) -> bool:
-        window = self.params["lockstep.recorder_window_steps"]
-        return window > 0 and self.recorder_stamp_ns < self.stamp_ns - window * self.tick_ns
 
     def _accept(self, efforts: np.ndarray | Rejection) -> np.ndarray | None:
         if isinstance(efforts, Rejection):
@@ -376,16 +377,12 @@ class SimBridge(NdNode):
 
     def _lockstep_answer(self, stamp_ns: int | None, efforts: np.ndarray | None) -> None:
         """The graph answered the current state (stamp None: an unstamped array command)."""
-        if not self.lockstep or self.finished or not self.state_published or self._refusal is not None:
+        if not self.lockstep:
             return
-        self.wait_wall_s += time.monotonic() - self.waiting_since
-        self.state_published = False
         # a rejected command is never applied: hold the last valid one
-        command = efforts if efforts is not None else self.last_command
-        if self._recorder_behind():
-            self._deferred_step = command
-            return
-        self._advance(command)
+        command = self.protocol.answered(efforts if efforts is not None else self.last_command, time.monotonic())
+        if command is not None:
+            self._advance(command)
 
     def _on_answer(self, msg) -> None:
         stamp_ns = to_ns(msg.header.stamp)
@@ -404,16 +401,14 @@ class SimBridge(NdNode):
             self._lockstep_answer(None, efforts)
 
     def _on_recorder_ready(self, msg: Bool) -> None:
-        if msg.data and not self.recorder_ready:
-            self.recorder_ready = True
+        if msg.data and not self.protocol.recorder_ready:
             self.get_logger().info("recorder ready: starting")
-            if self.lockstep and not self.state_published and self.tick == 0:
+            if self.protocol.recorder_is_ready() and self.lockstep:
                 self._publish_state()
 
     def _on_recorder_progress(self, msg: Clock) -> None:
-        self.recorder_stamp_ns = max(self.recorder_stamp_ns, to_ns(msg.clock))
-        if self._deferred_step is not None and not self._recorder_behind():
-            command, self._deferred_step = self._deferred_step, None
+        command = self.protocol.recorder_progressed(to_ns(msg.clock))
+        if command is not None:
             self._advance(command)
 
     # -- the graph ------------------------------------------------------------------------------
@@ -450,30 +445,24 @@ class SimBridge(NdNode):
                        f"{self.validator.ignored_total}, applied none of them)")
             self.get_logger().error(message)
             self._refusal = (time.monotonic(), message)
+            self.protocol.halt()
 
     def _watchdog(self) -> None:
         """Re-send an unanswered state; fail the run when the graph stays silent."""
-        if self.finished or self._refusal is not None:
-            return
-        now = time.monotonic()
-        waited = now - self.waiting_since
-        timeout = self.params["lockstep.startup_timeout_s"] if self.tick == 0 else self.params["lockstep.timeout_s"]
-        if waited > timeout:
-            if not self.recorder_ready:
+        poll = self.protocol.poll(time.monotonic())
+        if poll.action is PollAction.RESEND:
+            self._publish_state(resend=True)
+        elif poll.action is PollAction.TIMEOUT:
+            if poll.waiting_for is WaitingFor.RECORDER_READY:
                 what = "the recorder's ready signal on /nd_record/ready"
-            elif self._deferred_step is not None:
+            elif poll.waiting_for is WaitingFor.RECORDER_PROGRESS:
                 nodes = sorted(set(self._publisher_nodes(RECORDER_PROGRESS_TOPIC)))
                 what = f"the recorder's progress on {RECORDER_PROGRESS_TOPIC} from {', '.join(nodes) or 'the recorder'}"
             else:
                 nodes = sorted(set(self._publisher_nodes(self.answer_topic)))
                 what = f"an answer on {self.answer_topic} from {', '.join(nodes) or 'any node (it has no publisher)'}"
             self.finish(EXIT_TIMEOUT, f"lock-step timeout: waited for {what} for stamp t={seconds(self.stamp_ns):.3f} s "
-                                      f"within {timeout:.1f} s; {self._graph_report()}")
-            return
-        if self.state_published and waited > self.params["lockstep.resend_period_s"]:
-            self.resends += 1
-            self._publish_state()
-            self.waiting_since = now - waited  # keep counting towards the timeout
+                                      f"within {poll.timeout_s:.1f} s; {self._graph_report()}")
 
     def _graph_report(self) -> str:
         """Which nodes a lock-step timeout is waiting for: those of the graph that are not in the ROS graph
@@ -493,7 +482,7 @@ class SimBridge(NdNode):
         return "; ".join(parts)
 
     def _realtime_tick(self) -> None:
-        if self.finished or not self.recorder_ready or self._refusal is not None:
+        if not self.protocol.may_publish:
             return
         fresh = time.monotonic() - self.last_command_wall <= self.params["realtime.command_timeout_s"]
         if self._commanded_once and not self._command_since_tick:
@@ -515,9 +504,9 @@ class SimBridge(NdNode):
         stats = {
             "ticks": self.tick, "sim_time_s": seconds(self.stamp_ns), "wall_time_s": wall,
             "real_time_factor": seconds(self.stamp_ns) / wall if wall > 0 else 0.0,
-            "physics_wall_s": self.physics_wall_s, "lockstep_wait_wall_s": self.wait_wall_s,
+            "physics_wall_s": self.physics_wall_s, "lockstep_wait_wall_s": self.protocol.wait_s,
             "stepping_wall_s": time.monotonic() - self.first_step_wall if self.first_step_wall is not None else 0.0,
-            "resends": self.resends, "rejected_commands": dict(self.validator.rejected),
+            "resends": self.protocol.resends, "rejected_commands": dict(self.validator.rejected),
             "rejected_commands_total": self.validator.rejected_total,
             "ignored_commands": dict(self.validator.ignored), "ignored_commands_total": self.validator.ignored_total,
             "accepted_commands": self.validator.accepted, "safe_state_ticks": self.safe_state_ticks,
