@@ -228,3 +228,4 @@ class PeerWatch:
             self.node.destroy_node()
         finally:
             rclpy.try_shutdown(context=self.context)
+            self.context.destroy()  # only a destroyed context leaves the DDS graph

@@ -90,6 +90,7 @@ class RosSession:
             self.node.destroy_node()
         finally:
             rclpy.try_shutdown(context=self.context)
+            self.context.destroy()  # only a destroyed context leaves the DDS graph
             if self._lease is not None:
                 self._lease.release()
 
