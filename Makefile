@@ -2,7 +2,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 ND := $(VENV)/bin/nd
-PACKAGES := nd_common nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
+PACKAGES := nd_common nd_model nd_sim_bridge nd_trajectory nd_ik nd_control nd_tools
 STAMP := $(VENV)/.installed
 SCENARIO ?= three_link_neuro
 

@@ -32,8 +32,8 @@ from nd_common.records import TaskSample
 from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
 from nd_control.load_sharing import LoadSharedGravity, PdLoadSharedGravityController
 from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF
+from nd_model.robot_model import RobotModel
+from nd_model.robots.atlas import ATLAS_URDF
 from nd_sim_bridge.world import HarnessSpec, SimWorld, WorldSpec
 
 DT_S = 0.001

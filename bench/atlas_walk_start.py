@@ -25,8 +25,8 @@ import atlas_prototype as ap
 from nd_common.records import TaskSample
 from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
 from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF
+from nd_model.robot_model import RobotModel
+from nd_model.robots.atlas import ATLAS_URDF
 from nd_trajectory.gait import Gait, GaitConfig
 
 

@@ -26,16 +26,16 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-import nd_sim_bridge
 from nd_common.records import TaskSample
 from nd_common.rotations import quaternion_from_rpy
 from nd_ik.clik import ClikSolver, make_inverse
 from nd_ik.inverses import dls_inverse
 from nd_ik.mzn import MZnn
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import FrameTask, TaskStack
+from nd_model.robot_model import RobotModel
+from nd_model.robots import THREE_LINK_URDF
 
-URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
+URDF = THREE_LINK_URDF
 RESULTS = Path(__file__).resolve().parent / "results"
 
 

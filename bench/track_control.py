@@ -26,7 +26,7 @@ from nd_control.nac import NacGains, NetworkGroup, NeuroAdaptiveController
 from nd_control.pd import PDController
 from nd_control.planar_reference import CircleReference
 from nd_control.tracking_sim import run_tracking
-from nd_sim_bridge.urdf_perturb import PlantPerturbation
+from nd_model.perturbation import PlantPerturbation
 
 NAMES = ("joint1", "joint2", "joint3")
 LIMITS = np.array([400.0, 250.0, 120.0])  # URDF <limit effort>

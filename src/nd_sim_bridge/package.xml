@@ -3,12 +3,13 @@
 <package format="3">
   <name>nd_sim_bridge</name>
   <version>0.1.0</version>
-  <description>PyBullet simulation bridge (Gazebo's role): lock-step or realtime stepping, /clock, /joint_states, effort commands; project robot descriptions.</description>
+  <description>PyBullet simulation bridge (Gazebo's role): lock-step or realtime stepping, /clock, /joint_states, effort commands.</description>
   <maintainer email="team@neuro-dynamic.dev">neuro-dynamic team</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>nd_common</exec_depend>
+  <exec_depend>nd_model</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

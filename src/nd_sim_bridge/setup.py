@@ -10,14 +10,13 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
     ],
-    package_data={"nd_sim_bridge": ["robots/*/*.urdf", "robots/*/*.md", "robots/*/*.csv", "robots/*/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="neuro-dynamic team",
     maintainer_email="team@neuro-dynamic.dev",
     description=(
         "PyBullet simulation bridge (Gazebo's role): lock-step or realtime stepping, "
-        "/clock, /joint_states, effort commands; project robot descriptions."
+        "/clock, /joint_states, effort commands."
     ),
     license="Apache-2.0",
     entry_points={

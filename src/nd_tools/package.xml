@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>nd_common</exec_depend>
+  <exec_depend>nd_model</exec_depend>
   <exec_depend>nd_sim_bridge</exec_depend>
   <exec_depend>nd_trajectory</exec_depend>
   <exec_depend>nd_ik</exec_depend>

@@ -1,15 +1,14 @@
 """The pure-numpy planar arm against Pinocchio on the project's URDF, and its Lagrangian structure."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import nd_sim_bridge
 from nd_control.arm_model import PlanarArm, three_link_arm
-from nd_ik.robot_model import RobotModel
+from nd_model.robot_model import RobotModel
+from nd_model.robots import THREE_LINK_URDF
 
-URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
+URDF = THREE_LINK_URDF
 
 
 @pytest.fixture(scope="module")

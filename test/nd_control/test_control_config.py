@@ -1,22 +1,21 @@
 """Controller parameters and the factory the node calls."""
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-import nd_sim_bridge
 from nd_common.errors import ConfigError
 from nd_common.params import Schema
 from nd_control.computed_torque import ComputedTorqueController
 from nd_control.config import CONTROL_PARAMS, make_controller
 from nd_control.nac import NeuroAdaptiveController
 from nd_control.pd import PDController
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
+from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
+from nd_model.robot_model import RobotModel
+from nd_model.robots import THREE_LINK_URDF
 
-URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
+URDF = THREE_LINK_URDF
 NAMES = ("joint1", "joint2", "joint3")
 SCHEMA = Schema("nd_control", CONTROL_PARAMS)
 # Atlas's 28 joints in the five networks of table 8.1 (sizes from the thesis, names from the URDF).
@@ -64,6 +63,16 @@ def test_computed_torque_can_use_another_urdf(model, tmp_path):
     assert np.allclose(other.compute(*args), 1.3 * nominal.compute(*args))  # gravity only: scales with mass
     with pytest.raises(ConfigError, match=r"computed_torque\.model_urdf"):
         build(model, **{"controller.type": "computed_torque", "computed_torque.model_urdf": "/nonexistent.urdf"})
+
+
+def test_computed_torque_mass_scale_is_the_scaled_urdf(model, tmp_path):
+    heavy = write_perturbed_urdf(URDF, PlantPerturbation(mass_scale=1.3, payload_kg=0.0), tmp_path / "heavy.urdf")
+    from_file = build(model, **{"controller.type": "computed_torque", "computed_torque.model_urdf": str(heavy)})
+    scaled = build(model, **{"controller.type": "computed_torque", "computed_torque.model_mass_scale": 1.3})
+    q, qdot = np.array([0.1, 1.5, -1.0]), np.array([0.4, -0.3, 0.8])
+    args = (0.0, q, qdot, q + 0.01, qdot, np.array([1.0, -2.0, 0.5]))
+    assert np.allclose(scaled.compute(*args), from_file.compute(*args), rtol=1e-12, atol=1e-10)
+    assert not np.allclose(scaled.compute(*args), build(model, **{"controller.type": "computed_torque"}).compute(*args))
 
 
 def test_groups_from_wildcard_keys(model):

@@ -1,20 +1,19 @@
 """Controller interface, torque limits, PD, computed torque and the neuro-adaptive guards."""
 
 import logging
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import nd_sim_bridge
 from nd_control.arm_model import three_link_arm
 from nd_control.computed_torque import ComputedTorqueController
 from nd_control.controller import ControlError, JointOrderedModel, TorqueLimiter, urdf_torque_limits
 from nd_control.nac import NacGains, NetworkGroup, NeuroAdaptiveController, hidden_layer, network_input, tuning_laws
 from nd_control.pd import PDController
-from nd_ik.robot_model import RobotModel
+from nd_model.robot_model import RobotModel
+from nd_model.robots import THREE_LINK_URDF
 
-URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
+URDF = THREE_LINK_URDF
 NAMES = ("joint1", "joint2", "joint3")
 LIMITS = np.array([400.0, 250.0, 120.0])
 STATE = dict(q=np.array([0.1, 1.9, -2.0]), qdot=np.array([0.5, -0.3, 0.2]),

@@ -6,8 +6,8 @@ import pytest
 
 from nd_common.errors import ConfigError
 from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF
+from nd_model.robot_model import RobotModel
+from nd_model.robots.atlas import ATLAS_URDF
 
 STANCE = {"l_leg_hpy": -0.4, "r_leg_hpy": -0.4, "l_leg_kny": 0.9, "r_leg_kny": 0.9, "l_leg_aky": -0.5,
           "r_leg_aky": -0.5, "l_arm_shx": -1.3, "r_arm_shx": 1.3, "l_arm_ely": 0.3, "r_arm_ely": 0.3}

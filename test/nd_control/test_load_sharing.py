@@ -5,8 +5,8 @@ import pinocchio as pin
 import pytest
 
 from nd_control.load_sharing import LoadSharedGravity, LoadSharingError, PdLoadSharedGravityController
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF, STANCE_RAD
+from nd_model.robot_model import RobotModel
+from nd_model.robots.atlas import ATLAS_URDF, STANCE_RAD
 
 GRAVITY = 9.81
 STANCE = STANCE_RAD

@@ -14,8 +14,8 @@ from nd_ik.humanoid import (
     NullSpacePosture,
     rpy_rate_matrix,
 )
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF, STANCE_RAD
+from nd_model.robot_model import RobotModel
+from nd_model.robots.atlas import ATLAS_URDF, STANCE_RAD
 
 STANCE = STANCE_RAD
 

@@ -9,8 +9,8 @@ from nd_ik.clik import ClikSolver
 from nd_ik.humanoid import HumanoidTasks, JointWeights
 from nd_ik.inverses import WeightedInverse
 from nd_ik.mzn import MZnn
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots.atlas import ATLAS_URDF, STANCE_RAD
+from nd_model.robot_model import RobotModel
+from nd_model.robots.atlas import ATLAS_URDF, STANCE_RAD
 
 
 @pytest.fixture(scope="module")

@@ -1,17 +1,16 @@
 """Weighted inverses (humanoid joint weights) and the CLIK null-space posture term."""
 
-from pathlib import Path
 
 import numpy as np
 
-import nd_sim_bridge
 from nd_common.records import TaskSample
 from nd_ik.clik import ClikSolver, make_inverse
 from nd_ik.inverses import WeightedInverse
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import FrameTask, TaskStack
+from nd_model.robot_model import RobotModel
+from nd_model.robots import THREE_LINK_URDF
 
-ARM = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
+ARM = THREE_LINK_URDF
 RNG = np.random.default_rng(3)
 WEIGHTS = np.array([1.0, 4.0, 100.0, 0.5, 2.0])
 

@@ -6,11 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import nd_sim_bridge
-from nd_ik.robot_model import RobotModel
+from nd_model.robot_model import RobotModel
+from nd_model.robots import ROBOTS_DIR
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimError, SimWorld, WorldSpec
 
-ROBOTS = Path(nd_sim_bridge.__file__).parent / "robots"
+ROBOTS = ROBOTS_DIR
 ARM = ROBOTS / "three_link" / "three_link.urdf"
 
 

@@ -4,7 +4,7 @@ tau = M(q) (q_d'' + K_d e' + K_p e) + C(q, q') q' + g(q)   (feedback linearisati
 
 With an exact model the closed loop is e'' + K_d e' + K_p e = 0 per joint: the floor of the
 comparison. The model-uncertainty scenario gives this controller the nominal URDF while the
-simulated arm differs (:func:`nd_sim_bridge.urdf_perturb.write_perturbed_urdf`).
+simulated arm differs (:func:`nd_model.perturbation.write_perturbed_urdf`).
 """
 
 from __future__ import annotations

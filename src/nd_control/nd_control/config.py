@@ -168,7 +168,7 @@ def _gravity_model(kind: str, snapshot: Mapping[str, Any], robot_model: Any, joi
 def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: Sequence[str]) -> Controller:
     """Build the configured controller for ``joint_names`` (the node's order).
 
-    ``robot_model`` is an nd_ik.robot_model.RobotModel (URDF torque limits; gravity for PD; the
+    ``robot_model`` is an nd_model.robot_model.RobotModel (URDF torque limits; gravity for PD; the
     model of computed torque unless ``computed_torque.model_urdf`` names another URDF).
     """
     joint_names = tuple(joint_names)
@@ -188,21 +188,15 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
         model = robot_model
         urdf = _value(snapshot, "computed_torque.model_urdf")
         scale = _value(snapshot, "computed_torque.model_mass_scale")
-        if urdf or scale != 1.0:
-            from nd_ik.robot_model import ModelError, RobotModel
-            from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
+        if urdf:
+            from nd_model.robot_model import ModelError, RobotModel
 
-            source = urdf or str(robot_model.urdf_path)
             try:
-                if scale != 1.0:
-                    perturbed = write_perturbed_urdf(source, PlantPerturbation(mass_scale=scale, payload_kg=0.0,
-                                                                               damping_n_m_s=0.0, friction_n_m=0.0))
-                    model = RobotModel(perturbed, floating_base=robot_model.floating_base)
-                    perturbed.unlink(missing_ok=True)
-                else:
-                    model = RobotModel(urdf, floating_base=robot_model.floating_base)
+                model = RobotModel(urdf, floating_base=robot_model.floating_base)
             except ModelError as error:
                 raise ConfigError("computed_torque.model_urdf", str(error)) from error
+        if scale != 1.0:
+            model = model.scaled(mass=scale)  # in memory, on the Pinocchio model
         try:
             ordered = JointOrderedModel(model, model.joint_names, joint_names)
         except ControlError as error:

@@ -143,7 +143,7 @@ class GravityModel(Protocol):
 
 
 class DynamicsModel(Protocol):
-    """What PD (gravity) and computed torque need from a model: nd_ik.robot_model.RobotModel,
+    """What PD (gravity) and computed torque need from a model: nd_model.robot_model.RobotModel,
     or the numpy PlanarArm of the tests. Vectors in the model's own joint order."""
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray: ...

@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from nd_common.errors import ConfigError
-from nd_ik.robot_model import RobotModel
+from nd_model.robot_model import RobotModel
 
 
 def effective_joint_inertia(robot: RobotModel, q_joints: np.ndarray) -> np.ndarray:

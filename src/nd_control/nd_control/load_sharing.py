@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from nd_common.errors import NdError
-from nd_ik.robot_model import RobotModel
+from nd_model.robot_model import RobotModel
 
 SIDES = ("left", "right")
 

@@ -21,8 +21,8 @@ from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_control.config import CONTROL_PARAMS, make_controller
-from nd_ik.robot_model import RobotModel
-from nd_sim_bridge.robots import resolve_urdf
+from nd_model.robot_model import RobotModel
+from nd_model.robots import resolve_urdf
 
 PARAMS = (
     Param("robot.urdf", "three_link/three_link.urdf", "URDF of the controller's model (computed torque, gravity)"),

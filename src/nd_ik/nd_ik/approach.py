@@ -27,8 +27,8 @@ import numpy as np
 
 from nd_common.records import TaskSample
 from nd_ik.errors import IkError
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import TaskStack
+from nd_model.robot_model import RobotModel
 
 PEAK_VELOCITY = 15.0 / 8.0  # quintic: max s'(tau)
 PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)  # quintic: max |s''(tau)|

@@ -42,8 +42,8 @@ from nd_ik.inverses import (
 )
 from nd_ik.jacobian_rate import METHODS, analytic_supported, jacobian_rate
 from nd_ik.mzn import MZnn, diverged
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import TaskStack
+from nd_model.robot_model import RobotModel
 
 INVERSE_KINDS = {
     "mzn": (MZnn, ("gamma", "damping", "p", "zeta")),

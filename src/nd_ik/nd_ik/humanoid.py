@@ -31,8 +31,8 @@ import pinocchio as pin
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
 from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix, rpy_from_matrix
-from nd_ik.robot_model import Configuration, RobotModel
 from nd_ik.tasks import ComTask, FrameTask, TaskError, TaskStack
+from nd_model.robot_model import Configuration, RobotModel
 
 SIDES = ("left", "right")
 

@@ -14,8 +14,8 @@ import numpy as np
 import pinocchio as pin
 
 from nd_ik.errors import IkError
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import FrameTask, TaskStack
+from nd_model.robot_model import RobotModel
 
 METHODS = ("auto", "directional", "tensor", "analytic")
 

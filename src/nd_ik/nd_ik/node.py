@@ -37,11 +37,11 @@ from nd_ik.clik import ClikResult, ClikSolver, make_inverse
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import IK_PARAMS
 from nd_ik.inverses import WeightedInverse
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
 from nd_ik.tasks.base import POSE_ROWS
 from nd_ik.via_points import ViaPointPlanner
-from nd_sim_bridge.robots import resolve_urdf
+from nd_model.robot_model import RobotModel
+from nd_model.robots import resolve_urdf
 
 PARAMS = (
     Param("robot.urdf", "three_link/three_link.urdf", "URDF of the kinematic model"),

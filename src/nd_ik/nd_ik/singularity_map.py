@@ -29,8 +29,8 @@ import numpy as np
 
 from nd_ik.apf import SuperquadricRepulsion, wrap
 from nd_ik.errors import IkError
-from nd_ik.robot_model import RobotModel
 from nd_ik.tasks import TaskStack
+from nd_model.robot_model import RobotModel
 
 
 @dataclass

@@ -43,9 +43,9 @@ from nd_ik.apf import ApfPlanner, ApfSettings, SuperquadricRepulsion
 from nd_ik.clik import ClikResult
 from nd_ik.errors import IkError
 from nd_ik.inverses import dls_inverse
-from nd_ik.robot_model import RobotModel
 from nd_ik.singularity_map import SingularConfiguration, singularity_map
 from nd_ik.tasks import TaskStack
+from nd_model.robot_model import RobotModel
 
 METHODS = ("linear", "apf")
 IK_METHODS = ("pinv", "aware")

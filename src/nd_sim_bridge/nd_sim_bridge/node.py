@@ -37,6 +37,8 @@ from nd_common.node import EXIT_FAILURE, NdNode, main_for
 from nd_common.params import Param
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
+from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
+from nd_model.robots import resolve_urdf, urdf_names
 from nd_sim_bridge.commands import CommandValidator, Rejection
 from nd_sim_bridge.graph_check import (
     describe_foreign,
@@ -45,8 +47,6 @@ from nd_sim_bridge.graph_check import (
     second_state_publishers,
 )
 from nd_sim_bridge.lockstep_protocol import LockstepProtocol, LockstepTiming, PollAction, WaitingFor
-from nd_sim_bridge.robots import resolve_urdf, urdf_names
-from nd_sim_bridge.urdf_perturb import PlantPerturbation, write_perturbed_urdf
 from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
 
 EXIT_TIMEOUT = 3
@@ -58,7 +58,7 @@ GRAPH_LINGER_CHECKS = 8
 ANSWER_TYPES = {"sensor_msgs/JointState": JointState, "trajectory_msgs/MultiDOFJointTrajectory": MultiDOFJointTrajectory}
 
 PARAMS = (
-    Param("robot.urdf", "", "URDF path, absolute or relative to nd_sim_bridge/robots; empty = clock only (no robot)"),
+    Param("robot.urdf", "", "URDF path, absolute or relative to nd_model/robots; empty = clock only (no robot)"),
     Param("robot.fixed_base", True, "fix the URDF root to the world"),
     Param("robot.base_position_m", [0.0, 0.0, 0.0], "initial pose of the base link frame in the world", length=3),
     Param("robot.base_orientation_xyzw", [0.0, 0.0, 0.0, 1.0], "initial base orientation (quaternion)", length=4),

@@ -246,7 +246,7 @@ _MODELS: dict[str, Any] = {}
 
 def _floating_model(urdf: str | Path) -> Any:
     """The floating-base robot model of a URDF (cached: metrics and plots of a run share it)."""
-    from nd_ik.robot_model import RobotModel
+    from nd_model.robot_model import RobotModel
 
     key = str(Path(urdf).resolve())
     if key not in _MODELS:
@@ -475,7 +475,7 @@ def _world_tracks(data: RunData, urdf: str | Path, frames: Sequence[str], stride
     """Times and world poses (translation, rotation) of ``frames`` from the base pose and joint states."""
     import pinocchio as pin
 
-    from nd_ik.robot_model import RobotModel
+    from nd_model.robot_model import RobotModel
 
     robot = RobotModel(urdf, floating_base=True)
     states = data.joint_states

@@ -66,7 +66,7 @@ class RobotDescription:
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> RobotDescription:
-        from nd_sim_bridge.robots import resolve_urdf
+        from nd_model.robots import resolve_urdf
 
         if not params["robot.urdf"]:
             raise RunFolderError("the run simulated no robot (nd_sim_bridge.robot.urdf is empty)")

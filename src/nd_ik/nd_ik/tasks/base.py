@@ -8,7 +8,7 @@ import numpy as np
 
 from nd_common.errors import NdError
 from nd_common.records import TaskSample
-from nd_ik.robot_model import Configuration
+from nd_model.robot_model import Configuration
 
 #: Row names of a full pose task: position of the origin, then rotation (error / angular rate).
 POSE_ROWS = ("x", "y", "z", "rx", "ry", "rz")

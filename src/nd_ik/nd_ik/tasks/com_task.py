@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from nd_common.records import TaskSample
-from nd_ik.robot_model import Configuration
 from nd_ik.tasks.base import Task
+from nd_model.robot_model import Configuration
 
 
 class ComTask(Task):

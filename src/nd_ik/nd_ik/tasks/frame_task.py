@@ -7,8 +7,8 @@ import pinocchio as pin
 
 from nd_common.records import TaskSample
 from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix
-from nd_ik.robot_model import Configuration
 from nd_ik.tasks.base import Task
+from nd_model.robot_model import Configuration
 
 
 class FrameTask(Task):

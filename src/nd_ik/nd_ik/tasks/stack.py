@@ -7,8 +7,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from nd_common.records import TaskSample
-from nd_ik.robot_model import Configuration, RobotModel
 from nd_ik.tasks.base import Task, TaskError
+from nd_model.robot_model import Configuration, RobotModel
 
 
 class TaskStack:

@@ -57,13 +57,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="video format (auto: MP4 when imageio-ffmpeg is there, else GIF)")
     parser.add_argument("--no-filmstrip", action="store_true", help="only the video")
     parser.add_argument("--urdf", help="robot URDF when the bag has no run folder (path, or relative to "
-                                       "nd_sim_bridge/robots, e.g. atlas/atlas.urdf)")
+                                       "nd_model/robots, e.g. atlas/atlas.urdf)")
     parser.add_argument("--fixed-base", action="store_true", help="with --urdf: the robot's base is fixed")
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
-    from nd_sim_bridge.robots import resolve_urdf
+    from nd_model.robots import resolve_urdf
     from nd_tools import render
     from nd_tools.run_folder import RobotDescription
 

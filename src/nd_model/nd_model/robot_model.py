@@ -1,9 +1,13 @@
-"""Robot kinematics and dynamics from a URDF, with Pinocchio (shared by nd_ik and nd_control).
+"""Robot kinematics and dynamics from a URDF, with Pinocchio (shared by nd_ik, nd_control and nd_tools).
 
 ``RobotModel`` owns the Pinocchio model and the order of the actuated joints that every
 vector in the project uses (the URDF joint names). ``Configuration`` runs forward kinematics
 once for a joint configuration and answers every kinematic query of that instant, the way
 pink's ``Configuration`` does.
+
+A deliberately wrong model (computed torque's +30 % masses, a payload the controller does not
+know) is a perturbed copy of the Pinocchio model in memory: ``model.scaled(mass=1.3)``,
+``model.with_payload("ee_link", 1.0)``.
 
 Floating-base robots (Atlas) get a free-flyer root; task quantities relative to a frame of the
 robot (the support foot) do not depend on the base pose, so their Jacobians over the actuated
@@ -45,7 +49,11 @@ class RobotModel:
                 self.model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as error:
             raise ModelError(f"Pinocchio cannot load the URDF: {error}", path=str(path)) from error
-        self.urdf_path = path
+        self._bind(path, floating_base, joint_names)
+
+    def _bind(self, urdf_path: Path, floating_base: bool, joint_names: Sequence[str] | None) -> None:
+        """Everything derived from ``self.model``: the actuated joints, their indices and limits."""
+        self.urdf_path = urdf_path
         self.floating_base = floating_base
         self.data = self.model.createData()
         actuated = [self.model.names[j] for j in range(1, self.model.njoints)
@@ -65,6 +73,36 @@ class RobotModel:
         self._neutral = pin.neutral(self.model)
         self._fixed_frames: dict[str, bool] = {}
         self._frame_ids: dict[str, int] = {}
+
+    def _perturbed(self, model: pin.Model) -> RobotModel:
+        """A RobotModel of ``model`` (a modified copy of this one's) with the same joints and URDF path."""
+        other = object.__new__(RobotModel)
+        other.model = model
+        other._bind(self.urdf_path, self.floating_base, self.joint_names)
+        return other
+
+    def scaled(self, mass: float) -> RobotModel:
+        """A copy whose every body has its mass and rotational inertia times ``mass`` (same centres of
+        mass): the "wrong model" of computed torque, built in memory."""
+        if not mass > 0:
+            raise ModelError("the mass scale must be > 0", mass=mass)
+        model = self.model.copy()
+        for i, body in enumerate(model.inertias):
+            model.inertias[i] = pin.Inertia(mass * body.mass, body.lever.copy(), mass * body.inertia)
+        return self._perturbed(model)
+
+    def with_payload(self, link: str, mass_kg: float, xyz_m: Sequence[float] = (0.0, 0.0, 0.0),
+                     radius_m: float = 0.05) -> RobotModel:
+        """A copy with a solid sphere of ``mass_kg`` (inertia 2/5 m r^2) rigidly attached to frame
+        ``link`` at ``xyz_m`` in that frame (the payload of nd_model.perturbation, in memory)."""
+        if mass_kg < 0 or radius_m < 0:
+            raise ModelError("payload mass and radius must be >= 0", mass_kg=mass_kg, radius_m=radius_m)
+        frame = self.model.frames[self.frame_id(link)]
+        sphere = pin.Inertia(mass_kg, np.zeros(3), 0.4 * mass_kg * radius_m**2 * np.eye(3))
+        placement = frame.placement * pin.SE3(np.eye(3), np.asarray(xyz_m, dtype=float))
+        model = self.model.copy()
+        model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + placement.act(sphere)
+        return self._perturbed(model)
 
     @property
     def n_joints(self) -> int:

@@ -1,17 +1,16 @@
 """The Pinocchio model of the three-link arm against the thesis's appendix A and finite differences."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import nd_sim_bridge
 from nd_common.records import TaskSample
 from nd_common.rotations import quaternion_from_rpy
-from nd_ik.robot_model import ModelError, RobotModel
 from nd_ik.tasks import FrameTask, TaskStack
+from nd_model.robot_model import ModelError, RobotModel
+from nd_model.robots import THREE_LINK_URDF
 
-URDF = Path(nd_sim_bridge.__file__).parent / "robots" / "three_link" / "three_link.urdf"
+URDF = THREE_LINK_URDF
 LENGTHS = (1.0, 0.8, 0.6)
 
 

@@ -13,8 +13,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from nd_sim_bridge.robots.atlas import ATLAS_URDF
-from nd_sim_bridge.robots.atlas.generate import HERE, AtlasTableError, load_tables, main, urdf_text
+from nd_model.robots.atlas import ATLAS_URDF
+from nd_model.robots.atlas.generate import HERE, AtlasTableError, load_tables, main, urdf_text
 
 REPO = Path(__file__).resolve().parents[2]
 REFERENCE_DIR = Path(os.environ.get("ND_ATLAS_REFERENCE", REPO.parent / "shared" / "reference" / "atlas"))

@@ -1,10 +1,15 @@
-"""A perturbed copy of a URDF: the "true" plant of the model-uncertainty scenario.
+"""A perturbed copy of a URDF: the "true" plant of the model-uncertainty scenario, for PyBullet.
 
-The simulator loads the copy while the controllers keep the nominal URDF. Perturbations:
+The simulator loads the copy while the controllers keep the nominal model. Perturbations:
 link masses (and inertias, same shape) scaled, a payload (a solid sphere on a fixed joint)
 added to a link, and ``<dynamics damping friction>`` set on every moving joint (viscous N m s/rad,
 Coulomb N m; simulators and the numpy arm apply them, Pinocchio's RNEA ignores them).
 Relative mesh paths are made absolute so the copy can live anywhere.
+
+This is the one perturbation that goes through a file: PyBullet's ``loadURDF`` reads only a path,
+and ``changeDynamics`` can scale a link's mass but cannot move its centre of mass (a payload does),
+so the bridge writes the copy, loads it and deletes it at once. The controllers' wrong models are
+built in memory on the Pinocchio model (``RobotModel.scaled``, ``RobotModel.with_payload``).
 """
 
 from __future__ import annotations

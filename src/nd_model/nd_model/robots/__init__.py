@@ -10,6 +10,8 @@ from pathlib import Path
 from nd_common.errors import ConfigError
 
 ROBOTS_DIR = Path(__file__).parent
+#: The planar three-link arm of chapters 5-7 (see three_link/README.md).
+THREE_LINK_URDF = ROBOTS_DIR / "three_link" / "three_link.urdf"
 
 
 def resolve_urdf(value: str, key: str = "robot.urdf") -> Path:
