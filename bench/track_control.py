@@ -6,7 +6,7 @@ steps (semi-implicit Euler, command held over the step as in the lock-step bridg
 the reference; joint RMS over the last 5 s of the run (default 50 s).
 
 Plants: ``nominal`` (the URDF's figures) and ``true`` (masses +30 %, 1 kg payload at the tip,
-viscous 0.5 N m s/rad + Coulomb 1 N m joint friction, as written by urdf_perturb).
+viscous 0.5 N m s/rad + Coulomb 1 N m joint friction, as nd_model.perturbation writes them).
 
     python bench/track_control.py [--duration 50] [--jobs 2] [--json]
 """

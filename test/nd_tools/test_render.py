@@ -13,6 +13,7 @@ import pytest
 from PIL import Image
 from rosbags.typesys import Stores, get_typestore
 
+from nd_model.robots.atlas import ATLAS_URDF
 from nd_tools import render
 from nd_tools.analysis import JointSeries, PoseSeries, RunData
 from nd_tools.bag_writer import BagWriter
@@ -171,8 +172,7 @@ def test_a_bag_without_joint_states_is_a_clear_error(tmp_path):
 def test_a_floating_base_is_placed_at_the_recorded_pose_and_followed(tmp_path):
     """Atlas at the recorded base pose: a fixed camera sees it move 1 m along x, the following camera
     keeps it where it was (only the ground moves under it)."""
-    robot = RobotDescription(urdf=Path(render.__file__).resolve().parents[2] / "nd_sim_bridge" / "nd_sim_bridge"
-                             / "robots" / "atlas" / "atlas.urdf", fixed_base=False, ground_plane=True,
+    robot = RobotDescription(urdf=ATLAS_URDF, fixed_base=False, ground_plane=True,
                              contact_links=("l_foot", "r_foot"))
     t = np.array([0.0, 1.0])
     data = RunData(path=tmp_path / "bag", topics={})
