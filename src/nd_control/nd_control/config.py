@@ -1,4 +1,6 @@
-"""Controller parameters (schema entries for the control node) and the factory the node calls.
+"""The control node's configuration: its parameter schema (``PARAMS``: the model's keys and the
+controller's, ``CONTROL_PARAMS``), the controller factory the node calls and ``preflight``, the
+orchestrator's check before any process starts. ROS-free: nd_tools reads it without importing the node.
 
 Gains given as lists take one value (all joints) or one value per joint in the node's joint order.
 Networks: ``nac.groups.<name>.joints`` (joint names) and ``nac.groups.<name>.hidden`` (L); with no
@@ -12,12 +14,13 @@ from typing import Any
 
 import numpy as np
 
-from nd_common.errors import ConfigError
+from nd_common.errors import ConfigError, NdError
 from nd_common.params import Param
 from nd_control.computed_torque import ComputedTorqueController
 from nd_control.controller import ControlError, Controller, JointOrderedModel, urdf_torque_limits
 from nd_control.nac import INTEGRATORS, WEIGHT_GUARDS, NacGains, NetworkGroup, NeuroAdaptiveController
 from nd_control.pd import PDController
+from nd_model.robot_model import robot_from_params
 
 CONTROLLER_TYPES = ("nac", "pd", "computed_torque")
 
@@ -218,3 +221,23 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
             max_step_s=_value(snapshot, "nac.max_step_s"), weight_bound=_value(snapshot, "nac.weight_bound"),
             weight_guard=_value(snapshot, "nac.weight_guard"), prior=prior)
     raise ConfigError("controller.type", f"{kind!r} is not one of {list(CONTROLLER_TYPES)}")
+
+
+PARAMS = (
+    Param("robot.urdf", "three_link/three_link.urdf", "URDF of the controller's model (computed torque, gravity)"),
+    Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
+    Param("joints", [""], "controlled joints, in order; [''] = every actuated joint of the model"),
+    *CONTROL_PARAMS,
+)
+
+
+def preflight(params) -> None:
+    """The orchestrator's check before any process starts: the model and the controller built from the
+    parameters (per-joint gains against the joints, networks, torque limits); errors name the key."""
+    robot = robot_from_params(params, "nd_control")
+    try:
+        make_controller(params, robot, robot.joint_names)  # its ConfigErrors name the key without the node
+    except ConfigError:
+        raise
+    except NdError as error:
+        raise ConfigError("nd_control.controller", str(error)) from error

@@ -12,41 +12,14 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from nd_common.errors import ConfigError, NdError
 from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_state_to_sample, msg_to_joint_reference
 from nd_common.node import NdNode, main_for
-from nd_common.params import Param
 from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample
 from nd_common.stamps import from_ns, seconds, to_ns
-from nd_control.config import CONTROL_PARAMS, make_controller
-from nd_model.robot_model import RobotModel
-from nd_model.robots import resolve_urdf
-
-PARAMS = (
-    Param("robot.urdf", "three_link/three_link.urdf", "URDF of the controller's model (computed torque, gravity)"),
-    Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
-    Param("joints", [""], "controlled joints, in order; [''] = every actuated joint of the model"),
-    *CONTROL_PARAMS,
-)
-
-
-def preflight(params) -> None:
-    """The orchestrator's check before any process starts: the model and the controller built from the
-    parameters (per-joint gains against the joints, networks, torque limits); errors name the key."""
-    names = tuple(n for n in params["joints"] if n) or None
-    urdf = resolve_urdf(params["robot.urdf"], "nd_control.robot.urdf")
-    try:
-        robot = RobotModel(urdf, floating_base=params["robot.floating_base"], joint_names=names)
-    except NdError as error:
-        raise ConfigError("nd_control.joints", str(error)) from error
-    try:
-        make_controller(params, robot, robot.joint_names)  # its ConfigErrors name the key without the node
-    except ConfigError:
-        raise
-    except NdError as error:
-        raise ConfigError("nd_control.controller", str(error)) from error
+from nd_control.config import PARAMS, make_controller
+from nd_model.robot_model import robot_from_params
 
 
 class ControlNode(NdNode):
@@ -54,9 +27,7 @@ class ControlNode(NdNode):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_control", PARAMS, **kwargs)
-        names = tuple(n for n in self.params["joints"] if n) or None
-        urdf = resolve_urdf(self.params["robot.urdf"], "nd_control.robot.urdf")
-        self.robot = RobotModel(urdf, floating_base=self.params["robot.floating_base"], joint_names=names)
+        self.robot = robot_from_params(self.params, "nd_control")
         self.controller = make_controller(self.params, self.robot, self.robot.joint_names)
         self.index = JointIndex(self.controller.joint_names)
         inputs = ["state", "reference"] + (["contacts"] if self.controller.uses_contacts else [])

@@ -432,7 +432,7 @@ class Orchestrator:
     def _task_rows(self) -> dict[str, tuple[str, ...]] | None:
         if "nd_ik" not in self.scenario.nodes:
             return None
-        from nd_ik.node import task_rows
+        from nd_ik.config import task_rows
 
         return task_rows(node_schema("nd_ik").validate(self.scenario.sections.get("nd_ik", {})))
 

@@ -24,6 +24,7 @@ from nd_common.qos import CLOCK_QOS, DATA_QOS
 from nd_common.testing import RosHarness, scaled, start_node, stop_process
 from nd_tools import msgdefs
 from nd_tools.bag_reader import BagReader
+from nd_tools.scenario import NODE_MODULES
 
 #: What each graph node consumes and produces on one lock-step tick.
 NODE_IO: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -32,8 +33,6 @@ NODE_IO: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "nd_ik": (("/nd_trajectory/reference", "/joint_states"), ("/nd_ik/joint_reference",)),
     "nd_control": (("/joint_states", "/nd_ik/joint_reference"), ("/joint_commands",)),
 }
-MODULES = {"nd_sim_bridge": "nd_sim_bridge.node", "nd_trajectory": "nd_trajectory.node", "nd_ik": "nd_ik.node",
-           "nd_control": "nd_control.node"}
 
 
 class ReplayError(NdError):
@@ -154,7 +153,7 @@ def replay_node(node: str, fixture: Path, work_dir: Path, ticks: int, timeout_s:
         publishers = {t: harness.node.create_publisher(msgdefs.message_class(types[t]), t,
                                                        CLOCK_QOS if t == "/clock" else DATA_QOS) for t in inputs}
         _wait_until_nobody_else_publishes(harness, outputs, timeout_s)
-        process = start_node(MODULES[node], node_params(fixture, node, work_dir, ticks), work_dir, node)
+        process = start_node(NODE_MODULES[node], node_params(fixture, node, work_dir, ticks), work_dir, node)
         try:
             if node == "nd_sim_bridge":
                 _drive_bridge(harness, process, publishers["/joint_commands"], recorded["/joint_commands"],

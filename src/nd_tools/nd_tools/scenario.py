@@ -23,13 +23,16 @@ from nd_common.errors import ConfigError, NdError
 from nd_common.node import COMMON_PARAMS
 from nd_common.params import Param, Schema, flatten, write_params_file
 
-#: Graph nodes: name -> module whose ``PARAMS`` is the node's schema and ``main`` its entry point.
+#: Graph nodes: name -> the node's process entry point (``main``; ``NODE_CLASS`` for composed runs).
+#: Its package's public ``config`` module (CONFIG_MODULES) holds the schema (``PARAMS``) and the
+#: ``preflight`` check: nd_tools reads a node's configuration there, never from the node module.
 NODE_MODULES = {
     "nd_sim_bridge": "nd_sim_bridge.node",
     "nd_trajectory": "nd_trajectory.node",
     "nd_ik": "nd_ik.node",
     "nd_control": "nd_control.node",
 }
+CONFIG_MODULES = {node: module.rsplit(".", 1)[0] + ".config" for node, module in NODE_MODULES.items()}
 RUN_SECTION = "nd_run"
 
 RUN_PARAMS = (
@@ -141,8 +144,7 @@ def node_schema(node: str) -> Schema:
         return RUN_SCHEMA
     if node not in NODE_MODULES:
         raise ConfigError(node, f"unknown node; known: {sorted(NODE_MODULES)}")
-    module = importlib.import_module(NODE_MODULES[node])
-    return Schema(node, [*COMMON_PARAMS, *module.PARAMS])
+    return Schema(node, [*COMMON_PARAMS, *importlib.import_module(CONFIG_MODULES[node]).PARAMS])
 
 
 @dataclass
@@ -165,7 +167,7 @@ class Scenario:
         for node, values in self.sections.items():
             snapshot = node_schema(node).validate(values)
             self.sections[node] = {key: snapshot.get(key, value) for key, value in values.items()}
-            module = importlib.import_module(NODE_MODULES[node]) if node in NODE_MODULES else None
+            module = importlib.import_module(CONFIG_MODULES[node]) if node in CONFIG_MODULES else None
             check = getattr(module, "preflight", None)
             if check is not None:
                 try:

@@ -25,7 +25,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from nd_tools.scenario import load_scenario, node_schema
-    from nd_trajectory.node import dnn_params
+    from nd_trajectory.config import dnn_params
     from nd_trajectory.spec import DnnSpec
     from nd_trajectory.training import train
 
