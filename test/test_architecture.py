@@ -1,18 +1,24 @@
 """The package import graph of docs/ARCHITECTURE.md (Packages), read with ast from src/: nd_model
 under the three robot-facing packages, which do not import each other; nd_tools reaches a node's
-configuration through its package's config module, never through the node module."""
+configuration through its package's config module, never through the node module; every package.xml
+declares exactly what its package imports (rosdep keys)."""
 
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from collections import defaultdict
 from pathlib import Path
 
+import yaml
+
 from nd_tools.scenario import CONFIG_MODULES, NODE_MODULES
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+REPO = Path(__file__).resolve().parents[1]
+SRC = REPO / "src"
 PACKAGES = sorted(p.name for p in SRC.iterdir() if (p / "package.xml").is_file())
 ROBOT_FACING = ("nd_sim_bridge", "nd_ik", "nd_control")
 
@@ -26,6 +32,11 @@ def imported_modules(path: Path) -> set[str]:
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             found.add(node.module)
     return found
+
+
+def top_level_imports(directory: Path) -> set[str]:
+    """First components of every module the Python files under ``directory`` import."""
+    return {name.split(".")[0] for path in directory.rglob("*.py") for name in imported_modules(path)}
 
 
 def package_imports() -> dict[str, dict[str, set[str]]]:
@@ -90,3 +101,64 @@ def test_every_graph_node_has_a_config_module_without_ros():
                             timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
+
+
+# Python module -> rosdep key. Upstream keys (ros/rosdistro rosdep/base.yaml, python.yaml; ROS packages
+# in jazzy/distribution.yaml); the *-pip keys of PROJECT_KEYS are defined in the repository's rosdep.yaml.
+UPSTREAM_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "pinocchio": "pinocchio",
+                 "pybullet": "python3-pybullet-pip", "matplotlib": "python3-matplotlib", "PIL": "python3-pil",
+                 "rosbags": "python3-rosbags-pip", "mcap_ros2": "mcap-ros2-support", "pytest": "python3-pytest",
+                 "hypothesis": "python3-hypothesis"}
+PROJECT_KEYS = {"mcap": "python3-mcap-pip", "distributed": "python3-distributed-pip",
+                "imageio_ffmpeg": "python3-imageio-ffmpeg-pip", "lz4": "python3-lz4-pip",
+                "zstandard": "python3-zstandard-pip"}
+ROS_PACKAGE = re.compile(r"^(rclpy|rosidl_parser|\w+_msgs|\w+_interfaces)$")
+
+
+def rosdep_keys(modules: set[str], local: set[str] = frozenset()) -> set[str]:
+    """The rosdep keys of the non-standard-library modules (``local``: helper modules beside the tests)."""
+    keys = set()
+    for module in modules - set(sys.stdlib_module_names) - local - {"__future__"}:
+        key = UPSTREAM_KEYS.get(module) or PROJECT_KEYS.get(module)
+        if key is None:
+            assert module in PACKAGES or ROS_PACKAGE.match(module), f"no rosdep key known for the import {module!r}"
+            key = module
+        keys.add(key)
+    return keys
+
+
+def declared(package: str, *tags: str) -> set[str]:
+    root = ET.parse(SRC / package / "package.xml").getroot()
+    return {element.text.strip() for tag in tags for element in root.iter(tag)}
+
+
+def test_every_package_xml_declares_what_its_package_imports():
+    for package in PACKAGES:
+        needed = rosdep_keys(top_level_imports(SRC / package / package)) - {package}
+        if package == "nd_tools":  # starts every graph node and reads its config module by name (NODE_MODULES)
+            needed |= {module.split(".")[0] for module in NODE_MODULES.values()}
+        exec_deps = declared(package, "depend", "exec_depend")
+        assert not needed - exec_deps, f"{package}/package.xml lacks {sorted(needed - exec_deps)}"
+        assert not exec_deps - needed, f"{package}/package.xml declares unused {sorted(exec_deps - needed)}"
+
+
+def test_the_tests_third_party_imports_are_declared():
+    for package in PACKAGES:
+        tests = REPO / "test" / package
+        if not tests.is_dir():
+            continue
+        local = {path.stem for path in tests.glob("*.py")}
+        needed = rosdep_keys(top_level_imports(tests), local) - set(PACKAGES)
+        missing = needed - declared(package, "depend", "exec_depend", "test_depend")
+        assert not missing, f"{package}/package.xml lacks test dependencies {sorted(missing)}"
+
+
+def test_the_project_rosdep_keys_are_defined_and_pinned():
+    definitions = yaml.safe_load((REPO / "rosdep.yaml").read_text())
+    assert set(definitions) == set(PROJECT_KEYS.values())
+    pinned = {line.split("==")[0].lower() for line in (REPO / "requirements.lock").read_text().splitlines()
+              if "==" in line and not line.startswith("#")}
+    for key, platforms in definitions.items():
+        for platform in ("debian", "ubuntu"):
+            packages = platforms[platform]["pip"]["packages"]
+            assert packages and all(name.lower() in pinned for name in packages), (key, platform, packages)

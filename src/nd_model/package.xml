@@ -8,9 +8,10 @@
   <license>Apache-2.0</license>
 
   <exec_depend>nd_common</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
 
+  <test_depend>python3-pybullet-pip</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

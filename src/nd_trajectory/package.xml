@@ -7,14 +7,15 @@
   <maintainer email="team@neuro-dynamic.dev">neuro-dynamic team</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
   <exec_depend>nd_common</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
+  <test_depend>pinocchio</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
