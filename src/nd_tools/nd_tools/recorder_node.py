@@ -85,6 +85,7 @@ from nd_common.qos import LATCHED_QOS
 from nd_tools import msgdefs
 from nd_tools.bag_format import DEFAULT_CHUNK_SIZE_BYTES, BagError, stamp_ns_from_cdr
 from nd_tools.bag_writer import BagSummary, BagWriteError, BagWriter
+from nd_tools.record_protocol import GraphView, ProgressReporter, ReadyGate, missing_for_ready, qualified
 from nd_tools.ros_qos import record_from_rclpy, request_for_offers
 
 CLOCK_TOPIC = "/clock"
@@ -189,13 +190,9 @@ class RecorderNode(NdNode):
                                enable_rosout=False)
         self._skipped: set[str] = set()
         self._last_message_wall = time.monotonic()
-        self._progress_stamp_ns: int | None = None
-        self._progress_sent_ns: int | None = None
-        self._progress_pending = 0
-        self._progress_last_wall = 0.0
+        self.progress = ProgressReporter(p["progress_period_s"], p["progress_every_n"], p["progress_resend_s"])
         self.summary: BagSummary | None = None
-        self.ready = False
-        self._matched_since: float | None = None
+        self.ready_gate = ReadyGate(p["ready_settle_s"])
         self._last_waiting_log = time.monotonic()
         self._started_wall = time.monotonic()
         self._ready_wall: float | None = None
@@ -288,11 +285,7 @@ class RecorderNode(NdNode):
                     self._clock_stamp_ns.append(stamp)
                 write(channel_id, data, offset + stamp, stamp, sequence)
                 if is_progress:
-                    self._progress_stamp_ns = stamp
-                    self._progress_pending += 1
-                    if (self._progress_pending >= self.params["progress_every_n"]
-                            or time.monotonic() - self._progress_last_wall >= self.params["progress_period_s"]):
-                        self.publish_progress()
+                    self._send_progress(self.progress.recorded(stamp, time.monotonic()))
             else:
                 # unstamped, or stamped with a wall-clock time (e.g. /rosout of a node without use_sim_time):
                 # timed by the /clock that was current when it was published (see resolve_pending)
@@ -387,41 +380,38 @@ class RecorderNode(NdNode):
         sub = self._recorded_subs.get(topic)
         return sub is not None and sub.get_publisher_count() >= 1
 
+    def graph_view(self) -> GraphView:
+        """The matched topics, the nodes present and announced, and the recorded publications of the
+        expected nodes, as the ready check needs them."""
+        matched = frozenset(t for t in self._recorded_subs if self._matched(t))
+        present = frozenset(qualified(f"{ns.rstrip('/')}/{name}") for name, ns in self.get_node_names_and_namespaces())
+        publications: dict[str, list[str]] = {}
+        for entry in self.params["expected_nodes"]:
+            name = qualified(entry)
+            if name in present and name in self.announced_nodes:
+                namespace, _, bare = name.rpartition("/")
+                publications[name] = [t for t, _types in self.get_publisher_names_and_types_by_node(bare, namespace or "/")
+                                      if t not in _GRAPH_TOPICS and self.wants(t)]
+        return GraphView(matched, present, frozenset(self.announced_nodes), publications)
+
     def unmatched_expected(self) -> list[str]:
-        """Expected topics (and topics of expected nodes) not matched yet; ``node NAME`` for an
-        expected node that is not in the graph yet."""
-        missing = [t for t in self._expected if not self._matched(t)]
-        if self.params["expected_nodes"]:
-            present = {(ns, name) for name, ns in self.get_node_names_and_namespaces()}
-            for entry in self.params["expected_nodes"]:
-                namespace, _, name = entry.rpartition("/")
-                namespace = namespace or "/"
-                if (namespace, name) not in present:
-                    missing.append(f"node {entry}")
-                    continue
-                if f"{namespace.rstrip('/')}/{name}" not in self.announced_nodes:
-                    missing.append(f"node {entry} (starting: not announced on {NODE_READY_TOPIC} yet)")
-                    continue
-                for topic, _types in self.get_publisher_names_and_types_by_node(name, namespace):
-                    if topic in _GRAPH_TOPICS or not self.wants(topic):
-                        continue
-                    if not self._matched(topic):
-                        missing.append(topic)
-        return missing
+        """Expected topics (and topics of expected nodes) not matched yet, and expected nodes not
+        in the graph or not announced yet."""
+        view = self.graph_view() if self.params["expected_nodes"] else GraphView(
+            frozenset(t for t in self._expected if self._matched(t)), frozenset(), frozenset())
+        return missing_for_ready(self._expected, self.params["expected_nodes"], view, NODE_READY_TOPIC)
+
+    @property
+    def ready(self) -> bool:
+        return self.ready_gate.ready
 
     def _check_ready(self) -> None:
         now = time.monotonic()
         missing = self.unmatched_expected()
-        if missing:
-            self._matched_since = None
-            if now - self._last_waiting_log >= 5.0:
-                self._last_waiting_log = now
-                self.get_logger().info(f"waiting for publishers of: {', '.join(missing)}")
-            return
-        if self._matched_since is None:
-            self._matched_since = now
-        if now - self._matched_since >= self.params["ready_settle_s"]:
-            self.ready = True
+        if missing and now - self._last_waiting_log >= 5.0:
+            self._last_waiting_log = now
+            self.get_logger().info(f"waiting for publishers of: {', '.join(missing)}")
+        if self.ready_gate.update(missing, now):
             self._ready_wall = now
             self._ready_cpu = time.process_time()
             self._ready_pub.publish(Bool(data=True))
@@ -429,27 +419,20 @@ class RecorderNode(NdNode):
             self._discovery_timer = self.create_timer(self.params["discovery_period_s"], self._discover_and_check)
             self.get_logger().info(f"ready: recording {len(self._recorded_subs)} topics into {self.writer.bag_dir}")
 
-    def publish_progress(self, again: bool = False) -> None:
-        """Report the latest recorded progress stamp (``again``: even if it was reported already)."""
-        if self._progress_stamp_ns is None or (self._progress_stamp_ns == self._progress_sent_ns and not again):
+    def _send_progress(self, stamp_ns: int | None) -> None:
+        """Report a recorded progress stamp (None: nothing to report now)."""
+        if stamp_ns is None:
             return
-        sec, nanosec = divmod(self._progress_stamp_ns, 1_000_000_000)
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
         # rosgraph_msgs/Clock serialized by hand (CDR little endian: header, int32 sec, uint32 nanosec):
         # half the CPU of publishing a message object
         self._progress_pub.publish(_CLOCK_CDR.pack(0, 1, 0, 0, sec, nanosec))
-        self._progress_sent_ns = self._progress_stamp_ns
-        self._progress_pending = 0
-        self._progress_last_wall = time.monotonic()
 
     def _housekeeping(self) -> None:
         self.poll_lost()
         self.resolve_pending()
         self.writer.flush_if_due()
-        since_progress_s = time.monotonic() - self._progress_last_wall
-        if self._progress_pending and since_progress_s >= self.params["progress_period_s"]:
-            self.publish_progress()
-        elif since_progress_s >= self.params["progress_resend_s"]:
-            self.publish_progress(again=True)
+        self._send_progress(self.progress.housekeeping(time.monotonic()))
         duration = self.params["duration_s"]
         if duration > 0 and self._ready_wall is not None and time.monotonic() - self._ready_wall >= duration:
             self.finish(EXIT_OK, f"recorded for {duration:g} s")
@@ -548,7 +531,7 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
         while context.ok() and not node.finished and not stop.requested:
             _step(executor, node)
         _drain(executor, node, context)
-        node.publish_progress()
+        node._send_progress(node.progress.flush(time.monotonic()))
     except BagWriteError as error:
         failure = (f"[{NODE_NAME}] error: {error}: recording stopped; the bag holds every message up to its last "
                    f"complete chunk (`nd info` recovers them)")
