@@ -23,6 +23,7 @@ import fnmatch
 import json
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,8 +31,8 @@ import pinocchio as pin
 
 from nd_common.records import TaskSample
 from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
-from nd_control.load_sharing import LoadSharedGravity, PdLoadSharedGravityController
-from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture
+from nd_control.load_sharing import LoadSharedGravity
+from nd_ik.humanoid import HumanoidTasks, JointWeights
 from nd_model.robot_model import RobotModel
 from nd_model.robots.atlas import ATLAS_URDF
 from nd_sim_bridge.world import HarnessSpec, SimWorld, WorldSpec
@@ -48,6 +49,56 @@ LIMIT_MARGIN_RAD = 0.02
 
 
 @dataclass
+class NullSpacePosture:
+    """q'_0 = k (q_posture - q), projected into the W-weighted null space of the tasks:
+    q'_null = W^(-1/2) (I - A^# A) W^(1/2) q'_0, with A = J W^(-1/2) and A^# its (DLS) inverse."""
+
+    def __init__(self, q_posture: np.ndarray, gain_per_s: float, weights: JointWeights) -> None:
+        if gain_per_s < 0:
+            raise ValueError(f"posture_gain_per_s must be >= 0, got {gain_per_s}")
+        self.q_posture = np.asarray(q_posture, dtype=float).copy()
+        self.gain_per_s = float(gain_per_s)
+        self.weights = weights
+
+    def joint_rate(self, q: np.ndarray, weighted_jacobian: np.ndarray, weighted_inverse: np.ndarray) -> np.ndarray:
+        rate = self.gain_per_s * (self.q_posture - np.asarray(q))
+        u0 = self.weights.sqrt * rate
+        projected = u0 - weighted_inverse @ (weighted_jacobian @ u0)
+        return self.weights.joint_rate(projected)
+
+
+class PdLoadSharedGravityController:
+    """tau = K_p (q_d - q) + K_d (q_d' - q') + tau_g(q), tau_g from :class:`LoadSharedGravity`,
+    clamped to +-``torque_limits_n_m``.
+
+    Works from joint states alone (the controller interface ``compute(t_s, q, qdot, q_d, qdot_d,
+    qddot_d) -> tau``) in the support-foot frame: the reference foot is taken as flat on the ground,
+    which fixes gravity's direction (see the module doc). ``base_rotation`` may be set to a measured
+    base orientation (world from base) to drop that assumption.
+    """
+
+    def __init__(self, gravity: LoadSharedGravity, kp: Sequence[float] | np.ndarray, kd: Sequence[float] | np.ndarray,
+                 torque_limits_n_m: Sequence[float] | np.ndarray) -> None:
+        n = len(gravity.joint_names)
+        self.joint_names = gravity.joint_names
+        self.gravity = gravity
+        self.kp, self.kd, self.torque_limits_n_m = (np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+                                                    for v in (kp, kd, torque_limits_n_m))
+        if np.any(self.kp < 0) or np.any(self.kd < 0) or np.any(self.torque_limits_n_m <= 0):
+            raise ValueError("gains must be >= 0 and torque limits > 0")
+        self.base_rotation: np.ndarray | None = None
+        self.support_fraction = 1.0  # share of the weight on the feet (0 while a harness holds the pelvis)
+        self.saturations = 0
+
+    def compute(self, t_s: float, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+        q, qdot, q_d, qdot_d = (np.asarray(v, dtype=float) for v in (q, qdot, q_d, qdot_d))
+        tau = self.kp * (q_d - q) + self.kd * (qdot_d - qdot) + self.gravity.gravity_torques(q, self.base_rotation,
+                                                                                          self.support_fraction)
+        over = np.abs(tau) > self.torque_limits_n_m
+        self.saturations += int(over.sum())
+        return np.clip(tau, -self.torque_limits_n_m, self.torque_limits_n_m)
+
+
 class ComSinusoid:
     """COM target in the support-foot frame: x, y constant, z = mean + amplitude cos(2 pi t / period)."""
 

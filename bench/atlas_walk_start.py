@@ -24,7 +24,7 @@ import atlas_prototype as ap
 
 from nd_common.records import TaskSample
 from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
-from nd_ik.humanoid import HumanoidTasks, JointWeights, NullSpacePosture
+from nd_ik.humanoid import HumanoidTasks, JointWeights
 from nd_model.robot_model import RobotModel
 from nd_model.robots.atlas import ATLAS_URDF
 from nd_trajectory.gait import Gait, GaitConfig
@@ -45,7 +45,7 @@ def main() -> None:
     tasks = HumanoidTasks(robot)
     weights = JointWeights.from_patterns(names)
     posture = np.clip(np.array([ap.START_POSTURE.get(n, 0.0) for n in names]), robot.lower + 0.02, robot.upper - 0.02)
-    clik = ap.WeightedDlsClik(robot, tasks, weights, NullSpacePosture(posture, 1.0, weights), 20.0, 0.01)
+    clik = ap.WeightedDlsClik(robot, tasks, weights, ap.NullSpacePosture(posture, 1.0, weights), 20.0, 0.01)
     targets = {"com": TaskSample("com", com - support.position), "torso": TaskSample("torso"),
                "swing_foot": TaskSample("swing_foot", back.position - support.position)}
     q = clik.solve_static(posture, targets, 5000)

@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from nd_control.load_sharing import LoadSharedGravity, LoadSharingError, PdLoadSharedGravityController
+from nd_control.load_sharing import LoadSharedGravity, LoadSharingError
 from nd_model.robot_model import RobotModel
 from nd_model.robots.atlas import ATLAS_URDF, STANCE_RAD
 
@@ -123,18 +123,3 @@ def test_load_shared_gravity_holds_atlas_in_pybullet_where_plain_gravity_does_no
     drift_plain = _hold_in_pybullet(atlas, atlas.gravity_torques)
     assert drift_shared < 0.01
     assert drift_plain > 10 * drift_shared
-
-
-def test_pd_controller_adds_feedback_and_clamps(atlas):
-    gravity = LoadSharedGravity(atlas)
-    limits = atlas.effort_limit
-    controller = PdLoadSharedGravityController(gravity, kp=100.0, kd=5.0, torque_limits_n_m=limits)
-    q = stance(atlas)
-    zero = np.zeros(atlas.n_joints)
-    assert np.allclose(controller.compute(0.0, q, zero, q, zero, zero), np.clip(gravity.gravity_torques(q), -limits, limits))
-    step = np.zeros(atlas.n_joints)
-    step[0] = 0.01
-    tau = controller.compute(0.0, q, zero, q + step, zero, zero)
-    assert tau[0] - gravity.gravity_torques(q)[0] == pytest.approx(1.0)
-    huge = controller.compute(0.0, q, zero, q + 10.0, zero, zero)
-    assert np.all(np.abs(huge) <= limits) and controller.saturations > 0

@@ -11,9 +11,9 @@ from nd_ik.humanoid import (
     HumanoidTaskConfig,
     HumanoidTasks,
     JointWeights,
-    NullSpacePosture,
     rpy_rate_matrix,
 )
+from nd_ik.jacobian_rate import jacobian_rate_directional
 from nd_model.robot_model import RobotModel
 from nd_model.robots.atlas import ATLAS_URDF, STANCE_RAD
 
@@ -71,7 +71,7 @@ def test_jacobian_derivative_equals_the_thesis_tensor(atlas):
     jac = tasks.jacobian(atlas.configuration(q))
     tensor = np.stack([(tasks.jacobian(atlas.configuration(q + delta * e)) - jac) / delta for e in np.eye(atlas.n_joints)])
     expected = np.einsum("imn,i->mn", tensor, qdot)
-    jdot = tasks.jacobian_derivative(q, qdot)
+    jdot = jacobian_rate_directional(atlas, tasks.stack, q, qdot)
     assert np.max(np.abs(expected)) > 0.1  # not trivially zero
     assert np.max(np.abs(jdot - expected)) < 1e-4
 
@@ -130,17 +130,6 @@ def test_weighted_inverse_minimises_the_weighted_rate(atlas):
     legs = [i for i, n in enumerate(atlas.joint_names) if "_leg_" in n]
     plain = np.linalg.pinv(jac) @ rate
     assert np.abs(qdot[arms]).sum() / np.abs(qdot[legs]).sum() < 0.2 * np.abs(plain[arms]).sum() / np.abs(plain[legs]).sum()
-
-
-def test_null_space_posture_does_not_disturb_the_tasks(atlas):
-    tasks = HumanoidTasks(atlas)
-    weights = JointWeights.from_patterns(atlas.joint_names)
-    q = stance(atlas)
-    posture = NullSpacePosture(q + 0.1, gain_per_s=2.0, weights=weights)
-    weighted = weights.scale_jacobian(tasks.jacobian(atlas.configuration(q)))
-    rate = posture.joint_rate(q, weighted, np.linalg.pinv(weighted))
-    assert np.linalg.norm(rate) > 0.05
-    assert np.linalg.norm(tasks.jacobian(atlas.configuration(q)) @ rate) < 1e-9
 
 
 def test_config_errors_name_the_key(atlas):

@@ -163,38 +163,6 @@ class LoadSharedGravity:
         return tau
 
 
-class PdLoadSharedGravityController:
-    """tau = K_p (q_d - q) + K_d (q_d' - q') + tau_g(q), tau_g from :class:`LoadSharedGravity`,
-    clamped to +-``torque_limits_n_m``.
-
-    Works from joint states alone (the controller interface ``compute(t_s, q, qdot, q_d, qdot_d,
-    qddot_d) -> tau``) in the support-foot frame: the reference foot is taken as flat on the ground,
-    which fixes gravity's direction (see the module doc). ``base_rotation`` may be set to a measured
-    base orientation (world from base) to drop that assumption.
-    """
-
-    def __init__(self, gravity: LoadSharedGravity, kp: Sequence[float] | np.ndarray, kd: Sequence[float] | np.ndarray,
-                 torque_limits_n_m: Sequence[float] | np.ndarray) -> None:
-        n = len(gravity.joint_names)
-        self.joint_names = gravity.joint_names
-        self.gravity = gravity
-        self.kp, self.kd, self.torque_limits_n_m = (np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-                                                    for v in (kp, kd, torque_limits_n_m))
-        if np.any(self.kp < 0) or np.any(self.kd < 0) or np.any(self.torque_limits_n_m <= 0):
-            raise LoadSharingError("gains must be >= 0 and torque limits > 0")
-        self.base_rotation: np.ndarray | None = None
-        self.support_fraction = 1.0  # share of the weight on the feet (0 while a harness holds the pelvis)
-        self.saturations = 0
-
-    def compute(self, t_s: float, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
-        q, qdot, q_d, qdot_d = (np.asarray(v, dtype=float) for v in (q, qdot, q_d, qdot_d))
-        tau = self.kp * (q_d - q) + self.kd * (qdot_d - qdot) + self.gravity.gravity_torques(q, self.base_rotation,
-                                                                                          self.support_fraction)
-        over = np.abs(tau) > self.torque_limits_n_m
-        self.saturations += int(over.sum())
-        return np.clip(tau, -self.torque_limits_n_m, self.torque_limits_n_m)
-
-
 class ContactRampedGravity:
     """Load-shared gravity for a harness start: the feet's share of the weight (the support
     fraction) ramps from 0 to 1 over ``ramp_s`` once every foot touches the ground, so the legs

@@ -27,6 +27,7 @@ import numpy as np
 
 from nd_common.records import TaskSample
 from nd_ik.errors import IkError
+from nd_ik.inverses import damped_gram
 from nd_ik.tasks import TaskStack
 from nd_model.robot_model import RobotModel
 
@@ -116,8 +117,7 @@ def solve_start(robot: RobotModel, stack: TaskStack, q_seed: np.ndarray, targets
         if iteration == max_iterations:
             break
         jacobian = stack.jacobian(configuration)
-        gram = jacobian @ jacobian.T + damping**2 * np.eye(stack.dim)
-        q = np.clip(q + jacobian.T @ np.linalg.solve(gram, error), robot.lower, robot.upper)
+        q = np.clip(q + jacobian.T @ np.linalg.solve(damped_gram(jacobian, damping), error), robot.lower, robot.upper)
     return StartSolution(q, float(np.linalg.norm(error)), max_iterations, False)
 
 

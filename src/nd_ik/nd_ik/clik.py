@@ -39,6 +39,7 @@ from nd_ik.inverses import (
     InverseProvider,
     PseudoInverse,
     VariableDamping,
+    conditioning,
 )
 from nd_ik.jacobian_rate import METHODS, analytic_supported, jacobian_rate
 from nd_ik.mzn import MZnn, diverged
@@ -320,10 +321,9 @@ class ClikSolver:
             at_upper = (self.q >= self.robot.upper) & (qdot > 0.0)
             qdot[at_lower | at_upper] = 0.0
             qddot[at_lower | at_upper] = 0.0
-        singular_values = np.linalg.svd(final.jacobian, compute_uv=False)
-        sigma_min = float(singular_values[-1])
+        condition_number, sigma_min = conditioning(final.jacobian)
         diagnostics = {
-            "condition_number": float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
+            "condition_number": condition_number,
             "sigma_min": sigma_min,
             "mzn_residual": provider.residual(final.x_used, final.jacobian),
             "task_error": float(np.linalg.norm(final.error)),

@@ -15,7 +15,7 @@ order. ``thesis_task_vector`` / ``thesis_jacobian`` give the thesis's form (for 
 
 Weighted IK. ``JointWeights`` scales the Jacobian's columns, A = J W^(-1/2), so that any inverse of
 A (DLS, M-ZNN) minimises the weighted joint rate q'^T W q' instead of |q'|^2: solve A u = x', then
-q' = W^(-1/2) u. ``NullSpacePosture`` adds a posture rate in the (weighted) null space of the tasks.
+q' = W^(-1/2) u. (The Atlas prototype's null-space posture term is in bench/atlas_prototype.py.)
 """
 
 from __future__ import annotations
@@ -107,7 +107,6 @@ class HumanoidTasks:
                       *(self.config.hand_frame(h) for h in self.config.hands)):
             robot.frame_id(frame)  # raises ModelError naming the frame
         self.stack = self._build_stack()
-        self._scratch = (pin.Data(robot.model), pin.Data(robot.model))  # for jacobian_derivative
 
     def _build_stack(self) -> TaskStack:
         config = self.config
@@ -147,17 +146,6 @@ class HumanoidTasks:
     def jacobian(self, configuration: Configuration) -> np.ndarray:
         """dim x 28 Jacobian (eq. 8.2) with angular-velocity rows for the orientations."""
         return self.stack.jacobian(configuration)
-
-    def jacobian_derivative(self, q: np.ndarray, qdot: np.ndarray, step: float = 1e-6) -> np.ndarray:
-        """dJ/dt = (dJ/dq) q' (eq. 8.4) as a central difference along q' (two Jacobians instead of the
-        28 of the thesis's tensor, eq. 8.5; second-order accurate)."""
-        speed = float(np.linalg.norm(qdot))
-        if speed == 0.0:
-            return np.zeros((self.dim, self.robot.n_joints))
-        h = step / speed
-        ahead = self.jacobian(self.robot.configuration(q + h * qdot, data=self._scratch[0]))
-        behind = self.jacobian(self.robot.configuration(q - h * qdot, data=self._scratch[1]))
-        return (ahead - behind) / (2 * h)
 
     def target_rate(self, targets: Mapping[str, TaskSample]) -> np.ndarray:
         return self.stack.target_rate(targets)
@@ -255,21 +243,3 @@ class JointWeights:
     def joint_rate(self, weighted_rate: np.ndarray) -> np.ndarray:
         """q' = W^(-1/2) u."""
         return self.inv_sqrt * np.asarray(weighted_rate)
-
-
-class NullSpacePosture:
-    """q'_0 = k (q_posture - q), projected into the W-weighted null space of the tasks:
-    q'_null = W^(-1/2) (I - A^# A) W^(1/2) q'_0, with A = J W^(-1/2) and A^# its (DLS) inverse."""
-
-    def __init__(self, q_posture: np.ndarray, gain_per_s: float, weights: JointWeights) -> None:
-        if gain_per_s < 0:
-            raise ConfigError("posture_gain_per_s", "must be >= 0", got=gain_per_s)
-        self.q_posture = np.asarray(q_posture, dtype=float).copy()
-        self.gain_per_s = float(gain_per_s)
-        self.weights = weights
-
-    def joint_rate(self, q: np.ndarray, weighted_jacobian: np.ndarray, weighted_inverse: np.ndarray) -> np.ndarray:
-        rate = self.gain_per_s * (self.q_posture - np.asarray(q))
-        u0 = self.weights.sqrt * rate
-        projected = u0 - weighted_inverse @ (weighted_jacobian @ u0)
-        return self.weights.joint_rate(projected)

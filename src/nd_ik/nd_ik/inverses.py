@@ -18,20 +18,30 @@ import numpy as np
 from nd_ik.errors import IkError
 
 
+def damped_gram(jacobian: np.ndarray, damping: float) -> np.ndarray:
+    """M = A A^T + lambda^2 I, the damped Gram matrix of eq. 6.8 and 6.15."""
+    m = jacobian @ jacobian.T
+    m.flat[:: m.shape[0] + 1] += damping * damping
+    return m
+
+
+def conditioning(jacobian: np.ndarray) -> tuple[float, float]:
+    """(cond(J) = sigma_max / sigma_min, inf at a singularity; sigma_min) from one SVD."""
+    singular_values = np.linalg.svd(jacobian, compute_uv=False)
+    sigma_min = float(singular_values[-1])
+    return (float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf")), sigma_min
+
+
 def dls_inverse(jacobian: np.ndarray, damping: float) -> np.ndarray:
     """Damped-least-squares inverse A^T (A A^T + lambda^2 I)^-1 (eq. 6.8), by one M x M solve."""
     a = np.asarray(jacobian, dtype=float)
-    m = a @ a.T
-    m.flat[:: m.shape[0] + 1] += damping * damping
-    return np.linalg.solve(m, a).T  # M symmetric: (M^-1 A)^T = A^T M^-1
+    return np.linalg.solve(damped_gram(a, damping), a).T  # M symmetric: (M^-1 A)^T = A^T M^-1
 
 
 def dls_residual(x: np.ndarray, jacobian: np.ndarray, damping: float) -> float:
     """||X (A A^T + lambda^2 I) - A^T||_F: the M-ZNN error E of eq. 6.15 (0 for the exact DLS inverse)."""
     a = np.asarray(jacobian, dtype=float)
-    m = a @ a.T
-    m.flat[:: m.shape[0] + 1] += damping * damping
-    return float(np.linalg.norm(x @ m - a.T))
+    return float(np.linalg.norm(x @ damped_gram(a, damping) - a.T))
 
 
 class InverseProvider:
@@ -93,8 +103,7 @@ class WeightedInverse(InverseProvider):
 
 
 def _damped_rate(x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, damping: float, damping_sq_rate: float = 0.0) -> np.ndarray:
-    m = a @ a.T
-    m.flat[:: m.shape[0] + 1] += damping * damping
+    m = damped_gram(a, damping)
     m_dot = a_dot @ a.T + a @ a_dot.T
     if damping_sq_rate:
         m_dot.flat[:: m_dot.shape[0] + 1] += damping_sq_rate

@@ -1,7 +1,7 @@
 """dJ/dt of a task stack: directional difference (default), the thesis's tensor (eq. 8.4-8.5), Pinocchio.
 
-* ``directional``: (J(q + h qdot) - J(q)) / h with h = step / |qdot|: one extra Jacobian
-  (the formula of ``TaskStack.jacobian_derivative``, here with a reusable pinocchio.Data).
+* ``directional``: (J(q + h qdot) - J(q)) / h with h = step / |qdot|: one extra Jacobian (the
+  project's one dJ/dt along a direction; the humanoid tasks use it too).
 * ``tensor``: the thesis's way: dJ/dq_i by a forward difference per joint (eq. 8.5), N extra
   Jacobians, contracted with qdot (eq. 8.4). Kept as the reference the others are tested against.
 * ``analytic``: Pinocchio's frame Jacobian time variation, for stacks of frame tasks whose base

@@ -30,7 +30,7 @@ from collections.abc import Callable
 import numpy as np
 
 from nd_ik.errors import IkError
-from nd_ik.inverses import InverseProvider, dls_inverse
+from nd_ik.inverses import InverseProvider, damped_gram, dls_inverse
 
 #: Real-axis stability limit of classical RK4: |h mu| <= 2.785 for a real eigenvalue mu < 0.
 RK4_REAL_STABILITY = 2.785
@@ -91,9 +91,7 @@ class MZnn(InverseProvider):
     # --- the pieces of eq. 6.19 -------------------------------------------------------------
     def damped_gram(self, a: np.ndarray) -> np.ndarray:
         """M = A A^T + lambda^2 I."""
-        m = a @ a.T
-        m.flat[:: m.shape[0] + 1] += self.damping ** 2
-        return m
+        return damped_gram(a, self.damping)
 
     @staticmethod
     def gram_rate(a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:

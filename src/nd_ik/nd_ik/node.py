@@ -35,7 +35,7 @@ from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_jo
 from nd_ik.clik import ClikResult, ClikSolver, make_inverse
 from nd_ik.config import PARAMS, build_tasks, humanoid_config, joint_weights
 from nd_ik.humanoid import HumanoidTasks
-from nd_ik.inverses import WeightedInverse
+from nd_ik.inverses import WeightedInverse, conditioning
 from nd_ik.via_points import ViaPointPlanner
 from nd_model.robot_model import robot_from_params
 
@@ -177,10 +177,8 @@ class IkNode(NdNode):
         """The approach path at t_s, with the diagnostics a solver reports."""
         q, qdot, qddot = self.approach.sample(t_s)
         configuration = self.robot.configuration(q)
-        singular_values = np.linalg.svd(self.stack.jacobian(configuration), compute_uv=False)
-        sigma_min = float(singular_values[-1])
         return ClikResult(q, qdot, qddot, {
-            "condition_number": float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
+            "condition_number": conditioning(self.stack.jacobian(configuration))[0],
             "task_error": float(np.linalg.norm(self.stack.error(configuration, reference.tasks)))})
 
     def _limited(self, joint_reference: JointReference) -> JointReference:

@@ -42,7 +42,7 @@ from nd_common.stamps import seconds
 from nd_ik.apf import ApfPlanner, ApfSettings, SuperquadricRepulsion
 from nd_ik.clik import ClikResult
 from nd_ik.errors import IkError
-from nd_ik.inverses import dls_inverse
+from nd_ik.inverses import conditioning, dls_inverse
 from nd_ik.singularity_map import SingularConfiguration, singularity_map
 from nd_ik.tasks import TaskStack
 from nd_model.robot_model import RobotModel
@@ -216,10 +216,9 @@ class ViaPointPlanner:
     def _result(self, reference: TaskReference, t_s: float) -> ClikResult:
         q, qdot, qddot = self.sample(t_s)
         configuration = self.robot.configuration(q, data=self._data)
-        singular_values = np.linalg.svd(self.stack.jacobian(configuration), compute_uv=False)
-        sigma_min = float(singular_values[-1])
+        condition_number, sigma_min = conditioning(self.stack.jacobian(configuration))
         diagnostics = {
-            "condition_number": float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
+            "condition_number": condition_number,
             "sigma_min": sigma_min,
             "task_error": float(np.linalg.norm(self.stack.error(configuration, reference.tasks))),
             **self.diagnostics,
@@ -247,11 +246,8 @@ class ViaPointPlanner:
         else:
             q, iterations, converged, entry = self._newton_aware(self.q_last, targets, t_s - self.t_last)
         q = self._into_limits(q, self.q_last)
-        jacobian = self._jacobian(q)
-        singular_values = np.linalg.svd(jacobian, compute_uv=False)
-        cond = float(singular_values[0] / singular_values[-1]) if singular_values[-1] > 0 else float("inf")
-        report = ViaPointReport(t_s, q.copy(), iterations, converged, cond, float(np.linalg.norm(q - self.q_last)),
-                                buffer_entry=entry)
+        report = ViaPointReport(t_s, q.copy(), iterations, converged, conditioning(self._jacobian(q))[0],
+                                float(np.linalg.norm(q - self.q_last)), buffer_entry=entry)
         if self.method == "linear":
             segment: LinearSegment | PathSegment = LinearSegment(self.t_last, t_s, self.q_last.copy(), q.copy())
         else:

@@ -8,7 +8,7 @@ import numpy as np
 
 from nd_common.records import TaskSample
 from nd_ik.tasks.base import Task, TaskError
-from nd_model.robot_model import Configuration, RobotModel
+from nd_model.robot_model import Configuration
 
 
 class TaskStack:
@@ -46,16 +46,3 @@ class TaskStack:
 
     def measure(self, configuration: Configuration) -> dict[str, TaskSample]:
         return {t.name: t.measure(configuration) for t in self.tasks}
-
-    def jacobian_derivative(self, robot: RobotModel, q: np.ndarray, qdot: np.ndarray,
-                            jacobian: np.ndarray | None = None, step: float = 1e-7) -> np.ndarray:
-        """dJ/dt = (dJ/dq) q' as a directional forward difference along q' (one extra Jacobian
-        instead of the N Jacobians of the thesis's tensor, eq. 8.4-8.5)."""
-        speed = float(np.linalg.norm(qdot))
-        if speed == 0.0:
-            return np.zeros((self.dim, robot.n_joints))
-        if jacobian is None:
-            jacobian = self.jacobian(robot.configuration(q))
-        h = step / speed
-        shifted = self.jacobian(robot.configuration(q + h * qdot))
-        return (shifted - jacobian) / h
