@@ -108,7 +108,7 @@ def test_every_graph_node_has_a_config_module_without_ros():
 UPSTREAM_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "pinocchio": "pinocchio",
                  "pybullet": "python3-pybullet-pip", "matplotlib": "python3-matplotlib", "PIL": "python3-pil",
                  "rosbags": "python3-rosbags-pip", "mcap_ros2": "mcap-ros2-support", "pytest": "python3-pytest",
-                 "hypothesis": "python3-hypothesis"}
+                 "hypothesis": "python3-hypothesis", "numba": "python3-numba"}
 PROJECT_KEYS = {"mcap": "python3-mcap-pip", "distributed": "python3-distributed-pip",
                 "imageio_ffmpeg": "python3-imageio-ffmpeg-pip", "lz4": "python3-lz4-pip",
                 "zstandard": "python3-zstandard-pip"}
