@@ -119,9 +119,6 @@ def test_split_over_a_veth_link_is_bit_identical_to_one_host(tmp_path, veth):
         assert veth.ip_counters(side)["OutNoRoutes"] == 0
 
 
-@pytest.mark.skip(reason="known regression, open: after this session's merges the orchestrators' peer watch "
-                         "receives no status from the other host over the veth (metrics.json other_hosts = [] on both "
-                         "sides), so the bridge's host stops on its lock-step timeout instead of the peer's verdict")
 def test_both_sides_stop_when_the_other_dies_or_the_link_goes_down(tmp_path, veth):
     # 1. a node dies on the control host: that host stops, and tells the bridge's host, which stops too
     sim, control = tmp_path / "sim_a", tmp_path / "control_a"
@@ -152,3 +149,26 @@ def test_both_sides_stop_when_the_other_dies_or_the_link_goes_down(tmp_path, vet
     assert "lock-step timeout" in sim_out and "missing from the ROS graph: nd_trajectory, nd_ik, nd_control" in sim_out
     # the recorder ran on the control host (--record-on nd_control) and finalised its bag there
     assert (control / "bag" / "metadata.yaml").exists() and not (sim / "bag").exists()
+
+
+def test_a_host_started_before_its_link_is_up_meets_the_other_once_it_is(tmp_path, veth):
+    """Fast DDS lists the interfaces once, when a participant is created: an orchestrator started while
+    its link is down waits for it (nd_common.interfaces) instead of announcing itself on loopback only
+    and never meeting the other host."""
+    veth.set_link(0, up=False)
+    sim, control = tmp_path / "sim", tmp_path / "control"
+    common = ("--duration", "0.5", "--no-record")
+    processes = [start_side(veth, 0, BRIDGE_SIDE, sim, *common), start_side(veth, 1, CONTROL_SIDE, control, *common)]
+    deadline = time.monotonic() + 120
+    while not all((out / "fastdds_split.xml").exists() for out in (sim, control)):  # written just before the wait
+        assert all(p.poll() is None for p in processes), "a side stopped while its link was down"
+        assert time.monotonic() < deadline, "the sides did not get to their DDS set-up"
+        time.sleep(0.05)
+    time.sleep(1.0)
+    assert all(p.poll() is None for p in processes), "a side stopped while its link was down"
+    veth.set_link(0, up=True)
+    (sim_code, sim_out), (control_code, control_out) = finish(processes[0], sim, 120), finish(processes[1], control, 120)
+    assert sim_code == 0, sim_out
+    assert control_code == 0, control_out  # it ends only on the bridge host's word: done
+    heard = json.loads((control / "metrics.json").read_text())["split"]["other_hosts"]
+    assert [(h["nodes"], h["state"]) for h in heard] == [(BRIDGE_SIDE, "done")], heard

@@ -6,6 +6,11 @@ private /30 that exists only inside the two namespaces (IPv6 off, no default rou
 process in them sends goes to loopback or to the other namespace and nowhere else. Needs root
 (``ip netns``); ``VethPair.create`` raises ``NetnsUnavailable`` with the reason where it cannot.
 
+``create`` returns once both ends are operationally up (the kernel sets that state asynchronously:
+measured here up to 1.7 s after ``ip link set up``): Fast DDS lists the interfaces once, when a
+participant is created, and skips those not running, so a participant started earlier announces
+only loopback and never meets the other side (``nd_common.interfaces``).
+
 ``python -m nd_common.netns sniff IFACE OUT.json`` counts the frames on one interface by IPv4
 source > destination (and other ethertypes) until SIGINT/SIGTERM, to check where traffic went.
 """
@@ -20,6 +25,7 @@ import socket
 import struct
 import subprocess
 import sys
+import time
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -45,7 +51,7 @@ class VethPair:
     addresses: tuple[str, str]
 
     @classmethod
-    def create(cls, tag: str | None = None, subnet: str = "10.203.15") -> VethPair:
+    def create(cls, tag: str | None = None, subnet: str = "10.203.15", up_timeout_s: float = 30.0) -> VethPair:
         if shutil.which("ip") is None:
             raise NetnsUnavailable("the `ip` command (iproute2) is not installed")
         if os.geteuid() != 0:
@@ -66,10 +72,31 @@ class VethPair:
                 _ip("-n", name, "addr", "add", f"{address}/30", "dev", link)
                 _ip("-n", name, "link", "set", "lo", "up")
                 _ip("-n", name, "link", "set", link, "up")
+            pair.wait_until_up(up_timeout_s)
         except (NetnsUnavailable, OSError, subprocess.SubprocessError) as error:
             pair.destroy()
             raise NetnsUnavailable(str(error)) from error
         return pair
+
+    def operstate(self, side: int) -> str:
+        """The kernel's operational state of this side's veth end (``up`` once both ends are up)."""
+        out = subprocess.run(["ip", "-n", self.names[side], "-j", "link", "show", self.links[side]],
+                             capture_output=True, text=True, timeout=20, check=True).stdout
+        return str(json.loads(out)[0].get("operstate", "")).lower()
+
+    def wait_until_up(self, timeout_s: float) -> None:
+        """Wait until both ends are operationally up (see the module docstring); NetnsUnavailable after
+        ``timeout_s``."""
+        deadline = time.monotonic() + timeout_s
+        while (states := [self.operstate(side) for side in (0, 1)]) != ["up", "up"]:
+            if time.monotonic() > deadline:
+                raise NetnsUnavailable(f"the veth link is not up {timeout_s:g} s after creating it: {states}")
+            time.sleep(0.01)
+
+    def set_link(self, side: int, up: bool) -> None:
+        _ip("-n", self.names[side], "link", "set", self.links[side], "up" if up else "down")
+        if up:
+            self.wait_until_up(30.0)
 
     @staticmethod
     def sysctl(namespace: str, key: str, value: str) -> None:
@@ -103,9 +130,6 @@ class VethPair:
     def popen(self, side: int, argv: Sequence[str], env: Mapping[str, str] | None = None, private_shm: bool = True,
               **kwargs) -> subprocess.Popen:
         return subprocess.Popen(self.command(side, argv, private_shm), env=None if env is None else dict(env), **kwargs)
-
-    def set_link(self, side: int, up: bool) -> None:
-        _ip("-n", self.names[side], "link", "set", self.links[side], "up" if up else "down")
 
     def link_bytes(self, side: int) -> dict[str, int]:
         """rx/tx bytes and packets of this side's veth end."""

@@ -14,7 +14,8 @@ Split across hosts (``--nodes``): each host's orchestrator starts only its share
 nodes, on the ROS_DOMAIN_ID the user gives every host, and the recorder only on the host that runs
 the ``--record-on`` node (the bridge's by default). The orchestrators see each other through
 ``nd_tools.peers`` and stop together: when the bridge finishes, when a node on any host dies, when a
-host goes silent. Discovery stays on loopback unless ``--peers`` / ``--discovery subnet`` say otherwise.
+host goes silent. Discovery stays on loopback unless ``--peers`` / ``--discovery subnet`` say otherwise;
+then no participant is created before a network interface runs (``nd_common.interfaces``).
 """
 
 from __future__ import annotations
@@ -31,7 +32,9 @@ from pathlib import Path
 from typing import Any
 
 from nd_common.env import (
+    DISCOVERY_RANGE_VAR,
     DOMAIN_ID_VAR,
+    STATIC_PEERS_VAR,
     DomainLease,
     apply_discovery,
     describe_discovery,
@@ -41,6 +44,7 @@ from nd_common.env import (
 )
 from nd_common.errors import NdError
 from nd_common.fastdds import PROFILE_VARS, user_profile, write_split_profile
+from nd_common.interfaces import wait_for_running_interface
 from nd_common.liveness import describe_process_state, heartbeat_age_s, is_stopping
 from nd_tools.child_process import ManagedProcess, describe_exit
 from nd_tools.scenario import NODE_MODULES, Scenario, ScenarioError, load_scenario, node_schema, write_params
@@ -422,12 +426,15 @@ class Orchestrator:
         from nd_tools.peers import PeerWatch, config_digest
 
         bridge = node_schema(BRIDGE).validate(self.scenario.sections.get(BRIDGE, {}))
+        startup_timeout_s = float(bridge["lockstep.startup_timeout_s"])
+        if env.get(STATIC_PEERS_VAR) or env.get(DISCOVERY_RANGE_VAR, "LOCALHOST") != "LOCALHOST":
+            # before any participant: Fast DDS lists the interfaces once, at its creation
+            wait_for_running_interface(startup_timeout_s)
         return PeerWatch(env, scenario=self.scenario.name, local_nodes=self.local_nodes, all_nodes=self.scenario.nodes,
                          record_here=self.record_here, needs_recorder=self.record,
                          digest=config_digest(self.scenario.name, self.scenario.sections, self.duration_s, self.mode,
                                               self.record),
-                         peer_timeout_s=self.options.peer_timeout_s,
-                         startup_timeout_s=float(bridge["lockstep.startup_timeout_s"]))
+                         peer_timeout_s=self.options.peer_timeout_s, startup_timeout_s=startup_timeout_s)
 
     def _task_rows(self) -> dict[str, tuple[str, ...]] | None:
         if "nd_ik" not in self.scenario.nodes:
