@@ -65,9 +65,8 @@ def main() -> None:
     print(f"robot.initial_joint_names: {list(names)}")
     print(f"robot.initial_positions: {[round(float(v), 6) for v in q]}")
     print(f"gait.hand_offset_x_m: {float(np.mean(hands) - com_world[0]):.4f}")
-    print(f"pd.kp: {[round(float(v), 3) for v in kp]}")
-    print(f"pd.kd: {[round(float(v), 3) for v in kd]}")
-    print(f"nac.lambda: {[round(float(p / d), 3) for p, d in zip(kp, kd, strict=True)]}")
+    for key, values in (("pd.kp", kp), ("pd.kd", kd), ("nac.lambda", kp / kd)):  # maps keyed by joint name
+        print(f"{key}: {{" + ", ".join(f"{n}: {round(float(v), 3)}" for n, v in zip(names, values, strict=True)) + "}")
 
 
 if __name__ == "__main__":

@@ -69,16 +69,34 @@ nd_control:
     robot.urdf: atlas/atlas.urdf
     robot.floating_base: true
     controller.type: nac
-    # gains per joint (names in robot order): K_p 1000, K_d 50, capped by each joint's effective inertia at
+    # gains per joint, keyed by joint name: K_p 1000, K_d 50, capped by each joint's effective inertia at
     # 1 ms (K_d dt / I <= 0.5, K_p <= (0.5/dt)^2 I): wrists, elbows, neck and ankles get less damping
-    pd.kp: [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.872, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 639.885, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]
-    pd.kd: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.113, 1.28, 4.492, 6.739, 50.0, 50.0, 8.981, 23.114, 1.28, 4.492, 44.072, 50.0, 50.0, 50.0, 5.766, 2.728, 44.057, 50.0, 50.0, 50.0, 5.765, 2.728]
+    pd.kp: {back_bkz: 1000.0, back_bky: 1000.0, back_bkx: 1000.0, l_arm_shy: 1000.0, l_arm_shx: 1000.0,
+            l_arm_ely: 1000.0, l_arm_elx: 1000.0, l_arm_wry: 639.872, l_arm_wrx: 1000.0, neck_ry: 1000.0,
+            r_arm_shy: 1000.0, r_arm_shx: 1000.0, r_arm_ely: 1000.0, r_arm_elx: 1000.0, r_arm_wry: 639.885,
+            r_arm_wrx: 1000.0, l_leg_hpz: 1000.0, l_leg_hpx: 1000.0, l_leg_hpy: 1000.0, l_leg_kny: 1000.0,
+            l_leg_aky: 1000.0, l_leg_akx: 1000.0, r_leg_hpz: 1000.0, r_leg_hpx: 1000.0, r_leg_hpy: 1000.0,
+            r_leg_kny: 1000.0, r_leg_aky: 1000.0, r_leg_akx: 1000.0}
+    pd.kd: {back_bkz: 50.0, back_bky: 50.0, back_bkx: 50.0, l_arm_shy: 50.0, l_arm_shx: 50.0, l_arm_ely: 8.977,
+            l_arm_elx: 23.113, l_arm_wry: 1.28, l_arm_wrx: 4.492, neck_ry: 6.739, r_arm_shy: 50.0, r_arm_shx: 50.0,
+            r_arm_ely: 8.981, r_arm_elx: 23.114, r_arm_wry: 1.28, r_arm_wrx: 4.492, l_leg_hpz: 44.072, l_leg_hpx: 50.0,
+            l_leg_hpy: 50.0, l_leg_kny: 50.0, l_leg_aky: 5.766, l_leg_akx: 2.728, r_leg_hpz: 44.057, r_leg_hpx: 50.0,
+            r_leg_hpy: 50.0, r_leg_kny: 50.0, r_leg_aky: 5.765, r_leg_akx: 2.728}
     pd.gravity_compensation: true
     pd.gravity_model: load_shared      # double support: the weight shared between the feet
     pd.load_ramp_s: 0.3
     # NAC: K_v = K_d and Lambda = K_p / K_d per joint (the same PD part); five networks (table 8.1)
-    nac.kv: [50.0, 50.0, 50.0, 50.0, 50.0, 8.977, 23.113, 1.28, 4.492, 6.739, 50.0, 50.0, 8.981, 23.114, 1.28, 4.492, 44.072, 50.0, 50.0, 50.0, 5.766, 2.728, 44.057, 50.0, 50.0, 50.0, 5.765, 2.728]
-    nac.lambda: [20.0, 20.0, 20.0, 20.0, 20.0, 111.396, 43.266, 499.9, 222.618, 148.39, 20.0, 20.0, 111.346, 43.264, 499.91, 222.618, 22.69, 20.0, 20.0, 20.0, 173.43, 366.569, 22.698, 20.0, 20.0, 20.0, 173.461, 366.569]
+    nac.kv: {back_bkz: 50.0, back_bky: 50.0, back_bkx: 50.0, l_arm_shy: 50.0, l_arm_shx: 50.0, l_arm_ely: 8.977,
+             l_arm_elx: 23.113, l_arm_wry: 1.28, l_arm_wrx: 4.492, neck_ry: 6.739, r_arm_shy: 50.0, r_arm_shx: 50.0,
+             r_arm_ely: 8.981, r_arm_elx: 23.114, r_arm_wry: 1.28, r_arm_wrx: 4.492, l_leg_hpz: 44.072,
+             l_leg_hpx: 50.0, l_leg_hpy: 50.0, l_leg_kny: 50.0, l_leg_aky: 5.766, l_leg_akx: 2.728, r_leg_hpz: 44.057,
+             r_leg_hpx: 50.0, r_leg_hpy: 50.0, r_leg_kny: 50.0, r_leg_aky: 5.765, r_leg_akx: 2.728}
+    nac.lambda: {back_bkz: 20.0, back_bky: 20.0, back_bkx: 20.0, l_arm_shy: 20.0, l_arm_shx: 20.0, l_arm_ely: 111.396,
+                 l_arm_elx: 43.266, l_arm_wry: 499.9, l_arm_wrx: 222.618, neck_ry: 148.39, r_arm_shy: 20.0,
+                 r_arm_shx: 20.0, r_arm_ely: 111.346, r_arm_elx: 43.264, r_arm_wry: 499.91, r_arm_wrx: 222.618,
+                 l_leg_hpz: 22.69, l_leg_hpx: 20.0, l_leg_hpy: 20.0, l_leg_kny: 20.0, l_leg_aky: 173.43,
+                 l_leg_akx: 366.569, r_leg_hpz: 22.698, r_leg_hpx: 20.0, r_leg_hpy: 20.0, r_leg_kny: 20.0,
+                 r_leg_aky: 173.461, r_leg_akx: 366.569}
     nac.f: 200.0
     nac.g: 50.0
     nac.prior: load_shared             # tau = NAC + g(q) shared between the feet; none = model-free

@@ -75,6 +75,22 @@ def test_computed_torque_mass_scale_is_the_scaled_urdf(model, tmp_path):
     assert not np.allclose(scaled.compute(*args), build(model, **{"controller.type": "computed_torque"}).compute(*args))
 
 
+def test_per_joint_gains_as_a_map_keyed_by_joint_name(model):
+    as_list = build(model, **{"controller.type": "pd", "pd.kp": [1.0, 2.0, 3.0]})
+    as_map = build(model, **{"controller.type": "pd", "pd.kp.joint3": 3.0, "pd.kp.joint1": 1.0, "pd.kp.joint2": 2.0})
+    assert np.array_equal(as_map.kp, as_list.kp)  # by name, whatever the order written
+    nac = build(model, **{"nac.kv.joint1": 7.0, "nac.kv.joint2": 8.0, "nac.kv.joint3": 9.0})
+    assert np.array_equal(nac.gains.kv, [7.0, 8.0, 9.0])
+    with pytest.raises(ConfigError, match=r"nac\.kv\.joint3.*missing"):
+        build(model, **{"nac.kv.joint1": 7.0, "nac.kv.joint2": 8.0})
+    with pytest.raises(ConfigError, match=r"nac\.lambda\.elbow.*not a controlled joint"):
+        build(model, **{f"nac.lambda.{j}": 5.0 for j in (*NAMES, "elbow")})
+    with pytest.raises(ConfigError, match=r"pd\.kp.*both as a list and as a map"):
+        build(model, **{"controller.type": "pd", "pd.kp": [1.0], **{f"pd.kp.{j}": 1.0 for j in NAMES}})
+    with pytest.raises(ConfigError, match=r"nac\.kv\.joint1"):
+        SCHEMA.validate({"nac.kv.joint1": -1.0})  # the list's item check, per entry
+
+
 def test_groups_from_wildcard_keys(model):
     controller = build(model, **{"nac.groups.upper.joints": ["joint1", "joint2"], "nac.groups.upper.hidden": 6,
                                  "nac.groups.wrist.joints": ["joint3"]})

@@ -2,7 +2,9 @@
 controller's, ``CONTROL_PARAMS``), the controller factory the node calls and ``preflight``, the
 orchestrator's check before any process starts. ROS-free: nd_tools reads it without importing the node.
 
-Gains given as lists take one value (all joints) or one value per joint in the node's joint order.
+Per-joint gains are a map keyed by joint name (``nac.kv.<joint>``, as ros2_controllers'
+``__map_joints``: every controlled joint, an unknown or missing one is a ConfigError naming it) or a
+list: one value (all joints) or one value per joint in the node's joint order.
 Networks: ``nac.groups.<name>.joints`` (joint names) and ``nac.groups.<name>.hidden`` (L); with no
 group configured, one network over all joints with ``nac.hidden`` neurons.
 """
@@ -101,6 +103,13 @@ CONTROL_PARAMS: tuple[Param, ...] = (
           "fixed_base (g(q) of the model), load_shared (humanoid double support, as pd.gravity_model)",
           choices=("none", "fixed_base", "load_shared")),
 )
+#: The per-joint gains, each also accepted as a map ``<key>.<joint>`` (with the list's item check).
+PER_JOINT_GAINS = {"pd.kp": {"minimum": 0.0}, "pd.kd": {"check": _positive}, "computed_torque.kp": {"minimum": 0.0},
+                   "computed_torque.kd": {"check": _positive}, "nac.kv": {"check": _positive},
+                   "nac.lambda": {"check": _positive}}
+CONTROL_PARAMS += tuple(Param(f"{key}.*", 1.0, f"{key} of one joint: a map keyed by joint name instead of the list "
+                              "(every controlled joint then needs an entry)", **check)
+                        for key, check in PER_JOINT_GAINS.items())
 DEFAULTS: dict[str, Param] = {p.name: p for p in CONTROL_PARAMS}
 
 
@@ -112,7 +121,23 @@ def _value(snapshot: Mapping[str, Any], key: str) -> Any:
     return param.coerce(key, param.default)
 
 
-def _gains(snapshot: Mapping[str, Any], key: str, n: int) -> np.ndarray:
+def _gains(snapshot: Mapping[str, Any], key: str, joint_names: Sequence[str]) -> np.ndarray:
+    """One gain per joint, in ``joint_names`` order: from the map ``key.<joint>`` (every controlled
+    joint, no other) or from the list ``key`` (one value for all, or one per joint in that order)."""
+    n = len(joint_names)
+    head = key + "."
+    by_joint = {name[len(head):]: value for name, value in snapshot.items() if name.startswith(head)}
+    if by_joint:
+        unknown = [j for j in by_joint if j not in joint_names]
+        if unknown:
+            raise ConfigError(f"{head}{unknown[0]}", "is not a controlled joint", known=list(joint_names))
+        missing = [j for j in joint_names if j not in by_joint]
+        if missing:
+            raise ConfigError(f"{head}{missing[0]}", f"is missing: the map {key} needs every controlled joint "
+                              f"({len(missing)} missing: {missing})")
+        if key in snapshot and list(snapshot[key]) != list(DEFAULTS[key].default):
+            raise ConfigError(key, f"is given both as a list and as a map ({head}<joint>); give one")
+        return np.array([float(by_joint[j]) for j in joint_names])
     values = np.asarray(_value(snapshot, key), dtype=float)
     if values.shape == (1,):
         return np.full(n, values[0])
@@ -175,7 +200,6 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
     model of computed torque unless ``computed_torque.model_urdf`` names another URDF).
     """
     joint_names = tuple(joint_names)
-    n = len(joint_names)
     kind = _value(snapshot, "controller.type")
     try:
         limits = urdf_torque_limits(robot_model.effort_limit, robot_model.joint_names, joint_names,
@@ -186,7 +210,8 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
         gravity = None
         if _value(snapshot, "pd.gravity_compensation"):
             gravity = _gravity_model(_value(snapshot, "pd.gravity_model"), snapshot, robot_model, joint_names)
-        return PDController(joint_names, limits, _gains(snapshot, "pd.kp", n), _gains(snapshot, "pd.kd", n), gravity)
+        return PDController(joint_names, limits, _gains(snapshot, "pd.kp", joint_names),
+                            _gains(snapshot, "pd.kd", joint_names), gravity)
     if kind == "computed_torque":
         model = robot_model
         urdf = _value(snapshot, "computed_torque.model_urdf")
@@ -207,12 +232,12 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
         contact_gravity = None
         if _value(snapshot, "computed_torque.gravity_model") == "load_shared":
             contact_gravity = _gravity_model("load_shared", snapshot, robot_model, joint_names)
-        return ComputedTorqueController(joint_names, limits, ordered, _gains(snapshot, "computed_torque.kp", n),
-                                        _gains(snapshot, "computed_torque.kd", n), contact_gravity)
+        return ComputedTorqueController(joint_names, limits, ordered, _gains(snapshot, "computed_torque.kp", joint_names),
+                                        _gains(snapshot, "computed_torque.kd", joint_names), contact_gravity)
     if kind == "nac":
         prior_kind = _value(snapshot, "nac.prior")
         prior = None if prior_kind == "none" else _gravity_model(prior_kind, snapshot, robot_model, joint_names)
-        gains = NacGains(kv=_gains(snapshot, "nac.kv", n), lam=_gains(snapshot, "nac.lambda", n),
+        gains = NacGains(kv=_gains(snapshot, "nac.kv", joint_names), lam=_gains(snapshot, "nac.lambda", joint_names),
                          kz=_value(snapshot, "nac.kz"), zb=_value(snapshot, "nac.zb"), f=_value(snapshot, "nac.f"),
                          g=_value(snapshot, "nac.g"), kappa=_value(snapshot, "nac.kappa"))
         return NeuroAdaptiveController(
