@@ -176,3 +176,15 @@ def test_a_scenario_file_of_random_bytes_fails_in_one_line(tmp_path_factory, dat
         load_scenario(str(path))
     except (ConfigError, ScenarioError) as error:
         assert_one_line_naming(error)
+
+
+def test_an_override_replaces_a_per_joint_map_or_one_of_its_entries():
+    written = load_scenario("atlas_stand").sections["nd_control"]
+    assert len([k for k in written if k.startswith("nac.kv.")]) == JOINTS["atlas_stand"]
+    as_list = load_scenario("atlas_stand", ["nd_control.nac.kv:=[3.0]"]).sections["nd_control"]
+    assert as_list["nac.kv"] == [3.0] and not [k for k in as_list if k.startswith("nac.kv.")]
+    one = load_scenario("atlas_stand", ["nd_control.nac.kv.l_leg_hpz:=9.0"]).sections["nd_control"]
+    assert one["nac.kv.l_leg_hpz"] == 9.0 and one["nac.kv.r_leg_hpz"] == written["nac.kv.r_leg_hpz"]
+    with pytest.raises(ConfigError) as caught:
+        load_scenario("atlas_stand", ["nd_control.nac.kv.l_leg_hpq:=9.0"])
+    assert caught.value.key == "nd_control.nac.kv.l_leg_hpq" and "not a controlled joint" in str(caught.value)

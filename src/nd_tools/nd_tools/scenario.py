@@ -220,7 +220,10 @@ def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> 
             value = "always" if value else "never"  # `-p nd_run.render:=false`, before the str coercion
         if spec is not None:
             value = spec.coerce(f"{node}.{param}", value)  # -p x:=4 for a float parameter is 4.0
-        sections.setdefault(node, {})[param] = value
+        section = sections.setdefault(node, {})
+        for key in [k for k in section if k.startswith(param + ".")]:
+            del section[key]  # `-p nd_control.nac.kv:=[...]` replaces the map nac.kv.<joint> the scenario wrote
+        section[param] = value
     run = sections.get(RUN_SECTION, {})
     if isinstance(run.get("render"), bool):  # `render: true` / `-p nd_run.render:=false`
         run["render"] = "always" if run["render"] else "never"
