@@ -6,6 +6,7 @@ import pytest
 
 from nd_common.records import TaskSample
 from nd_common.rotations import quaternion_from_rpy
+from nd_ik.jacobian_rate import jacobian_rate_directional
 from nd_ik.tasks import FrameTask, TaskStack
 from nd_model.robot_model import ModelError, RobotModel
 from nd_model.robots import THREE_LINK_URDF
@@ -94,7 +95,7 @@ def test_dynamics_are_consistent(arm):
 def test_jacobian_derivative_along_velocity(arm):
     stack = task()
     q, qdot = np.array([0.3, 0.8, -0.4]), np.array([0.5, -1.0, 2.0])
-    jdot = stack.jacobian_derivative(arm, q, qdot)
+    jdot = jacobian_rate_directional(arm, stack, q, qdot)
     h = 1e-6
     central = (stack.jacobian(arm.configuration(q + h * qdot)) - stack.jacobian(arm.configuration(q - h * qdot))) / (2 * h)
     assert np.allclose(jdot, central, atol=1e-5)
