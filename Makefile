@@ -6,7 +6,7 @@ PACKAGES := nd_common nd_model nd_sim_bridge nd_trajectory nd_ik nd_control nd_t
 STAMP := $(VENV)/.installed
 SCENARIO ?= three_link_neuro
 
-.PHONY: setup run test faults bench lint fixtures lock clean soak test-stress
+.PHONY: setup run test faults bench bench-compare profile lint fixtures lock clean soak test-stress
 
 $(STAMP): requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -28,6 +28,16 @@ faults: setup
 
 bench: setup
 	$(PY) bench/run_all.py
+
+# Ratios of the results of the last `make bench` (bench/results/*.json) to the committed ones.
+bench-compare: setup
+	$(PY) bench/compare.py
+
+# Flame graphs (py-spy, SVG) of every node of a short run: bench/results/profile_<scenario>_<node>.svg
+PROFILE_SCENARIO ?= atlas_com
+PROFILE_DURATION ?= 3
+profile: setup
+	$(PY) bench/profile_nodes.py --scenario $(PROFILE_SCENARIO) --duration $(PROFILE_DURATION)
 
 # Long runs (not part of `make test`): memory, lost messages and tick times over SOAK_MINUTES per run.
 SOAK_MINUTES ?= 30

@@ -8,7 +8,10 @@
    a Pinocchio-based DLS CLIK step (the Pinocchio IK example: FK, frame Jacobian, DLS, integrate).
 4. Cost vs N for planar chains of N = 3..100 joints (URDFs generated in a temp dir): table + PNG.
 
-Usage: python bench/bench_ik.py [--quick]     PNG: bench/results/ik_cost_vs_joints.png
+5. One CLIK step on Atlas's 12 x 28 humanoid task vector (atlas_com's nd_ik parameters: weighted M-ZNN,
+   posture term) vs one DLS CLIK step (Euler) on the same TaskStack (Pinocchio FK and Jacobians).
+
+Usage: python bench/bench_ik.py [--quick]     PNG: bench/results/ik_cost_vs_joints.png, JSON: bench/results/ik.json
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from results_io import write_results
 
 from nd_common.records import TaskSample
 from nd_common.rotations import quaternion_from_rpy
@@ -246,6 +250,61 @@ def bench_chains(quick: bool) -> list[tuple]:
     return rows
 
 
+def atlas_solver():
+    """The IK of atlas_com (its nd_ik parameters, as the node builds it) and its start configuration."""
+    import yaml
+
+    from nd_common.params import Schema
+    from nd_ik.humanoid import HumanoidTasks
+    from nd_ik.ik_params import IK_PARAMS
+    from nd_ik.inverses import WeightedInverse
+    from nd_ik.node import humanoid_config, joint_weights
+    from nd_sim_bridge.robots import resolve_urdf
+
+    scenario = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "atlas_com.yaml").read_text())
+    params = Schema("nd_ik", IK_PARAMS).validate(scenario["nd_ik"]["ros__parameters"])
+    robot = RobotModel(resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf"), floating_base=True)
+    stack = HumanoidTasks(robot, humanoid_config(params)).stack
+    bridge = scenario["nd_sim_bridge"]["ros__parameters"]
+    start = dict(zip(bridge["robot.initial_joint_names"], bridge["robot.initial_positions"], strict=True))
+    q0 = np.array([start[name] for name in robot.joint_names])
+    inverse = WeightedInverse(make_inverse(params), joint_weights(params, robot.joint_names))  # as nd_ik.node
+    return robot, stack, ClikSolver.from_params(robot, stack, inverse, params), q0
+
+
+def bench_atlas(quick: bool) -> list[tuple]:
+    robot, stack, solver, q0 = atlas_solver()
+    start = stack.measure(robot.configuration(q0))
+    steps = 1000
+    references = []
+    for k in range(steps + 1):  # the COM moves down along z at 2 cm/s; the rest holds
+        t = k * 1e-3
+        com = start["com"]
+        moved = TaskSample("com", com.position + np.array([0.0, 0.0, -0.02 * t]), com.quaternion_xyzw,
+                           np.array([0.0, 0.0, -0.02]))
+        references.append({**start, "com": moved})
+    solver.reset(q0, references[0])
+    counter = iter(range(1, 10 ** 9))
+
+    def one_step(solver=solver, counter=counter):
+        k = next(counter)
+        solver.step(references[k - 1], references[k], 1e-3)
+
+    samples = 7 if quick else 11
+    rows = [("ours: CLIK RK4 + weighted M-ZNN, posture (atlas_com)", median_time(one_step, inner=10, samples=samples))]
+    state = {"q": q0.copy(), "k": 0}
+
+    def dls_step():
+        k = state["k"] = state["k"] % steps + 1
+        configuration = robot.configuration(state["q"], data=solver._data)
+        a = stack.jacobian(configuration)
+        rate = stack.target_rate(references[k]) + 20.0 * stack.error(configuration, references[k])
+        state["q"] = state["q"] + 1e-3 * (dls_inverse(a, 0.01) @ rate)
+
+    rows.append(("DLS CLIK step (Euler), same TaskStack (Pinocchio)", median_time(dls_step, inner=20, samples=samples)))
+    return rows
+
+
 def plot_chains(rows: list[tuple], path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -273,13 +332,15 @@ def main() -> None:
     print("\n## 1. one M-ZNN RK4 step vs one direct DLS solve (target <= 4x)")
     print(f"{'A':>7s} {'DLS solve us':>13s} {'M-ZNN rhs us':>13s} {'RK4 step us':>12s} {'step/DLS':>9s}"
           f" {'1-factorisation step us':>24s} {'its/DLS':>8s}")
-    for shape, t_dls, t_rate, t_step, ratio, t_once, ratio_once in bench_step_vs_dls(args.quick):
+    steps_vs_dls = bench_step_vs_dls(args.quick)
+    for shape, t_dls, t_rate, t_step, ratio, t_once, ratio_once in steps_vs_dls:
         print(f"{shape:>7s} {t_dls * 1e6:13.2f} {t_rate * 1e6:13.2f} {t_step * 1e6:12.2f} {ratio:8.1f}x"
               f" {t_once * 1e6:24.2f} {ratio_once:7.1f}x")
 
     print("\n## 2. Kronecker-naive (eq. 6.36, NM x NM solve) vs mixed-product matrix form (eq. 8.6), per RK4 step")
     print(f"{'A':>7s} {'Kronecker':>10s} {'mixed us':>10s} {'naive us':>12s} {'naive/mixed':>12s}")
-    for shape, kron, t_mixed, t_naive, ratio in bench_kronecker(args.quick):
+    kronecker = bench_kronecker(args.quick)
+    for shape, kron, t_mixed, t_naive, ratio in kronecker:
         print(f"{shape:>7s} {kron:>10s} {t_mixed * 1e6:10.1f} {t_naive * 1e6:12.1f} {ratio:11.0f}x")
 
     print("\n## 3. one IK step on the three-link arm, [x, y] task")
@@ -299,6 +360,25 @@ def main() -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     plot_chains(chains, RESULTS / "ik_cost_vs_joints.png")
     print(f"\nplot: {RESULTS / 'ik_cost_vs_joints.png'}")
+
+    print("\n## 5. one IK step on Atlas, 12 x 28 (atlas_com's IK)")
+    atlas = bench_atlas(args.quick)
+    for label, t in atlas:
+        print(f"{label:55s} {t * 1e6:10.1f} us   {t / atlas[-1][1]:5.2f}x the DLS step")
+
+    write_results("ik", {
+        "mzn_step_vs_dls": {shape: {"dls_us": d * 1e6, "rhs_us": r * 1e6, "rk4_step_us": st * 1e6, "step_over_dls": ra,
+                                    "one_factorisation_step_us": o * 1e6, "one_factorisation_over_dls": ro}
+                            for shape, d, r, st, ra, o, ro in steps_vs_dls},
+        "kronecker_vs_mixed": {shape: {"mixed_us": m * 1e6, "naive_us": nv * 1e6, "naive_over_mixed": ra}
+                               for shape, _, m, nv, ra in kronecker},
+        "three_link_step_us": {label: t * 1e6 for label, t in rows if not label.startswith("(")},
+        "three_link_mzn_clik_over_pinocchio_dls": rows[0][1] / rows[3][1],
+        "cost_vs_joints_us": {str(n): {"clik_step": c * 1e6, "fk_jacobian": j * 1e6, "mzn_step": m * 1e6, "dls": d * 1e6}
+                              for n, c, j, m, d in chains},
+        "atlas_12x28_step_us": {label: t * 1e6 for label, t in atlas},
+        "atlas_mzn_clik_over_dls_step": atlas[0][1] / atlas[1][1],
+    })
 
 
 if __name__ == "__main__":

@@ -17,10 +17,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from results_io import write_results
+
 from nd_common.env import DomainLease, ros_environment
 
 HERE = Path(__file__).parent
-RESULTS = HERE / "results"
 
 
 def relay(ticks: int, composed: bool, env: dict[str, str]) -> float:
@@ -97,8 +98,7 @@ def main() -> None:
         ratios["relay multi / relay composed"] = relay_multi["ms_per_tick"] / relay_composed["ms_per_tick"]
     for name, value in ratios.items():
         print(f"{name:45s} {value:9.3f}")
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / f"lockstep_{args.scenario}.json").write_text(json.dumps({"rows": rows, "ratios": ratios}, indent=2))
+    write_results(f"lockstep_{args.scenario}", {"seconds": args.seconds, "rows": rows, "ratios": ratios})
 
 
 if __name__ == "__main__":

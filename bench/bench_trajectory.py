@@ -13,6 +13,8 @@ import math
 import statistics
 import time
 
+from results_io import write_results
+
 from nd_trajectory.dnn import DynamicNeuralNetwork
 from nd_trajectory.limit_cycle import calibrate
 from nd_trajectory.spec import DnnSpec
@@ -44,16 +46,20 @@ def step_cost_us(dnn: DynamicNeuralNetwork, calls: int, dt_s: float = 1e-3) -> f
 def timing(calls: int) -> None:
     print(f"dnn.step(1 ms) cost, median of {calls} calls (substep 1 ms: one RK4 step per call)")
     print(f"{'spec':<10} {'tasks':>5} {'feedback':>9} {'step µs':>9} {'train s':>8}")
+    results = {}
     for label, params in (("1 task", ONE_TASK), ("4 tasks", FOUR_TASKS)):
         t0 = time.perf_counter()
         dnn, report = build_dnn(DnnSpec.from_mapping(params))
         train_s = time.perf_counter() - t0
         n = len(dnn.tasks)
-        print(f"{label:<10} {n:>5} {'on':>9} {step_cost_us(dnn, calls):>9.1f} {train_s:>8.2f}")
-        print(f"{label:<10} {n:>5} {'off':>9} {step_cost_us(dnn.with_relay(), calls):>9.1f} {'':>8}")
+        with_feedback, relay = step_cost_us(dnn, calls), step_cost_us(dnn.with_relay(), calls)
+        results[label] = {"step_us_feedback": with_feedback, "step_us_relay": relay, "train_s": train_s}
+        print(f"{label:<10} {n:>5} {'on':>9} {with_feedback:>9.1f} {train_s:>8.2f}")
+        print(f"{label:<10} {n:>5} {'off':>9} {relay:>9.1f} {'':>8}")
         t = report["timing_s"]
         print(f"{'':<10} (training: calibration {t['calibration']:.2f} s, networks {t['training']:.2f} s, "
               f"evaluation {t['evaluation']:.2f} s)")
+    write_results("trajectory", {"dnn_step": results})
 
 
 OMEGAS = [math.pi / 6, 0.5, 0.8, math.pi, 2 * math.pi]
