@@ -3,9 +3,10 @@ with the guards and torque limits of Controller.compute), in microseconds per ca
 
 Cases: the three-link arm (N = 3, one network, L = 10) and Atlas's 28 joints in the five networks
 of thesis table 8.1 (legs 6 + 6 joints with L = 8, arms 6 + 6 with L = 10, body 4 with L = 10).
-Median of many calls timed one by one with time.perf_counter.
+Median of many calls timed one by one with time.perf_counter; each case with the fused kernels
+(nac.kernel fused, the default) and with the numpy reference (nac.kernel numpy).
 
-    python bench/bench_control.py [--calls 20000] [--json]
+    python bench/bench_control.py [--calls 20000] [--json]     # writes bench/results/control.json
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ import statistics
 import time
 
 import numpy as np
+from results_io import write_results
 
 from nd_control.nac import NacGains, NetworkGroup, NeuroAdaptiveController, hidden_layer, network_input, tuning_laws
 
 ATLAS_NETWORKS = (("left_leg", 6, 8), ("right_leg", 6, 8), ("left_arm", 6, 10), ("right_arm", 6, 10), ("body", 4, 10))
 
 
-def make(networks: tuple[tuple[str, int, int], ...], integrator: str) -> NeuroAdaptiveController:
+def make(networks: tuple[tuple[str, int, int], ...], integrator: str, kernel: str = "fused") -> NeuroAdaptiveController:
     names, groups = [], []
     for name, n_joints, hidden in networks:
         joints = tuple(f"{name}_{i}" for i in range(n_joints))
@@ -30,7 +32,7 @@ def make(networks: tuple[tuple[str, int, int], ...], integrator: str) -> NeuroAd
         groups.append(NetworkGroup(name, joints, hidden))
     n = len(names)
     gains = NacGains(kv=np.full(n, 50.0), lam=np.full(n, 5.0), kz=0.01, zb=10.0, f=200.0, g=50.0, kappa=0.01)
-    return NeuroAdaptiveController(names, np.full(n, 1e3), groups, gains, integrator=integrator)
+    return NeuroAdaptiveController(names, np.full(n, 1e3), groups, gains, integrator=integrator, kernel=kernel)
 
 
 def time_compute(controller: NeuroAdaptiveController, calls: int, dt_s: float = 1e-3) -> list[float]:
@@ -81,12 +83,14 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args()
     results = {}
-    for integrator in ("euler", "heun"):
-        results[f"three_link N=3 L=10 {integrator}"] = summary(time_compute(make((("arm", 3, 10),), integrator),
-                                                                            args.calls))
-        results[f"atlas N=28 in 5 networks {integrator}"] = summary(time_compute(make(ATLAS_NETWORKS, integrator),
-                                                                                 args.calls // 4))
+    for kernel in ("fused", "numpy"):  # the compiled kernels, then the numpy reference (nac.kernel)
+        for integrator in ("euler", "heun"):
+            results[f"three_link N=3 L=10 {integrator} {kernel}"] = summary(
+                time_compute(make((("arm", 3, 10),), integrator, kernel), args.calls))
+            results[f"atlas N=28 in 5 networks {integrator} {kernel}"] = summary(
+                time_compute(make(ATLAS_NETWORKS, integrator, kernel), args.calls // 4))
     results["core equations, one network N=3 L=10"] = summary(time_core(3, 10, args.calls))
+    write_results("control", {"nac_update": results})
     if args.json:
         print(json.dumps(results, indent=2))
         return

@@ -20,7 +20,7 @@ from nd_common.errors import ConfigError, NdError
 from nd_common.params import Param
 from nd_control.computed_torque import ComputedTorqueController
 from nd_control.controller import ControlError, Controller, JointOrderedModel, urdf_torque_limits
-from nd_control.nac import INTEGRATORS, WEIGHT_GUARDS, NacGains, NetworkGroup, NeuroAdaptiveController
+from nd_control.nac import INTEGRATORS, KERNELS, WEIGHT_GUARDS, NacGains, NetworkGroup, NeuroAdaptiveController
 from nd_control.pd import PDController
 from nd_model.robot_model import robot_from_params
 
@@ -90,6 +90,8 @@ CONTROL_PARAMS: tuple[Param, ...] = (
     Param("nac.v_init_scale", 0.1, "V_hat(0) entries uniform in [-scale, scale]; W_hat(0) = 0", minimum=0.0),
     Param("nac.integrator", "heun", "weight integrator at the control rate: euler (explicit) or heun (RK2)",
           choices=INTEGRATORS),
+    Param("nac.kernel", "fused", "fused: the compiled per-network kernels (nd_control.nac_kernels); numpy: the "
+          "reference implementation (same equations, ~40 numpy calls per network and tick)", choices=KERNELS),
     Param("nac.max_step_s", 0.01, "longest integration step (s); longer gaps between stamps are clipped, counted",
           check=_positive),
     Param("nac.weight_bound", 1000.0, "bound on ||Z_hat||_F per network", check=_positive),
@@ -244,7 +246,7 @@ def make_controller(snapshot: Mapping[str, Any], robot_model: Any, joint_names: 
             joint_names, limits, network_groups(snapshot, joint_names), gains, seed=_value(snapshot, "nac.seed"),
             v_init_scale=_value(snapshot, "nac.v_init_scale"), integrator=_value(snapshot, "nac.integrator"),
             max_step_s=_value(snapshot, "nac.max_step_s"), weight_bound=_value(snapshot, "nac.weight_bound"),
-            weight_guard=_value(snapshot, "nac.weight_guard"), prior=prior)
+            weight_guard=_value(snapshot, "nac.weight_guard"), prior=prior, kernel=_value(snapshot, "nac.kernel"))
     raise ConfigError("controller.type", f"{kind!r} is not one of {list(CONTROLLER_TYPES)}")
 
 

@@ -43,6 +43,9 @@ LOG = logging.getLogger("nd_control.nac")
 
 INTEGRATORS = ("euler", "heun")
 WEIGHT_GUARDS = ("project", "reset")
+#: fused: the numba kernels of ``nd_control.nac_kernels`` (two calls per network and tick); numpy: the
+#: functions of this module (the reference the kernels are tested against).
+KERNELS = ("fused", "numpy")
 
 
 def sigmoid(z: np.ndarray) -> np.ndarray:
@@ -122,6 +125,12 @@ class _Network:
         self.index = index
         self.v_initial = v_initial
         self.f, self.g = f, g  # this network's learning rates (eq. 7.25-7.26)
+        n_inputs, hidden = v_initial.shape
+        # the fused kernels' buffers: the network input, W', V', the network's torques, work arrays
+        self.x = np.empty(n_inputs)
+        self.w_dot, self.v_dot = np.zeros((hidden + 1, len(index))), np.zeros_like(v_initial)
+        self.tau = np.empty(len(index))
+        self.scratch: tuple[np.ndarray, ...] | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -142,14 +151,17 @@ class NeuroAdaptiveController(Controller):
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, groups: Sequence[NetworkGroup],
                  gains: NacGains, seed: int = 0, v_init_scale: float = 0.1, integrator: str = "euler",
                  max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
-                 prior: GravityModel | None = None) -> None:
+                 prior: GravityModel | None = None, kernel: str = "fused") -> None:
         """``prior``: an optional model term added to the control law (``gravity_torques(q)``, and
-        ``update_contacts`` for a contact-aware one); None is the thesis's model-free controller."""
+        ``update_contacts`` for a contact-aware one); None is the thesis's model-free controller.
+        ``kernel``: one of KERNELS."""
         super().__init__(joint_names, torque_limits_n_m)
         if integrator not in INTEGRATORS:
             raise ControlError("unknown integrator", integrator=integrator, known=INTEGRATORS)
         if weight_guard not in WEIGHT_GUARDS:
             raise ControlError("unknown weight guard", weight_guard=weight_guard, known=WEIGHT_GUARDS)
+        if kernel not in KERNELS:
+            raise ControlError("unknown NAC kernel", kernel=kernel, known=KERNELS)
         if not (max_step_s > 0 and weight_bound > 0 and v_init_scale >= 0):
             raise ControlError("max_step_s and weight_bound must be > 0, v_init_scale >= 0",
                                max_step_s=max_step_s, weight_bound=weight_bound, v_init_scale=v_init_scale)
@@ -163,6 +175,13 @@ class NeuroAdaptiveController(Controller):
         self.weight_bound = weight_bound
         self.weight_guard = weight_guard
         self.networks = self._build_networks(groups, np.random.default_rng(seed), v_init_scale)
+        self.kernel = kernel
+        if kernel == "fused":
+            from nd_control import nac_kernels  # numba: imported (and compiled, or loaded from its cache) on use
+
+            self._kernels = nac_kernels
+            for net in self.networks:
+                net.scratch = nac_kernels.scratch_buffers(*net.v_initial.shape, len(net.index))
         self.prior = prior
         self.uses_contacts = hasattr(prior, "update_contacts")
         self._reset_state()
@@ -262,6 +281,9 @@ class NeuroAdaptiveController(Controller):
         dt = self._step_s(t_s)
         tau = g.kv * r  # PD part; networks add theirs below
         prior = self.prior.gravity_torques(q) if self.prior is not None else 0.0
+        if self.kernel == "fused":
+            self._networks_fused(dt, e, edot, q_d, qdot_d, qddot_d, r, tau)
+            return tau + prior
         for net in self.networks:
             if net.failed:
                 continue
@@ -285,6 +307,27 @@ class NeuroAdaptiveController(Controller):
             tau[i] = tau_net
             net.derivative = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, net.f, net.g, g.kappa)
         return tau + prior
+
+    def _networks_fused(self, dt: float, e, edot, q_d, qdot_d, qddot_d, r: np.ndarray, tau: np.ndarray) -> None:
+        """The loop of ``_efforts`` with the fused kernels (same guards, same order)."""
+        g, kernels, heun = self.gains, self._kernels, self.integrator == "heun"
+        for net in self.networks:
+            if net.failed:
+                continue
+            step = dt if dt > 0.0 and net.derivative is not None else 0.0
+            z_norm = kernels.advance(net.w_hat, net.v_hat, net.w_dot, net.v_dot, step, heun, net.index, e, edot, q_d,
+                                     qdot_d, qddot_d, r, net.f, net.g, g.kappa, net.x, net.scratch)
+            if not math.isfinite(z_norm):
+                self._fail(net, "has non-finite weights")
+                continue
+            if z_norm > self.weight_bound:
+                z_norm = self._guard_norm(net, z_norm)
+            if not kernels.output_and_tune(net.w_hat, net.v_hat, net.x, net.index, r, g.kv, g.kz, g.zb, z_norm, net.f,
+                                           net.g, g.kappa, net.tau, net.w_dot, net.v_dot, net.scratch):
+                self._fail(net, "produced a non-finite output")
+                continue
+            tau[net.index] = net.tau
+            net.derivative = (net.w_dot, net.v_dot)
 
     def weight_norm(self) -> float:
         """||Z_hat||_F over all networks (failed networks count as 0)."""
