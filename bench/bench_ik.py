@@ -90,15 +90,15 @@ def bench_step_vs_dls(quick: bool) -> list[tuple]:
     for m, n in ((3, 3), (12, 28), (14, 28)):
         a, a_dot = rng.normal(size=(m, n)), rng.normal(size=(m, n))
         stages = {0.0: (a, a_dot), 0.5 * dt: (a + 0.5 * dt * a_dot, a_dot), dt: (a + dt * a_dot, a_dot)}
-        mzn = MZnn(gamma=10.0, damping=0.05)
+        mzn, reference = MZnn(gamma=10.0, damping=0.05), MZnn(gamma=10.0, damping=0.05, kernel="numpy")
         x = mzn.warm_start(a)
         inner = 200 if not quick else 50
         t_dls = median_time(lambda a=a: dls_inverse(a, 0.05), inner=inner)
         t_rate = median_time(lambda a=a, a_dot=a_dot, x=x, mzn=mzn: mzn.rate(x, a, a_dot), inner=inner)
         t_step = median_time(lambda x=x, mzn=mzn, stages=stages: mzn.step(x, stages.__getitem__, dt), inner=inner // 4)
-        t_once = median_time(lambda a=a, a_dot=a_dot, x=x, mzn=mzn: mzn.step_linear(x, a, a_dot, dt, factorise_once=True),
-                             inner=inner // 4)
-        rows.append((f"{m}x{n}", t_dls, t_rate, t_step, t_step / t_dls, t_once, t_once / t_dls))
+        t_numpy = median_time(lambda x=x, mzn=reference, stages=stages: mzn.step(x, stages.__getitem__, dt),
+                              inner=inner // 4)
+        rows.append((f"{m}x{n}", t_dls, t_rate, t_step, t_step / t_dls, t_numpy, t_numpy / t_dls))
     return rows
 
 
@@ -107,7 +107,8 @@ def bench_kronecker(quick: bool) -> list[tuple]:
     rows = []
     for m, n in ((3, 3), (12, 28), (14, 28)):
         a, a_dot = rng.normal(size=(m, n)), rng.normal(size=(m, n))
-        mixed, naive = MZnn(gamma=10.0, damping=0.05), KroneckerMZnn(gamma=10.0, damping=0.05)
+        mixed = MZnn(gamma=10.0, damping=0.05, kernel="numpy")  # numpy both: the algorithms compared, not the kernels
+        naive = KroneckerMZnn(gamma=10.0, damping=0.05, kernel="numpy")
         x = mixed.warm_start(a)
         stages = {0.0: (a, a_dot), 0.5e-3: (a + 0.5e-3 * a_dot, a_dot), 1e-3: (a + 1e-3 * a_dot, a_dot)}
         t_mixed = median_time(lambda x=x, stages=stages, mixed=mixed: mixed.step(x, stages.__getitem__, 1e-3), inner=20)
@@ -132,6 +133,8 @@ def bench_clik(quick: bool) -> list[tuple]:
     steps = 2000  # more than any timing loop takes: the reference never jumps back
     references = [{"ee": circle_sample(k * 1e-3)} for k in range(steps + 1)]
     for label, kind, params in (("ours: CLIK RK4 + M-ZNN", "mzn", {"gamma": 10.0, "damping": 0.05}),
+                                ("ours: CLIK RK4 + M-ZNN, numpy kernel", "mzn",
+                                 {"gamma": 10.0, "damping": 0.05, "kernel": "numpy"}),
                                 ("ours: CLIK RK4 + DLS", "dls", {"damping": 0.05}),
                                 ("ours: CLIK RK4 + pinv", "pinv", {})):
         solver = ClikSolver(robot, stack, make_inverse(kind, **params), 20.0)
@@ -256,18 +259,17 @@ def atlas_solver():
 
     from nd_common.params import Schema
     from nd_ik.humanoid import HumanoidTasks
-    from nd_ik.ik_params import IK_PARAMS
     from nd_ik.inverses import WeightedInverse
-    from nd_ik.node import humanoid_config, joint_weights
+    from nd_ik.node import PARAMS, humanoid_config, joint_weights
     from nd_sim_bridge.robots import resolve_urdf
 
     scenario = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "atlas_com.yaml").read_text())
-    params = Schema("nd_ik", IK_PARAMS).validate(scenario["nd_ik"]["ros__parameters"])
+    params = Schema("nd_ik", PARAMS).validate(scenario["nd_ik"]["ros__parameters"])
     robot = RobotModel(resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf"), floating_base=True)
     stack = HumanoidTasks(robot, humanoid_config(params)).stack
     bridge = scenario["nd_sim_bridge"]["ros__parameters"]
     start = dict(zip(bridge["robot.initial_joint_names"], bridge["robot.initial_positions"], strict=True))
-    q0 = np.array([start[name] for name in robot.joint_names])
+    q0 = np.array([float(start[name]) for name in robot.joint_names])  # PyYAML reads -1e-05 as a string
     inverse = WeightedInverse(make_inverse(params), joint_weights(params, robot.joint_names))  # as nd_ik.node
     return robot, stack, ClikSolver.from_params(robot, stack, inverse, params), q0
 
@@ -329,13 +331,13 @@ def main() -> None:
     args = parser.parse_args()
     print(f"# bench_ik on {platform.processor() or platform.machine()}, numpy {np.__version__}, pinocchio {pin.__version__}")
 
-    print("\n## 1. one M-ZNN RK4 step vs one direct DLS solve (target <= 4x)")
+    print("\n## 1. one M-ZNN RK4 step (fused kernel; numpy reference) vs one direct DLS solve (target <= 4x)")
     print(f"{'A':>7s} {'DLS solve us':>13s} {'M-ZNN rhs us':>13s} {'RK4 step us':>12s} {'step/DLS':>9s}"
-          f" {'1-factorisation step us':>24s} {'its/DLS':>8s}")
+          f" {'numpy RK4 step us':>18s} {'numpy/DLS':>10s}")
     steps_vs_dls = bench_step_vs_dls(args.quick)
     for shape, t_dls, t_rate, t_step, ratio, t_once, ratio_once in steps_vs_dls:
-        print(f"{shape:>7s} {t_dls * 1e6:13.2f} {t_rate * 1e6:13.2f} {t_step * 1e6:12.2f} {ratio:8.1f}x"
-              f" {t_once * 1e6:24.2f} {ratio_once:7.1f}x")
+        print(f"{shape:>7s} {t_dls * 1e6:13.2f} {t_rate * 1e6:13.2f} {t_step * 1e6:12.2f} {ratio:8.2f}x"
+              f" {t_once * 1e6:18.2f} {ratio_once:9.1f}x")
 
     print("\n## 2. Kronecker-naive (eq. 6.36, NM x NM solve) vs mixed-product matrix form (eq. 8.6), per RK4 step")
     print(f"{'A':>7s} {'Kronecker':>10s} {'mixed us':>10s} {'naive us':>12s} {'naive/mixed':>12s}")
@@ -368,12 +370,12 @@ def main() -> None:
 
     write_results("ik", {
         "mzn_step_vs_dls": {shape: {"dls_us": d * 1e6, "rhs_us": r * 1e6, "rk4_step_us": st * 1e6, "step_over_dls": ra,
-                                    "one_factorisation_step_us": o * 1e6, "one_factorisation_over_dls": ro}
+                                    "numpy_rk4_step_us": o * 1e6, "numpy_step_over_dls": ro}
                             for shape, d, r, st, ra, o, ro in steps_vs_dls},
         "kronecker_vs_mixed": {shape: {"mixed_us": m * 1e6, "naive_us": nv * 1e6, "naive_over_mixed": ra}
                                for shape, _, m, nv, ra in kronecker},
         "three_link_step_us": {label: t * 1e6 for label, t in rows if not label.startswith("(")},
-        "three_link_mzn_clik_over_pinocchio_dls": rows[0][1] / rows[3][1],
+        "three_link_mzn_clik_over_pinocchio_dls": rows[0][1] / dict(rows)["Pinocchio DLS CLIK step (Euler)"],
         "cost_vs_joints_us": {str(n): {"clik_step": c * 1e6, "fk_jacobian": j * 1e6, "mzn_step": m * 1e6, "dls": d * 1e6}
                               for n, c, j, m, d in chains},
         "atlas_12x28_step_us": {label: t * 1e6 for label, t in atlas},

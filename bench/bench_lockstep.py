@@ -71,6 +71,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--ticks", type=int, default=3000)
     parser.add_argument("--no-relay", action="store_true", help="only the scenario's graph, no bare relay rows")
+    parser.add_argument("--name", help="results file bench/results/<name>.json (default lockstep_<scenario>)")
     args = parser.parse_args()
     with DomainLease() as lease:
         env = ros_environment(dict(os.environ), lease.domain_id)
@@ -98,7 +99,7 @@ def main() -> None:
         ratios["relay multi / relay composed"] = relay_multi["ms_per_tick"] / relay_composed["ms_per_tick"]
     for name, value in ratios.items():
         print(f"{name:45s} {value:9.3f}")
-    write_results(f"lockstep_{args.scenario}", {"seconds": args.seconds, "rows": rows, "ratios": ratios})
+    write_results(args.name or f"lockstep_{args.scenario}", {"seconds": args.seconds, "rows": rows, "ratios": ratios})
 
 
 if __name__ == "__main__":

@@ -47,7 +47,7 @@ from nd_ik.tasks import TaskStack
 from nd_model.robot_model import RobotModel
 
 INVERSE_KINDS = {
-    "mzn": (MZnn, ("gamma", "damping", "p", "zeta")),
+    "mzn": (MZnn, ("gamma", "damping", "p", "zeta", "kernel")),
     "pinv": (PseudoInverse, ("rcond",)),
     "inverse": (ExactInverse, ()),
     "dls": (DampedLeastSquares, ("damping",)),

@@ -17,6 +17,8 @@ IK_PARAMS = (
     Param("inverse.mzn.damping", 0.05, "M-ZNN damping lambda (eq. 6.15)", minimum=1e-9),
     Param("inverse.mzn.p", 3, "power-sigmoid exponent p (odd, >= 3)", minimum=3),
     Param("inverse.mzn.zeta", 4.0, "power-sigmoid zeta (>= 2)", minimum=2.0),
+    Param("inverse.mzn.kernel", "fused", "fused: the compiled right-hand side and RK4 step (nd_ik.mzn_kernels); "
+          "numpy: the reference implementation (same equations)", choices=("fused", "numpy")),
     Param("inverse.pinv.rcond", 1e-15, "pseudo-inverse: relative cut-off of small singular values", minimum=0.0),
     Param("inverse.dls.damping", 0.05, "static DLS damping lambda (eq. 6.8)", minimum=1e-9),
     Param("inverse.variable_dls.max_damping", 0.05, "variable damping: lambda at a singularity", minimum=1e-9),

@@ -34,6 +34,9 @@ from nd_ik.inverses import InverseProvider, damped_gram, dls_inverse
 
 #: Real-axis stability limit of classical RK4: |h mu| <= 2.785 for a real eigenvalue mu < 0.
 RK4_REAL_STABILITY = 2.785
+#: fused: ``rate``, ``step`` and ``residual`` by the numba kernels of ``nd_ik.mzn_kernels``; numpy: the
+#: numpy code of this module (the reference the kernels are tested against).
+KERNELS = ("fused", "numpy")
 
 
 def power_sigmoid(e: np.ndarray, p: int = 3, zeta: float = 4.0) -> np.ndarray:
@@ -71,7 +74,8 @@ class MZnn(InverseProvider):
     name = "mzn"
     is_dynamic = True
 
-    def __init__(self, gamma: float = 10.0, damping: float = 0.05, p: int = 3, zeta: float = 4.0) -> None:
+    def __init__(self, gamma: float = 10.0, damping: float = 0.05, p: int = 3, zeta: float = 4.0,
+                 kernel: str = "fused") -> None:
         if not gamma > 0.0:
             raise IkError("mzn gamma must be > 0", gamma=gamma)
         if not damping > 0.0:
@@ -80,13 +84,22 @@ class MZnn(InverseProvider):
             raise IkError("mzn power p must be an odd integer >= 3", p=p)
         if not zeta >= 2.0:
             raise IkError("mzn zeta must be >= 2", zeta=zeta)
+        if kernel not in KERNELS:
+            raise IkError("unknown mzn kernel", kernel=kernel, known=KERNELS)
+        self.kernel = kernel
+        self._kernels = None
+        if kernel == "fused":
+            from nd_ik import mzn_kernels  # numba: compiled on first use, then loaded from its cache
+
+            self._kernels = mzn_kernels
         self.gamma = float(gamma)
         self.damping = float(damping)
         self.p = int(p)
         self.zeta = float(zeta)
 
     def describe(self) -> dict[str, float | str]:
-        return {"kind": self.name, "gamma": self.gamma, "damping": self.damping, "p": self.p, "zeta": self.zeta}
+        return {"kind": self.name, "gamma": self.gamma, "damping": self.damping, "p": self.p, "zeta": self.zeta,
+                "kernel": self.kernel}
 
     # --- the pieces of eq. 6.19 -------------------------------------------------------------
     def damped_gram(self, a: np.ndarray) -> np.ndarray:
@@ -105,6 +118,8 @@ class MZnn(InverseProvider):
 
     def residual(self, x: np.ndarray, a: np.ndarray) -> float:
         """||X M - A^T||_F, published on /nd_ik/mzn_residual."""
+        if self._kernels is not None:
+            return self._kernels.residual(x, a, self.damping)
         return float(np.linalg.norm(self.error(x, a)))
 
     def activation(self, e: np.ndarray) -> np.ndarray:
@@ -118,6 +133,8 @@ class MZnn(InverseProvider):
 
     def rate(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
         """Xdot from eq. 6.19, matrix form: one LU solve with the M x M matrix M (eq. 8.6)."""
+        if self._kernels is not None:
+            return self._kernels.rate(x, a, a_dot, self.gamma, self.damping, self.p, self.zeta)
         m = self.damped_gram(a)
         return np.linalg.solve(m, self._rhs(x, a, a_dot, m).T).T  # Xdot M = rhs <=> M Xdot^T = rhs^T (M symmetric)
 
@@ -147,6 +164,8 @@ class MZnn(InverseProvider):
         a0, ad0 = jacobian_at(0.0)
         am, adm = jacobian_at(0.5 * dt_s)
         a1, ad1 = jacobian_at(dt_s)
+        if self._kernels is not None:
+            return self._kernels.rk4_step(x, a0, ad0, am, adm, a1, ad1, dt_s, self.gamma, self.damping, self.p, self.zeta)
         m0, mm, m1 = self.damped_gram(a0), self.damped_gram(am), self.damped_gram(a1)
         mm_inv = np.linalg.inv(mm)
         k1 = np.linalg.solve(m0, self._rhs(x, a0, ad0, m0).T).T
