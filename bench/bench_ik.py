@@ -261,7 +261,7 @@ def atlas_solver():
     from nd_ik.humanoid import HumanoidTasks
     from nd_ik.inverses import WeightedInverse
     from nd_ik.node import PARAMS, humanoid_config, joint_weights
-    from nd_sim_bridge.robots import resolve_urdf
+    from nd_model.robots import resolve_urdf
 
     scenario = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "atlas_com.yaml").read_text())
     params = Schema("nd_ik", PARAMS).validate(scenario["nd_ik"]["ros__parameters"])
