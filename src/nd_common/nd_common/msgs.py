@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import array
 from collections.abc import Sequence
 
 import numpy as np
@@ -22,6 +23,32 @@ from nd_common.stamps import from_ns, to_ns
 
 class MessageError(NdError):
     """A message does not have the shape the contract promises."""
+
+
+def float_array(values: np.ndarray) -> array.array:
+    """A float64[] field value: the generated message setters take an array('d') as it is, where a
+    list is checked element by element in Python (about 3x slower for 28 joints); same values."""
+    return array.array("d", np.ascontiguousarray(values, dtype=float).tobytes())
+
+
+class JointStateBuffer:
+    """One JointState re-filled for every tick (the names are set once: their setter checks each
+    string). A publish serialises the message, so re-filling it after the publish is safe."""
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.msg = JointState()
+        self.msg.name = list(names)
+
+    def fill(self, stamp, position: np.ndarray | None, velocity: np.ndarray | None, effort: np.ndarray) -> JointState:
+        """The message with this stamp and these values (None: the field stays empty)."""
+        msg = self.msg
+        msg.header.stamp = stamp
+        if position is not None:
+            msg.position = float_array(position)
+        if velocity is not None:
+            msg.velocity = float_array(velocity)
+        msg.effort = float_array(effort)
+        return msg
 
 
 def _v3(values: np.ndarray) -> Vector3:
@@ -46,9 +73,9 @@ def sample_to_joint_state(sample: JointSample) -> JointState:
     msg = JointState()
     msg.header.stamp = from_ns(sample.stamp_ns)
     msg.name = list(sample.names)
-    msg.position = sample.position.tolist()
-    msg.velocity = sample.velocity.tolist()
-    msg.effort = sample.effort.tolist()
+    msg.position = float_array(sample.position)
+    msg.velocity = float_array(sample.velocity)
+    msg.effort = float_array(sample.effort)
     return msg
 
 
@@ -58,9 +85,9 @@ def joint_reference_to_msg(ref: JointReference, frame_id: str = "") -> JointTraj
     msg.header.frame_id = frame_id
     msg.joint_names = list(ref.names)
     point = JointTrajectoryPoint()
-    point.positions = ref.position.tolist()
-    point.velocities = ref.velocity.tolist()
-    point.accelerations = ref.acceleration.tolist()
+    point.positions = float_array(ref.position)
+    point.velocities = float_array(ref.velocity)
+    point.accelerations = float_array(ref.acceleration)
     msg.points = [point]
     return msg
 

@@ -13,7 +13,7 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 from nd_common.lockstep import LockstepInputs
-from nd_common.msgs import JointIndex, joint_state_to_sample, msg_to_joint_reference
+from nd_common.msgs import JointIndex, JointStateBuffer, joint_state_to_sample, msg_to_joint_reference
 from nd_common.node import NdNode, main_for
 from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample
@@ -35,6 +35,7 @@ class ControlNode(NdNode):
         self.cache = self.inputs.cache
         self.latest_reference: JointReference | None = None
         self.command_pub = self.counted_publisher(JointState, "/joint_commands")
+        self._command = JointStateBuffer(self.controller.joint_names)  # re-filled every tick
         self.filtered_error_pub = self.counted_publisher(Float64, "/nd_control/filtered_error")
         self.weight_norm_pub = self.counted_publisher(Float64, "/nd_control/weight_norm")
         self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS)
@@ -83,10 +84,7 @@ class ControlNode(NdNode):
         qdot_d = self.index.reorder(reference.names, reference.velocity)
         qddot_d = self.index.reorder(reference.names, reference.acceleration)
         effort = self.controller.compute(seconds(state.stamp_ns), q, qdot, q_d, qdot_d, qddot_d)
-        command = JointState()
-        command.header.stamp = from_ns(state.stamp_ns)
-        command.name = list(self.controller.joint_names)
-        command.effort = effort.tolist()
+        command = self._command.fill(from_ns(state.stamp_ns), None, None, effort)
         diagnostics = self.controller.diagnostics()
         # diagnostics first: the command lets the bridge step, and unstamped samples get the time of
         # the latest /clock (a later one would overtake them)

@@ -32,6 +32,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
+from nd_common.msgs import JointStateBuffer
 from nd_common.node import EXIT_FAILURE, NdNode, main_for
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
@@ -96,6 +97,7 @@ class SimBridge(NdNode):
 
         self.clock_pub = self.counted_publisher(Clock, "/clock")
         self.state_pub = self.counted_publisher(JointState, "/joint_states")
+        self._state_buffer: JointStateBuffer | None = None  # the /joint_states message, re-filled every tick
         self.base_pub = None
         if self.world is not None and not params["robot.fixed_base"]:
             self.base_pub = self.counted_publisher(PoseStamped, "/nd_sim/base_pose")
@@ -187,13 +189,9 @@ class SimBridge(NdNode):
         self.clock_pub.publish(Clock(clock=stamp))
         if self.world is not None:
             position, velocity = self.world.joint_positions_velocities()
-            state = JointState()
-            state.header.stamp = stamp
-            state.name = list(self.world.joint_names)
-            state.position = position.tolist()
-            state.velocity = velocity.tolist()
-            state.effort = self.world.applied_effort.tolist()
-            self.state_pub.publish(state)
+            if self._state_buffer is None:
+                self._state_buffer = JointStateBuffer(self.world.joint_names)
+            self.state_pub.publish(self._state_buffer.fill(stamp, position, velocity, self.world.applied_effort))
             if self.base_pub is not None:
                 base_position, base_orientation = self.world.base_pose()
                 pose = PoseStamped()

@@ -161,6 +161,7 @@ class SimWorld:
             raise SimError("joints not in the URDF", unknown=unknown, known=list(movable))
         self.joints = [movable[n] for n in names]
         self.joint_names = tuple(names)
+        self._joint_ids = [j.index for j in self.joints]  # PyBullet's indices, for the one-call reads and writes
 
     def link_index(self, name: str) -> int:
         if name not in self._link_index:
@@ -253,8 +254,7 @@ class SimWorld:
         self.saturation_counts += np.abs(efforts) > self.effort_limit
         self.applied_effort = clamped
         total = clamped + self._friction_torques()
-        self._call(p.setJointMotorControlArray, self.robot, [j.index for j in self.joints], p.TORQUE_CONTROL,
-                   forces=total.tolist())
+        self._call(p.setJointMotorControlArray, self.robot, self._joint_ids, p.TORQUE_CONTROL, forces=total.tolist())
         return clamped
 
     def _friction_torques(self) -> np.ndarray:
@@ -272,7 +272,7 @@ class SimWorld:
 
     # -- state ------------------------------------------------------------------------------------
     def joint_positions_velocities(self) -> tuple[np.ndarray, np.ndarray]:
-        states = self._call(p.getJointStates, self.robot, [j.index for j in self.joints])
+        states = self._call(p.getJointStates, self.robot, self._joint_ids)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
