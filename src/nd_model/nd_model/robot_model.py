@@ -200,9 +200,12 @@ class Configuration:
         self.v = robot.full_v(self.v_joints)
         self._data = pin.Data(robot.model) if data is None else data
         self._frame_jacobians: dict[str, np.ndarray] = {}
-        pin.forwardKinematics(robot.model, self._data, self.q, self.v)
+        if self.v_joints is None:
+            pin.forwardKinematics(robot.model, self._data, self.q)
+        else:
+            pin.forwardKinematics(robot.model, self._data, self.q, self.v)
+        pin.computeJointJacobians(robot.model, self._data)  # from the placements above: no second FK pass
         pin.updateFramePlacements(robot.model, self._data)
-        pin.computeJointJacobians(robot.model, self._data, self.q)
 
     def frame_pose(self, frame: str) -> pin.SE3:
         """Pose of ``frame`` in the world (root) frame."""
