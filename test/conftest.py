@@ -37,6 +37,16 @@ def pytest_unconfigure(config):
     _LEASE.release()
 
 
+def pytest_sessionstart(session):
+    """Compile the numba kernels once, before any test starts a node (a fresh clone has no cache:
+    compiling takes 10-30 s, which a node's first tick must not pay under a lock-step timeout)."""
+    from nd_control.nac_kernels import warm_up as warm_up_nac
+    from nd_ik.mzn_kernels import warm_up as warm_up_mzn
+
+    warm_up_nac()
+    warm_up_mzn()
+
+
 
 @pytest.fixture
 def ros():

@@ -124,7 +124,7 @@ class _Network:
         self.group = group
         self.index = index
         self.v_initial = v_initial
-        self.f, self.g = f, g  # this network's learning rates (eq. 7.25-7.26)
+        self.f, self.g = float(f), float(g)  # this network's learning rates (eq. 7.25-7.26)
         n_inputs, hidden = v_initial.shape
         # the fused kernels' buffers: the network input, W', V', the network's torques, work arrays
         self.x = np.empty(n_inputs)
@@ -166,8 +166,8 @@ class NeuroAdaptiveController(Controller):
             raise ControlError("max_step_s and weight_bound must be > 0, v_init_scale >= 0",
                                max_step_s=max_step_s, weight_bound=weight_bound, v_init_scale=v_init_scale)
         n = self.n_joints
-        self.gains = NacGains(kv=per_joint(gains.kv, n, "kv"), lam=per_joint(gains.lam, n, "lambda"), kz=gains.kz,
-                              zb=gains.zb, f=gains.f, g=gains.g, kappa=gains.kappa)
+        self.gains = NacGains(kv=per_joint(gains.kv, n, "kv"), lam=per_joint(gains.lam, n, "lambda"), kz=float(gains.kz),
+                              zb=float(gains.zb), f=float(gains.f), g=float(gains.g), kappa=float(gains.kappa))
         if np.any(self.gains.kv <= 0) or np.any(self.gains.lam <= 0):
             raise ControlError("kv and lambda must be positive", kv=self.gains.kv.tolist(), lam=self.gains.lam.tolist())
         self.integrator = integrator
@@ -177,8 +177,9 @@ class NeuroAdaptiveController(Controller):
         self.networks = self._build_networks(groups, np.random.default_rng(seed), v_init_scale)
         self.kernel = kernel
         if kernel == "fused":
-            from nd_control import nac_kernels  # numba: imported (and compiled, or loaded from its cache) on use
+            from nd_control import nac_kernels  # numba: compiled once, then loaded from its on-disk cache
 
+            nac_kernels.warm_up()
             self._kernels = nac_kernels
             for net in self.networks:
                 net.scratch = nac_kernels.scratch_buffers(*net.v_initial.shape, len(net.index))
@@ -311,6 +312,7 @@ class NeuroAdaptiveController(Controller):
     def _networks_fused(self, dt: float, e, edot, q_d, qdot_d, qddot_d, r: np.ndarray, tau: np.ndarray) -> None:
         """The loop of ``_efforts`` with the fused kernels (same guards, same order)."""
         g, kernels, heun = self.gains, self._kernels, self.integrator == "heun"
+        q_d, qdot_d, qddot_d = (np.ascontiguousarray(v) for v in (q_d, qdot_d, qddot_d))  # the compiled layout
         for net in self.networks:
             if net.failed:
                 continue

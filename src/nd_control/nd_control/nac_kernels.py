@@ -128,3 +128,18 @@ def scratch_buffers(n_inputs: int, hidden: int, n_joints: int) -> tuple[np.ndarr
     return (np.empty(hidden + 1), np.empty(hidden), np.empty(hidden), np.empty(n_joints),
             np.empty((hidden + 1, n_joints)), np.empty((n_inputs, hidden)), np.empty((hidden + 1, n_joints)),
             np.empty((n_inputs, hidden)))
+
+
+def warm_up() -> None:
+    """Compile the kernels for the argument types the controller passes (or load them from the
+    on-disk cache: ~0.4 s with numba's import; compiling takes 10-25 s once, after an install or an
+    edit of this file). ``make setup`` and the test session call it, the controller on construction."""
+    index = np.arange(2)
+    w, v = np.zeros((3, 2)), np.zeros((11, 2))
+    signals = np.zeros((6, 2))
+    scratch = scratch_buffers(11, 2, 2)
+    for heun in (False, True):
+        z = advance(w, v, np.zeros_like(w), np.zeros_like(v), 1e-3, heun, index, *signals[:5], signals[5], 1.0, 1.0,
+                    0.1, np.empty(11), scratch)
+    output_and_tune(w, v, np.ones(11), index, signals[0], signals[1], 0.01, 10.0, z, 1.0, 1.0, 0.1, np.empty(2),
+                    np.empty_like(w), np.empty_like(v), scratch)

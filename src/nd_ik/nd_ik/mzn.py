@@ -89,8 +89,9 @@ class MZnn(InverseProvider):
         self.kernel = kernel
         self._kernels = None
         if kernel == "fused":
-            from nd_ik import mzn_kernels  # numba: compiled on first use, then loaded from its cache
+            from nd_ik import mzn_kernels  # numba: compiled once, then loaded from its on-disk cache
 
+            mzn_kernels.warm_up()
             self._kernels = mzn_kernels
         self.gamma = float(gamma)
         self.damping = float(damping)
@@ -119,7 +120,7 @@ class MZnn(InverseProvider):
     def residual(self, x: np.ndarray, a: np.ndarray) -> float:
         """||X M - A^T||_F, published on /nd_ik/mzn_residual."""
         if self._kernels is not None:
-            return self._kernels.residual(x, a, self.damping)
+            return self._kernels.residual(np.ascontiguousarray(x), np.ascontiguousarray(a), self.damping)
         return float(np.linalg.norm(self.error(x, a)))
 
     def activation(self, e: np.ndarray) -> np.ndarray:
@@ -133,8 +134,9 @@ class MZnn(InverseProvider):
 
     def rate(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
         """Xdot from eq. 6.19, matrix form: one LU solve with the M x M matrix M (eq. 8.6)."""
-        if self._kernels is not None:
-            return self._kernels.rate(x, a, a_dot, self.gamma, self.damping, self.p, self.zeta)
+        if self._kernels is not None:  # C order: the layout the kernels were compiled for (no copy if it is)
+            return self._kernels.rate(np.ascontiguousarray(x), np.ascontiguousarray(a), np.ascontiguousarray(a_dot),
+                                      self.gamma, self.damping, self.p, self.zeta)
         m = self.damped_gram(a)
         return np.linalg.solve(m, self._rhs(x, a, a_dot, m).T).T  # Xdot M = rhs <=> M Xdot^T = rhs^T (M symmetric)
 
@@ -165,7 +167,9 @@ class MZnn(InverseProvider):
         am, adm = jacobian_at(0.5 * dt_s)
         a1, ad1 = jacobian_at(dt_s)
         if self._kernels is not None:
-            return self._kernels.rk4_step(x, a0, ad0, am, adm, a1, ad1, dt_s, self.gamma, self.damping, self.p, self.zeta)
+            c = np.ascontiguousarray
+            return self._kernels.rk4_step(c(x), c(a0), c(ad0), c(am), c(adm), c(a1), c(ad1), float(dt_s), self.gamma,
+                                          self.damping, self.p, self.zeta)
         m0, mm, m1 = self.damped_gram(a0), self.damped_gram(am), self.damped_gram(a1)
         mm_inv = np.linalg.inv(mm)
         k1 = np.linalg.solve(m0, self._rhs(x, a0, ad0, m0).T).T

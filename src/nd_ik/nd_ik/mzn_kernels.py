@@ -146,3 +146,14 @@ def residual(x, a, damping):
             diff = acc - a[j, i]
             total += diff * diff
     return math.sqrt(total)
+
+
+def warm_up() -> None:
+    """Compile the kernels for float64 C-ordered matrices (or load them from the on-disk cache;
+    compiling takes a few seconds once, after an install or an edit of this file). ``make setup``
+    and the test session call it, ``MZnn`` on construction."""
+    a = np.eye(2, 3)
+    x = np.ascontiguousarray(a.T)
+    rate(x, a, a, 10.0, 0.05, 3, 4.0)
+    rk4_step(x, a, a, a, a, a, a, 1e-3, 10.0, 0.05, 3, 4.0)
+    residual(x, a, 0.05)
