@@ -258,13 +258,18 @@ class Configuration:
 
     def relative_frame_jacobian(self, frame: str, base_frame: str) -> np.ndarray:
         """6 x n Jacobian of ``frame`` relative to ``base_frame``, in base axes: rows 0-2 the
-        origin's velocity, rows 3-5 the angular velocity R_b^T (w_f - w_b)."""
-        pose = self.frame_pose(frame)
+        origin's velocity, rows 3-5 the angular velocity R_b^T (w_f - w_b).
+
+        The formulas of ``relative_point_jacobian`` and the angular rows, in as few numpy calls as
+        they allow (the same operations in the same order: the same bits)."""
         jac = self.frame_jacobian(frame)
-        linear = self.relative_point_jacobian(pose.translation, jac[:3], base_frame)
-        rotation_t = self.frame_pose(base_frame).rotation.T
+        base = self.frame_pose(base_frame)
+        out = np.empty(jac.shape)
         if self.robot.is_fixed_frame(base_frame):
-            angular = rotation_t @ jac[3:]
-        else:
-            angular = rotation_t @ (jac[3:] - self.frame_jacobian(base_frame)[3:])
-        return np.vstack([linear, angular])
+            np.matmul(base.rotation.T, jac.reshape(2, 3, -1), out=out.reshape(2, 3, -1))
+            return out
+        jac_base = self.frame_jacobian(base_frame)
+        relative = jac - jac_base  # [v_f - v_b; w_f - w_b]
+        relative[:3] += skew(self.frame_pose(frame).translation - base.translation) @ jac_base[3:]
+        np.matmul(base.rotation.T, relative.reshape(2, 3, -1), out=out.reshape(2, 3, -1))
+        return out

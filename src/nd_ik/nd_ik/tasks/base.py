@@ -33,7 +33,10 @@ class Task(ABC):
         self.name = name
         self.base_frame = base_frame
         self.rows = tuple(rows)
-        self._row_index = np.array([POSE_ROWS.index(r) for r in rows], dtype=int)
+        index = [POSE_ROWS.index(r) for r in rows]
+        # consecutive rows (x y z, rx ry rz, all six): a slice, a view instead of a fancy-indexed copy
+        consecutive = bool(index) and index == list(range(index[0], index[-1] + 1))
+        self._row_index = slice(index[0], index[-1] + 1) if consecutive else np.array(index, dtype=int)
 
     @property
     def dim(self) -> int:
