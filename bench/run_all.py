@@ -15,8 +15,10 @@ Benchmarks (time.perf_counter medians inside a process, or whole runs of the rea
                        host: lock-step RTF, realtime tracking error (issue 15; needs root)
   bench_sweep.py       nd sweep on a LocalCluster of 2 workers against the same runs one after
                        another (issue 15)
-Results (JSON, PNG) go to bench/results/ (not committed). The numbers depend on the machine and its
-load: quote the ratios, which compare things measured in the same run.
+Results go to bench/results/: JSON (committed: `make bench-compare` prints the ratios of a new run
+to them, `bench/speed_table.py` the README's speed table) and PNG (not committed). The numbers depend
+on the machine and its load (each JSON file records the load average): quote the ratios, which
+compare things measured in the same run. `make profile` records flame graphs (bench/profile_nodes.py).
 """
 
 from __future__ import annotations
@@ -55,6 +57,8 @@ def main() -> int:
         print(f"--- {label}: exit {code}, {time.perf_counter() - start:.0f} s", flush=True)
         if code:
             failed.append(label)
+    print("\n=== speed table (bench/speed_table.py)", flush=True)
+    subprocess.call([sys.executable, str(HERE / "speed_table.py")])
     if failed:
         print(f"failed: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
