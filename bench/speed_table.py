@@ -67,9 +67,13 @@ def main() -> int:
                      + " · ".join(f"{row['numpy_step_over_dls']:.1f}x" for row in steps.values())
                      + f" | ≤ 4x | {load_note(ik)} |")
         chains = ik["cost_vs_joints_us"]
-        lines.append(f"| CLIK step vs chain length N = {min(chains, key=int)} … {max(chains, key=int)} | "
-                     + " … ".join(f"{row['clik_step']:.0f}" for row in chains.values())
+        lines.append("| CLIK step / M-ZNN RK4 step alone vs chain length N | "
+                     + ", ".join(f"N {n}: {row['clik_step']:.0f} / {row['mzn_step']:.1f}" for n, row in chains.items())
                      + f" µs | grows with N | {load_note(ik)} |")
+        kron = ik["kronecker_vs_mixed"]
+        lines.append("| Kronecker-naive / mixed-product step (numpy), " + " · ".join(kron) + " | "
+                     + " · ".join(f"{row['naive_over_mixed']:.0f}x" for row in kron.values())
+                     + f" | ≥ 100x at 12x28 | {load_note(ik)} |")
     control = load("control")
     if control is not None:
         nac = control["nac_update"]
