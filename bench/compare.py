@@ -3,9 +3,10 @@ the file (git HEAD, or --against REV), as new / committed ratios.
 
     python bench/compare.py [--against HEAD] [--all]
 
-Only timing-like leaves are listed by default (keys with ms, us, _s, wall, time or rtf in their path;
---all lists every number). For times a ratio below 1 is faster; for real-time factors above 1 is.
-Each file's load average is printed beside it: ratios across runs at different loads mislead.
+Only timing-like leaves are listed by default (a last key ending in _ms, _us or _s, a real-time
+factor, a ratio: "over" in the key or under "ratios"; --all lists every number). For times a ratio
+below 1 is faster; for real-time factors above 1 is. Each file's load average is printed beside it:
+ratios across runs at different loads mislead.
 """
 
 from __future__ import annotations
@@ -19,7 +20,13 @@ from pathlib import Path
 
 from results_io import RESULTS
 
-TIMING_WORDS = ("ms", "us", "_s", "wall", "time", "rtf", "real_time_factor")
+TIMING_SUFFIXES = ("_ms", "_us", "_s", "ms_per_tick")
+
+
+def timing_like(path: str) -> bool:
+    leaf = path.rsplit(".", 1)[-1].split("[", 1)[0]
+    return (leaf.endswith(TIMING_SUFFIXES) or "real_time_factor" in leaf or "over" in leaf
+            or path.startswith("ratios."))
 SKIP_KEYS = ("when", "machine", "cpus", "load_average")
 
 
@@ -50,7 +57,7 @@ def main() -> int:
     parser.add_argument("--against", default="HEAD", help="git revision of the baseline results")
     parser.add_argument("--all", action="store_true", help="every number, not only the timing-like ones")
     args = parser.parse_args()
-    files = sorted(RESULTS.glob("*.json"))
+    files = sorted(p for p in RESULTS.glob("*.json") if not p.name.startswith("profile_"))  # not timings
     if not files:
         print(f"no results in {RESULTS}: run make bench first", file=sys.stderr)
         return 1
@@ -59,12 +66,12 @@ def main() -> int:
         if old is None:
             print(f"\n## {path.name}: not committed at {args.against}, nothing to compare")
             continue
-        load_new, load_old = new.get("load_average", ["?"])[0], old.get("load_average", ["?"])[0]
-        print(f"\n## {path.name}  (new {new.get('when', '?')}, load {load_new}; committed {old.get('when', '?')}, "
-              f"load {load_old})")
+        load_new, load_old = new.get("load_average", [float("nan")])[0], old.get("load_average", [float("nan")])[0]
+        print(f"\n## {path.name}  (new {new.get('when', '?')}, load {load_new:.2f}; committed {old.get('when', '?')}, "
+              f"load {load_old:.2f})")
         baseline = dict(leaves(old))
         for key, value in leaves(new):
-            if key not in baseline or not (args.all or any(w in key.lower() for w in TIMING_WORDS)):
+            if key not in baseline or not (args.all or timing_like(key)):
                 continue
             before = baseline[key]
             ratio = f"{value / before:8.3f}" if before else "       -"
