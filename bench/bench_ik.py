@@ -258,9 +258,9 @@ def atlas_solver():
     import yaml
 
     from nd_common.params import Schema
+    from nd_ik.config import PARAMS, humanoid_config, joint_weights
     from nd_ik.humanoid import HumanoidTasks
     from nd_ik.inverses import WeightedInverse
-    from nd_ik.node import PARAMS, humanoid_config, joint_weights
     from nd_model.robots import resolve_urdf
 
     scenario = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "atlas_com.yaml").read_text())
