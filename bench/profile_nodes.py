@@ -4,7 +4,8 @@ time goes in each (the largest inclusive and self shares, from the flame graph's
     python bench/profile_nodes.py [--scenario atlas_com] [--duration 3] [--rate 250] [--composed]
 
 Runs `nd run SCENARIO --duration S --no-record` and attaches `py-spy record --nonblocking` to each
-node process once the bridge starts stepping (start-up, URDF loading and DNN training stay out).
+node process once the bridge has stepped 100 ticks (start-up, URDF loading, DNN training and loading
+the numba kernels stay out).
 Writes bench/results/profile_<scenario>_<node>.svg and profile_<scenario>.json (the summary).
 py-spy samples from outside the process; --nonblocking does not pause it, so the loop runs at its
 usual speed (one more process per node on the machine, though: the run's own RTF is not a figure).
@@ -30,7 +31,7 @@ RESULTS = HERE / "results"
 #: (y) and its extent in samples (fg:x, fg:w).
 BAR = re.compile(r'<g><title>(?P<frame>.*?) \([\d,]+ samples?, [\d.]+%\)</title><rect [^>]*?y="(?P<y>[\d.]+)"'
                  r'[^>]*?fg:x="(?P<x>\d+)" fg:w="(?P<w>\d+)"')
-STEPPING_LINE = "lock-step bridge:"
+STEPPING_TICKS = 100  # attach once the bridge has stepped this many ticks: every node is past its start-up
 
 
 def py_spy() -> str:
@@ -38,6 +39,14 @@ def py_spy() -> str:
     if not found:
         raise SystemExit("py-spy is not installed (it is pinned in requirements.lock: make setup)")
     return found
+
+
+def stepped(status_file: Path) -> int:
+    """Ticks the bridge reports in its status file (0 before the first one)."""
+    try:
+        return int(json.loads(status_file.read_text()).get("ticks", 0))
+    except (OSError, ValueError):
+        return 0
 
 
 def wait_for(predicate, timeout_s: float, what: str, run: subprocess.Popen) -> None:
@@ -91,12 +100,9 @@ def main() -> int:
         argv = [sys.executable, "-m", "nd_tools.cli", "run", args.scenario, "--duration", str(args.duration),
                 "--no-record", "-q", "-o", str(run_dir), *(["--composed"] if args.composed else [])]
         run = subprocess.Popen(argv)
-        pids_file, bridge_log = run_dir / "logs" / "pids.json", run_dir / "logs" / "nd_sim_bridge.log"
-        if args.composed:
-            bridge_log = run_dir / "logs" / "composed.log"
+        pids_file, status_file = run_dir / "logs" / "pids.json", run_dir / "logs" / "bridge_status.json"
         wait_for(pids_file.exists, 120, "the node processes", run)
-        wait_for(lambda: bridge_log.exists() and STEPPING_LINE in bridge_log.read_text(errors="replace"), 300,
-                 "the bridge's first step", run)
+        wait_for(lambda: stepped(status_file) >= STEPPING_TICKS, 300, f"the bridge's first {STEPPING_TICKS} ticks", run)
         children = json.loads(pids_file.read_text())["children"]
         spies = {}
         for name, child in children.items():
