@@ -30,13 +30,6 @@ python3-mcap-pip:
   ubuntu:
     pip:
       packages: [mcap]
-python3-numba-pip:
-  debian:
-    pip:
-      packages: [numba]
-  ubuntu:
-    pip:
-      packages: [numba]
 python3-zstandard-pip:
   debian:
     pip:

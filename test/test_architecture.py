@@ -111,7 +111,7 @@ UPSTREAM_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "pinocchio": 
                  "hypothesis": "python3-hypothesis", "numba": "python3-numba"}
 PROJECT_KEYS = {"mcap": "python3-mcap-pip", "distributed": "python3-distributed-pip",
                 "imageio_ffmpeg": "python3-imageio-ffmpeg-pip", "lz4": "python3-lz4-pip",
-                "zstandard": "python3-zstandard-pip", "numba": "python3-numba-pip"}
+                "zstandard": "python3-zstandard-pip"}
 ROS_PACKAGE = re.compile(r"^(rclpy|rosidl_parser|\w+_msgs|\w+_interfaces)$")
 
 
