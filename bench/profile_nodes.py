@@ -59,6 +59,14 @@ def wait_for(predicate, timeout_s: float, what: str, run: subprocess.Popen) -> N
         time.sleep(0.05)
 
 
+TITLE_TEXT = re.compile(r'(<text id="title"[^>]*>)[^<]*(</text>)')
+
+
+def retitle(svg: Path, title: str) -> None:
+    """Replace py-spy's title (its command line, with this machine's paths) by ``title``."""
+    svg.write_text(TITLE_TEXT.sub(lambda m: m[1] + html.escape(title) + m[2], svg.read_text(), count=1))
+
+
 def summarise(svg: Path, top: int) -> dict:
     """Per function: inclusive share (samples of the stacks it is on) and self share (samples with it
     on top of the stack), in percent of the node's samples, from the bars of the flame graph."""
@@ -118,6 +126,7 @@ def main() -> int:
             if not svg.exists():
                 print(f"{name}: py-spy wrote no flame graph: {err.strip()}", file=sys.stderr)
                 continue
+            retitle(svg, f"{name} on {args.scenario}, {args.duration:g} s lock-step (py-spy {args.rate} Hz, make profile)")
             summary["nodes"][name] = {"svg": svg.name, **summarise(svg, args.top)}
     (args.out / f"profile_{args.scenario}.json").write_text(json.dumps(summary, indent=2))
     for name, node in summary["nodes"].items():
