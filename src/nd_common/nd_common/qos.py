@@ -17,9 +17,14 @@ DATA_QOS = QoSProfile(
 #: recorder, and under load that gap can exceed any settle time) and asks for transient-local (the
 #: recorder does when every writer offers it) still receives the writer's last ``depth`` messages;
 #: the nodes' own volatile readers get no history, so lock-step is unchanged.
+#: The writer keeps 100 samples, not 10: a reliable writer drops a sample its readers have not
+#: acknowledged once ``depth`` newer ones exist, and the recorder may be up to the bridge's recorder
+#: window behind (16 ticks composed), with re-sent states adding answers to a tick; with 10, a
+#: 10-step Atlas walk on a loaded machine lost 1 of 240 000 /joint_commands.
+PUBLISHED_WRITER_DEPTH = 100
 PUBLISHED_DATA_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=PUBLISHED_WRITER_DEPTH,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
