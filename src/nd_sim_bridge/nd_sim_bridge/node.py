@@ -33,7 +33,7 @@ from std_msgs.msg import Bool, Float64MultiArray
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from nd_common.msgs import JointStateBuffer
-from nd_common.node import EXIT_FAILURE, NdNode, main_for
+from nd_common.node import EXIT_FAILURE, EXIT_OK, NdNode, main_for
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
@@ -216,7 +216,7 @@ class SimBridge(NdNode):
         if self.protocol.may_publish:
             self._publish_state()
 
-    def finish(self, exit_code: int = 0, reason: str = "") -> None:
+    def finish(self, exit_code: int = EXIT_OK, reason: str = "") -> None:
         self.protocol.halt()
         super().finish(exit_code, reason)
 

@@ -381,10 +381,12 @@ class RecorderNode(NdNode):
         return sub is not None and sub.get_publisher_count() >= 1
 
     def graph_view(self) -> GraphView:
-        """The matched topics, the nodes present and announced, and the recorded publications of the
-        expected nodes, as the ready check needs them."""
+        """The matched topics and, with ``expected_nodes``, the nodes present and announced and the
+        recorded publications of the expected ones, as the ready check needs them."""
         matched = frozenset(t for t in self._recorded_subs if self._matched(t))
-        present = frozenset(qualified(f"{ns.rstrip('/')}/{name}") for name, ns in self.get_node_names_and_namespaces())
+        if not self.params["expected_nodes"]:
+            return GraphView(matched, frozenset(), frozenset())
+        present = frozenset(f"{ns.rstrip('/')}/{name}" for name, ns in self.get_node_names_and_namespaces())
         publications: dict[str, list[str]] = {}
         for entry in self.params["expected_nodes"]:
             name = qualified(entry)
@@ -397,9 +399,7 @@ class RecorderNode(NdNode):
     def unmatched_expected(self) -> list[str]:
         """Expected topics (and topics of expected nodes) not matched yet, and expected nodes not
         in the graph or not announced yet."""
-        view = self.graph_view() if self.params["expected_nodes"] else GraphView(
-            frozenset(t for t in self._expected if self._matched(t)), frozenset(), frozenset())
-        return missing_for_ready(self._expected, self.params["expected_nodes"], view, NODE_READY_TOPIC)
+        return missing_for_ready(self._expected, self.params["expected_nodes"], self.graph_view(), NODE_READY_TOPIC)
 
     @property
     def ready(self) -> bool:

@@ -152,7 +152,6 @@ def replay_node(node: str, fixture: Path, work_dir: Path, ticks: int, timeout_s:
             harness.node.create_subscription(msgdefs.message_class(types[topic]), topic, collector, DATA_QOS, raw=True)
         publishers = {t: harness.node.create_publisher(msgdefs.message_class(types[t]), t,
                                                        CLOCK_QOS if t == "/clock" else DATA_QOS) for t in inputs}
-        _wait_until_nobody_else_publishes(harness, outputs, timeout_s)
         process = start_node(NODE_MODULES[node], node_params(fixture, node, work_dir, ticks), work_dir, node)
         try:
             if node == "nd_sim_bridge":
@@ -172,17 +171,6 @@ def replay_node(node: str, fixture: Path, work_dir: Path, ticks: int, timeout_s:
 
 def _log_tail(path: Path, lines: int = 12) -> str:
     return "\n".join(path.read_text(errors="replace").splitlines()[-lines:]) if path.is_file() else ""
-
-
-def _wait_until_nobody_else_publishes(harness: RosHarness, topics: tuple[str, ...], timeout_s: float) -> None:
-    """A process of an earlier test of the session that was killed stays in the ROS graph until its DDS
-    participant's lease runs out (20 s by default); the node under test would see a second publisher of its
-    outputs (the bridge refuses to run beside a second simulator), so wait until it has gone."""
-    def others() -> list[str]:
-        return [f"{t} by {i.node_name}" for t in topics for i in harness.node.get_publishers_info_by_topic(t)]
-    harness.spin_for(0.5)  # let discovery of the graph's present participants settle
-    if not harness.spin_until(lambda: not others(), max(timeout_s, 30.0)):
-        raise ReplayError("another process of this ROS domain publishes the node's outputs", publishers=others())
 
 
 def _wait_for_subscribers(harness: RosHarness, publishers: Mapping[str, Any], process, timeout_s: float) -> None:
