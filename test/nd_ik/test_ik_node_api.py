@@ -56,12 +56,12 @@ def test_via_point_planner_takes_the_announced_via_points():
     planner = ViaPointPlanner.from_params(arm(), position_task(), params)
     previous = reference(0, via_per_second=20)
     result = planner.start(Q0, previous, 0.0)
-    assert planner.totals.via_points == 1 and np.allclose(result.q, Q0)
+    assert planner.totals.counts["via_points"] == 1 and np.allclose(result.q, Q0)
     for k in range(1, 301):
         current = reference(k, via_per_second=20)
         result = planner.advance(previous, current, k * 1e-3, 1e-3)
         previous = current
         if k % 50 == 0:  # at a via time the reference passes through the via point's IK solution
             assert result.diagnostics["task_error"] < 1e-8
-    assert planner.totals.via_points == 7  # via points 1..7 announced by t = 0.3 s
+    assert planner.totals.counts["via_points"] == 7  # via points 1..7 announced by t = 0.3 s
     assert planner.statistics()["ik_failures"] == 0 and result.diagnostics["condition_number"] < 10

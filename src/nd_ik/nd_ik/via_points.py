@@ -31,7 +31,7 @@ After the last announced via time the planner holds the last via-point configura
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,19 +49,32 @@ from nd_model.robot_model import RobotModel
 
 METHODS = ("linear", "apf")
 IK_METHODS = ("pinv", "aware")
+#: One Newton step from (q, iteration, task error, Jacobian); None stops the iteration, not converged.
+NewtonStep = Callable[[np.ndarray, int, np.ndarray, np.ndarray], np.ndarray | None]
+#: The planner's counters since the last reset, in the order ``diagnostics`` publishes them.
+COUNTERS = ("via_points", "ik_iterations", "ik_failures", "apf_iterations", "apf_stalls", "apf_escapes",
+            "apf_gain_reductions", "apf_forced", "buffer_entries", "limit_clamps")
+
+
+@dataclass
+class NullSpaceSettings:
+    """The aware IK's gradient projection on U_rep: -(I - J^+ J) gain grad U_rep, split into ``passes``
+    steps of at most ``max_step_rad`` each over a via-point interval."""
+
+    gain: float = 100.0
+    passes: int = 3
+    max_step_rad: float = 0.05
 
 
 @dataclass
 class IkSettings:
-    """Via-point IK settings (SI units)."""
+    """Via-point IK settings (SI units): Newton iterations, then (aware IK) the null-space descent."""
 
     tolerance: float = 1e-10
     max_iterations: int = 100
     damping: float = 0.01
     max_step_rad: float = 0.2
-    null_gain: float = 100.0
-    null_passes: int = 3
-    max_null_step_rad: float = 0.05
+    null: NullSpaceSettings = field(default_factory=NullSpaceSettings)
 
 
 @dataclass
@@ -80,6 +93,13 @@ class ViaPointReport:
     apf_gain_reductions: int = 0
     apf_forced: bool = False
     buffer_entry: bool = False
+
+    def counts(self) -> dict[str, int]:
+        """What this via point adds to the planner's counters (``COUNTERS`` but ``limit_clamps``)."""
+        return {"via_points": 1, "ik_iterations": self.ik_iterations, "ik_failures": int(not self.ik_converged),
+                "apf_iterations": self.apf_iterations, "apf_stalls": self.apf_stalls, "apf_escapes": self.apf_escapes,
+                "apf_gain_reductions": self.apf_gain_reductions, "apf_forced": int(self.apf_forced),
+                "buffer_entries": int(self.buffer_entry)}
 
 
 class LinearSegment:
@@ -135,16 +155,9 @@ class PathSegment:
 
 @dataclass
 class PlannerTotals:
-    via_points: int = 0
-    ik_iterations: int = 0
-    ik_failures: int = 0
-    apf_iterations: int = 0
-    apf_stalls: int = 0
-    apf_escapes: int = 0
-    apf_gain_reductions: int = 0
-    apf_forced: int = 0
-    buffer_entries: int = 0
-    limit_clamps: int = 0
+    """The counters (``COUNTERS``) and the worst via-point cond(J) since the last reset."""
+
+    counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(COUNTERS, 0))
     max_via_condition_number: float = 0.0
     reports: list[ViaPointReport] = field(default_factory=list)
 
@@ -187,7 +200,7 @@ class ViaPointPlanner:
         apf = ApfSettings(kappa=params["via.apf.kappa"], eta=params["via.apf.eta"], max_step_rad=params["via.apf.max_step_rad"],
                           tolerance_rad=params["via.apf.tolerance_rad"], max_iterations=params["via.apf.max_iterations"])
         ik = IkSettings(tolerance=params["via.ik_tolerance"], max_iterations=params["via.ik_max_iterations"],
-                        damping=params["via.ik_damping"], null_gain=params["via.ik_null_gain"])
+                        damping=params["via.ik_damping"], null=NullSpaceSettings(gain=params["via.ik_null_gain"]))
         return cls(robot, stack, params["via.method"], ik=params["via.ik"] or None,
                    buffer_width_rad=params["via.buffer_width_rad"], repulsion_gain=params["via.repulsion_gain"],
                    repulsion_alpha=params["via.repulsion_alpha"], repulsion_beta_n=params["via.repulsion_beta_n"],
@@ -279,11 +292,7 @@ class ViaPointPlanner:
     @property
     def diagnostics(self) -> dict[str, float]:
         t = self.totals
-        return {"via_points": float(t.via_points), "ik_iterations": float(t.ik_iterations), "ik_failures": float(t.ik_failures),
-                "apf_iterations": float(t.apf_iterations), "apf_stalls": float(t.apf_stalls),
-                "apf_escapes": float(t.apf_escapes), "apf_gain_reductions": float(t.apf_gain_reductions),
-                "apf_forced": float(t.apf_forced), "buffer_entries": float(t.buffer_entries),
-                "limit_clamps": float(t.limit_clamps),
+        return {**{key: float(count) for key, count in t.counts.items()},
                 "max_via_condition_number": t.max_via_condition_number}
 
     # --- IK -----------------------------------------------------------------------------------------
@@ -294,17 +303,25 @@ class ViaPointPlanner:
         configuration = self.robot.configuration(q, data=self._data)
         return self.stack.error(configuration, targets), self.stack.jacobian(configuration)
 
-    def _newton_pinv(self, seed: np.ndarray, targets: Mapping[str, TaskSample]) -> tuple[np.ndarray, int, bool]:
-        q = seed.copy()
+    def _newton(self, seed: np.ndarray, targets: Mapping[str, TaskSample], step_of: NewtonStep) -> tuple[np.ndarray, int, bool]:
+        """q <- q + step_of(q, iteration, e, J) until |e| < tolerance (converged) or ``max_iterations``;
+        a ``None`` step stops early, not converged. Returns (q, iterations, converged)."""
         settings = self.ik_settings
+        q = seed.copy()
         for iteration in range(settings.max_iterations + 1):
             error, jacobian = self._error_and_jacobian(q, targets)
             if float(np.linalg.norm(error)) < settings.tolerance:
                 return q, iteration, True
             if iteration == settings.max_iterations:
                 break
-            q = q + np.linalg.pinv(jacobian) @ error
+            step = step_of(q, iteration, error, jacobian)
+            if step is None:
+                return q, iteration, False
+            q = q + step
         return q, settings.max_iterations, False
+
+    def _newton_pinv(self, seed: np.ndarray, targets: Mapping[str, TaskSample]) -> tuple[np.ndarray, int, bool]:
+        return self._newton(seed, targets, lambda q, iteration, error, jacobian: np.linalg.pinv(jacobian) @ error)
 
     def _into_limits(self, q: np.ndarray, seed: np.ndarray) -> np.ndarray:
         """Shift each revolute solution by multiples of 2 pi to the representative within the URDF
@@ -319,7 +336,7 @@ class ViaPointPlanner:
                 candidates = q[j] + 2 * np.pi * shifts
                 out[j] = candidates[np.argmin(np.abs(candidates - seed[j]))]
         clamped = np.clip(out, lower, upper)
-        self.totals.limit_clamps += int(np.count_nonzero(clamped != out))
+        self.totals.counts["limit_clamps"] += int(np.count_nonzero(clamped != out))
         return clamped
 
     def _inside(self, q: np.ndarray) -> bool:
@@ -327,14 +344,9 @@ class ViaPointPlanner:
 
     def _newton_damped(self, seed: np.ndarray, targets: Mapping[str, TaskSample], walls: bool) -> tuple[np.ndarray, int, bool]:
         settings = self.ik_settings
-        q = seed.copy()
-        walls = walls and not self._inside(q)
-        for iteration in range(settings.max_iterations + 1):
-            error, jacobian = self._error_and_jacobian(q, targets)
-            if float(np.linalg.norm(error)) < settings.tolerance:
-                return q, iteration, True
-            if iteration == settings.max_iterations:
-                break
+        walls = walls and not self._inside(seed)
+
+        def step_of(q: np.ndarray, iteration: int, error: np.ndarray, jacobian: np.ndarray) -> np.ndarray | None:
             step = dls_inverse(jacobian, settings.damping if iteration < settings.max_iterations // 2 else 0.0) @ error \
                 if settings.damping > 0.0 else np.linalg.pinv(jacobian) @ error
             norm = float(np.linalg.norm(step))
@@ -346,26 +358,27 @@ class ViaPointPlanner:
                         break
                     step *= 0.5
                 else:
-                    return q, iteration, False
-            q = q + step
-        return q, settings.max_iterations, False
+                    return None
+            return step
+
+        return self._newton(seed, targets, step_of)
 
     def _newton_aware(self, seed: np.ndarray, targets: Mapping[str, TaskSample],
                       interval_s: float) -> tuple[np.ndarray, int, bool, bool]:
-        settings = self.ik_settings
+        null = self.ik_settings.null
         q, iterations, converged = self._newton_damped(seed, targets, walls=True)
         total = iterations
         if converged and self.stack.dim < self.robot.n_joints and self.repulsions:
-            for _ in range(settings.null_passes):
+            for _ in range(null.passes):
                 jacobian = self._jacobian(q)
                 gradient = sum((r.gradient(q) for r in self.repulsions), np.zeros_like(q))
                 projector = np.eye(q.size) - np.linalg.pinv(jacobian) @ jacobian
-                step = -projector @ gradient * settings.null_gain * interval_s / settings.null_passes
+                step = -projector @ gradient * null.gain * interval_s / null.passes
                 norm = float(np.linalg.norm(step))
                 if norm < 1e-12:
                     break
-                if norm > settings.max_null_step_rad:
-                    step *= settings.max_null_step_rad / norm
+                if norm > null.max_step_rad:
+                    step *= null.max_step_rad / norm
                 trial, more, ok = self._newton_damped(q + step, targets, walls=True)
                 total += more
                 if not ok or self._inside(trial):
@@ -380,15 +393,8 @@ class ViaPointPlanner:
 
     def _account(self, report: ViaPointReport) -> None:
         t = self.totals
-        t.via_points += 1
-        t.ik_iterations += report.ik_iterations
-        t.ik_failures += int(not report.ik_converged)
-        t.apf_iterations += report.apf_iterations
-        t.apf_stalls += report.apf_stalls
-        t.apf_escapes += report.apf_escapes
-        t.apf_gain_reductions += report.apf_gain_reductions
-        t.apf_forced += int(report.apf_forced)
-        t.buffer_entries += int(report.buffer_entry)
+        for key, count in report.counts().items():
+            t.counts[key] += count
         t.max_via_condition_number = max(t.max_via_condition_number, report.condition_number)
         if self.keep_reports:
             t.reports.append(report)
