@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from nd_common.errors import ConfigError
-from nd_common.params import Schema
 from nd_control.computed_torque import ComputedTorqueController
-from nd_control.config import CONTROL_PARAMS, make_controller
+from nd_control.config import CONTROL_PARAMS, ControlParams, make_controller
 from nd_control.nac import NeuroAdaptiveController
 from nd_control.pd import PDController
 from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
@@ -17,7 +16,7 @@ from nd_model.robots import THREE_LINK_URDF
 
 URDF = THREE_LINK_URDF
 NAMES = ("joint1", "joint2", "joint3")
-SCHEMA = Schema("nd_control", CONTROL_PARAMS)
+SCHEMA = ControlParams.schema()
 # Atlas's 28 joints in the five networks of table 8.1 (sizes from the thesis, names from the URDF).
 ATLAS_GROUPS = {
     "left_leg": (8, ["l_leg_hpz", "l_leg_hpx", "l_leg_hpy", "l_leg_kny", "l_leg_aky", "l_leg_akx"]),
@@ -34,7 +33,7 @@ def model():
 
 
 def build(model, **values):
-    return make_controller(SCHEMA.validate(values), model, NAMES)
+    return make_controller(ControlParams.from_params(values), model, NAMES)
 
 
 def test_defaults_validate_and_build_one_network_of_ten(model):
@@ -118,7 +117,7 @@ def test_atlas_table_8_1_groups():
         values[f"nac.groups.{name}.joints"] = names
         values[f"nac.groups.{name}.hidden"] = hidden
     fake_model = SimpleNamespace(joint_names=tuple(joints), effort_limit=np.full(len(joints), 100.0))
-    controller = make_controller(SCHEMA.validate(values), fake_model, joints)
+    controller = make_controller(ControlParams.from_params(values), fake_model, joints)
     assert len(joints) == 28
     assert [(n.group.name, len(n.index), n.group.hidden) for n in controller.networks] == [
         ("left_leg", 6, 8), ("right_leg", 6, 8), ("left_arm", 6, 10), ("right_arm", 6, 10), ("body", 4, 10)]
@@ -148,7 +147,7 @@ def test_bad_values_name_their_key(model, values, key):
 
 
 def test_a_plain_dict_without_some_keys_uses_the_defaults(model):
-    controller = make_controller({"controller.type": "pd"}, model, NAMES)
+    controller = make_controller(ControlParams.from_params({"controller.type": "pd"}), model, NAMES)
     assert np.array_equal(controller.kp, [250.0] * 3) and np.array_equal(controller.kd, [50.0] * 3)
 
 

@@ -23,26 +23,14 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import String
 
+from nd_common.config_records import ConfigRecord
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.liveness import Heartbeat, die_with_parent
+from nd_common.node_config import COMMON_PARAMS, NodeParams
 from nd_common.params import Param, ParamSnapshot, Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
 from nd_common.tick_times import TickTimes
-
-#: Parameters every node understands.
-COMMON_PARAMS = (
-    Param("mode", "lockstep", "lockstep: answer every stamp of the bridge; realtime: use the latest inputs",
-          choices=("lockstep", "realtime")),
-    Param("stats_path", "", "if set, a JSON file with message counts and node statistics written at shutdown"),
-    Param("heartbeat_path", "", "if set, a file touched while the node makes progress (its executor runs, it "
-          "computes ticks): a supervisor tells a frozen process from a waiting one by its age"),
-    Param("heartbeat_period_s", 0.2, "touch the heartbeat file at most this often (wall time)", minimum=0.01),
-    Param("debug.start_delay_s", 0.0, "test only: wait this long after joining the graph, before creating any "
-          "publisher (a node that is slow to start, e.g. while it trains)", minimum=0.0),
-    Param("debug.compute_delay_s", 0.0, "test only: sleep this long in every timed tick (a node slower than the "
-          "control period)", minimum=0.0),
-)
 
 #: Latched std_msgs/String, one writer per node: the node's fully qualified name, published once the
 #: node has created every publisher. A recorder is ready only when every node it expects has said so
@@ -81,11 +69,15 @@ class CountedPublisher:
 class NdNode(Node):
     """An rclpy node with a validated parameter snapshot, counted publishers and an exit code."""
 
-    def __init__(self, node_name: str, params: Sequence[Param], **kwargs: Any) -> None:
+    def __init__(self, node_name: str, config: type[ConfigRecord] | Sequence[Param], **kwargs: Any) -> None:
+        """``config``: the node's configuration record (``self.config``, read once here) or its schema."""
         super().__init__(node_name, **kwargs)
-        self.schema = Schema(node_name, [*COMMON_PARAMS, *params])
+        own = config.params() if isinstance(config, type) else tuple(config)
+        self.schema = Schema(node_name, [*COMMON_PARAMS, *own])
         self.params: ParamSnapshot = self.schema.declare(self)
-        self.lockstep = self.params["mode"] == "lockstep"
+        self.node_config = NodeParams.from_snapshot(self.params)
+        self.config: Any = config.from_snapshot(self.params) if isinstance(config, type) else None
+        self.lockstep = self.node_config.mode == "lockstep"
         self.published: Counter[str] = Counter()
         self.finished = False
         self.exit_code = EXIT_OK
@@ -94,13 +86,13 @@ class NdNode(Node):
         self._poll_timer = None
         self.drained_messages = 0  # messages taken by the drain / poll, not by their own executor event
         self._ready_pub: CountedPublisher | None = None
-        self.heartbeat = Heartbeat(self.params["heartbeat_path"], self.params["heartbeat_period_s"])
+        self.heartbeat = Heartbeat(self.node_config.heartbeat_path, self.node_config.heartbeat_period_s)
         if self.heartbeat.path is not None:  # fires once the executor spins, i.e. after the constructor
             # wall time: a node on sim time waits, with the clock stopped, for its lock-step inputs
-            self.create_timer(self.params["heartbeat_period_s"], self.heartbeat.touch,
+            self.create_timer(self.node_config.heartbeat_period_s, self.heartbeat.touch,
                               clock=RosClock(clock_type=ClockType.STEADY_TIME))
-        if self.params["debug.start_delay_s"] > 0:
-            time.sleep(self.params["debug.start_delay_s"])
+        if self.node_config.debug.start_delay_s > 0:
+            time.sleep(self.node_config.debug.start_delay_s)
 
     def announce_ready(self) -> None:
         """Say on NODE_READY_TOPIC that every publisher of this node exists (called once the node is
@@ -115,8 +107,8 @@ class NdNode(Node):
         (heartbeat) even when it keeps the executor's timers from running."""
         start = time.perf_counter()
         try:
-            if self.params["debug.compute_delay_s"] > 0:
-                time.sleep(self.params["debug.compute_delay_s"])
+            if self.node_config.debug.compute_delay_s > 0:
+                time.sleep(self.node_config.debug.compute_delay_s)
             yield
         finally:
             self._tick_times.add(time.perf_counter() - start)
@@ -174,7 +166,7 @@ class NdNode(Node):
         return {}
 
     def write_stats(self) -> None:
-        path = self.params["stats_path"]
+        path = self.node_config.stats_path
         if not path:
             return
         payload = {"node": self.get_name(), "exit_code": self.exit_code, "published": dict(self.published),

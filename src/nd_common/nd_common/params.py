@@ -180,37 +180,25 @@ class Schema:
         return ParamSnapshot(dict(result))
 
     def declare(self, node: Any) -> ParamSnapshot:
-        """Declare every parameter on an rclpy node and return the validated snapshot.
+        """Declare every parameter on an rclpy node (read-only, with its description) and return the
+        validated snapshot.
 
-        Values come from the node's overrides (``--params-file``, ``-p``); keys in the
-        overrides that the schema does not know raise ConfigError.
+        Values come from the node's overrides (``--params-file``, ``-p``, ``parameter_overrides=``);
+        keys in the overrides that the schema does not know raise ConfigError. Each parameter is
+        declared with its value in the schema's type (``ignore_override``): ``-p node.gain:=100`` is an
+        INTEGER override of a DOUBLE parameter, YAML ``[]`` an untyped (NOT_SET) one.
         """
         from rcl_interfaces.msg import ParameterDescriptor
 
-        overrides = {name: p.value for name, p in getattr(node, "_parameter_overrides", {}).items()}
         raw: dict[str, Any] = {}
-        for key, value in overrides.items():
+        for key, value in node_overrides(node).items():
             if key in ROS_BUILTIN_PARAMS:
                 continue
             param = self.lookup(key)
             if param is None:
                 known = ", ".join(sorted(self.params))
                 raise ConfigError(f"{self.node_name}.{key}", f"unknown parameter; known: {known}")
-            if value is None and param.kind.endswith("[]"):
-                # YAML `[]` reaches rclpy untyped (NOT_SET), which it cannot declare: give it the list type
-                from rclpy.parameter import Parameter
-
-                array_type = {"bool[]": Parameter.Type.BOOL_ARRAY, "int[]": Parameter.Type.INTEGER_ARRAY,
-                              "float[]": Parameter.Type.DOUBLE_ARRAY, "str[]": Parameter.Type.STRING_ARRAY}
-                node._parameter_overrides[key] = Parameter(key, array_type[param.kind], [])
-                value = []
-            elif _has_int(param, _from_ros(value)):
-                # `-p node.gain:=100` reaches rclpy as an INTEGER override of a DOUBLE parameter: make it a float
-                from rclpy.parameter import Parameter
-
-                value = _ros_value(param, _from_ros(value))
-                node._parameter_overrides[key] = Parameter(key, value=value)
-            raw[key] = value
+            raw[key] = [] if value is None and param.kind.endswith("[]") else _from_ros(value)
         names = [n for n in self.params if not self.params[n].is_pattern] + [
             k for k in raw if self.params.get(k) is None
         ]
@@ -219,7 +207,7 @@ class Schema:
             assert param is not None
             descriptor = ParameterDescriptor(description=param.description, read_only=True)
             value = raw.get(name, param.default)
-            declared = node.declare_parameter(name, _ros_value(param, value), descriptor)
+            declared = node.declare_parameter(name, _ros_value(param, value), descriptor, ignore_override=True)
             raw[name] = declared.value
         return self.validate({k: _from_ros(v) for k, v in raw.items()})
 
@@ -238,10 +226,10 @@ def _ros_value(param: Param, value: Any) -> Any:
     return value
 
 
-def _has_int(param: Param, value: Any) -> bool:
-    """A float parameter given as an integer (or a float list holding one)."""
-    items = value if param.kind == "float[]" and isinstance(value, (list, tuple)) else [value]
-    return param.kind in ("float", "float[]") and any(isinstance(v, int) and not isinstance(v, bool) for v in items)
+def node_overrides(node: Any) -> dict[str, Any]:
+    """The parameter values given to an rclpy node (its ``--params-file`` / ``-p`` arguments and its
+    ``parameter_overrides``), by name. Read only: rclpy has no public accessor for them."""
+    return {name: parameter.value for name, parameter in getattr(node, "_parameter_overrides", {}).items()}
 
 
 def _from_ros(value: Any) -> Any:

@@ -110,11 +110,21 @@ class NacGains:
 
     kv: np.ndarray  # N m s/rad
     lam: np.ndarray  # 1/s
-    kz: float = 0.01
-    zb: float = 10.0
-    f: float = 100.0
-    g: float = 50.0
-    kappa: float = 0.01
+    kz: float
+    zb: float
+    f: float
+    g: float
+    kappa: float
+
+
+class NetworkGroupError(ControlError):
+    """The networks do not fit the joints; ``group`` and ``field`` name the offending entry (``group``
+    None: the set as a whole)."""
+
+    def __init__(self, message: str, group: str | None, field: str, **context: object) -> None:
+        super().__init__(message, **context)
+        self.group = group
+        self.field = field
 
 
 class _Network:
@@ -149,7 +159,7 @@ class NeuroAdaptiveController(Controller):
     """One two-layer network per joint group (limb); every joint in exactly one group."""
 
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, groups: Sequence[NetworkGroup],
-                 gains: NacGains, seed: int = 0, v_init_scale: float = 0.1, integrator: str = "euler",
+                 gains: NacGains, *, integrator: str, seed: int = 0, v_init_scale: float = 0.1,
                  max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
                  prior: GravityModel | None = None, kernel: str = "fused") -> None:
         """``prior``: an optional model term added to the control law (``gravity_torques(q)``, and
@@ -197,12 +207,15 @@ class NeuroAdaptiveController(Controller):
         networks = []
         for group in groups:
             if group.hidden < 1 or not group.joints:
-                raise ControlError("a network needs joints and at least one hidden neuron", group=group.name)
+                raise NetworkGroupError("a network needs joints and at least one hidden neuron", group.name,
+                                        "joints" if not group.joints else "hidden")
             for joint in group.joints:
                 if joint not in self.joint_names:
-                    raise ControlError("network joint is not a controlled joint", group=group.name, joint=joint)
+                    raise NetworkGroupError("network joint is not a controlled joint", group.name, "joints",
+                                            joint=joint, known=list(self.joint_names))
                 if joint in owner:
-                    raise ControlError("joint is in two networks", joint=joint, groups=(owner[joint], group.name))
+                    raise NetworkGroupError("joint is in two networks", group.name, "joints", joint=joint,
+                                            groups=(owner[joint], group.name))
                 owner[joint] = group.name
             index = np.array([self.joint_names.index(j) for j in group.joints], dtype=int)
             n_inputs = 1 + 5 * len(index)
@@ -210,11 +223,12 @@ class NeuroAdaptiveController(Controller):
             f = self.gains.f if group.f is None else group.f
             g = self.gains.g if group.g is None else group.g
             if not (f > 0 and g > 0):
-                raise ControlError("learning rates must be positive", group=group.name, f=f, g=g)
+                raise NetworkGroupError("learning rates must be positive", group.name, "f" if not f > 0 else "g",
+                                        f=f, g=g)
             networks.append(_Network(group, index, v_initial, f, g))
         orphans = [j for j in self.joint_names if j not in owner]
         if orphans:
-            raise ControlError("joints in no network", joints=orphans)
+            raise NetworkGroupError("joints in no network", None, "joints", joints=orphans)
         return networks
 
     def _reset_state(self) -> None:

@@ -18,17 +18,17 @@ from nd_common.node import NdNode, main_for
 from nd_common.qos import DATA_QOS
 from nd_common.records import JointReference, JointSample
 from nd_common.stamps import from_ns, seconds, to_ns
-from nd_control.config import PARAMS, make_controller
-from nd_model.robot_model import robot_from_params
+from nd_control.config import ControlConfig, make_controller
 
 
 class ControlNode(NdNode):
     node_name = "nd_control"
 
     def __init__(self, **kwargs) -> None:
-        super().__init__("nd_control", PARAMS, **kwargs)
-        self.robot = robot_from_params(self.params, "nd_control")
-        self.controller = make_controller(self.params, self.robot, self.robot.joint_names)
+        super().__init__("nd_control", ControlConfig, **kwargs)
+        config: ControlConfig = self.config
+        self.robot = config.model.load("nd_control")
+        self.controller = make_controller(config.control, self.robot, self.robot.joint_names)
         self.index = JointIndex(self.controller.joint_names)
         inputs = ["state", "reference"] + (["contacts"] if self.controller.uses_contacts else [])
         self.inputs = LockstepInputs(inputs, self._on_inputs)

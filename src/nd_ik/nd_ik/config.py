@@ -12,7 +12,7 @@ from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import IK_PARAMS
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
 from nd_ik.tasks.base import POSE_ROWS
-from nd_model.robot_model import robot_from_params
+from nd_model.config import ModelParams
 
 PARAMS = (
     Param("robot.urdf", "three_link/three_link.urdf", "URDF of the kinematic model"),
@@ -118,7 +118,7 @@ def _as_config_error(key: str, step):
 def preflight(params) -> None:
     """The orchestrator's check before any process starts: the model, its frames and tasks, and every
     list that must have one entry per joint or per task row."""
-    robot = robot_from_params(params, "nd_ik")
+    robot = ModelParams.from_snapshot(params).load("nd_ik")
     if params["task_set"] == "humanoid":
         stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, humanoid_config(params)).stack)
     else:

@@ -37,7 +37,7 @@ from nd_ik.config import PARAMS, build_tasks, humanoid_config, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
 from nd_ik.via_points import ViaPointPlanner
-from nd_model.robot_model import robot_from_params
+from nd_model.config import ModelParams
 
 
 class IkNode(NdNode):
@@ -46,7 +46,7 @@ class IkNode(NdNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("nd_ik", PARAMS, **kwargs)
         params = self.params
-        self.robot = robot_from_params(params, "nd_ik")
+        self.robot = ModelParams.from_snapshot(params).load("nd_ik")
         self.humanoid: HumanoidTasks | None = None
         self.switches: list[dict] = []
         if params["task_set"] == "humanoid":

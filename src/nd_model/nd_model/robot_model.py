@@ -16,15 +16,14 @@ joints are exact with the base at the identity.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from nd_common.errors import ConfigError, NdError
+from nd_common.errors import NdError
 
 
 class ModelError(NdError):
@@ -33,19 +32,6 @@ class ModelError(NdError):
 
 def skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def robot_from_params(params: Mapping[str, Any], node: str) -> RobotModel:
-    """The model a node's ``robot.urdf``, ``robot.floating_base`` and ``joints`` parameters name
-    (``joints`` [''] = every actuated joint); a ConfigError names ``<node>.robot.urdf`` or ``<node>.joints``."""
-    from nd_model.robots import resolve_urdf
-
-    names = tuple(n for n in params["joints"] if n) or None
-    urdf = resolve_urdf(params["robot.urdf"], f"{node}.robot.urdf")
-    try:
-        return RobotModel(urdf, floating_base=params["robot.floating_base"], joint_names=names)
-    except ModelError as error:
-        raise ConfigError(f"{node}.joints", str(error)) from error
 
 
 class RobotModel:

@@ -19,13 +19,15 @@ from typing import Any
 
 import yaml
 
+from nd_common.config_records import ConfigRecord
 from nd_common.errors import ConfigError, NdError
-from nd_common.node import COMMON_PARAMS
+from nd_common.node_config import COMMON_PARAMS
 from nd_common.params import Param, Schema, flatten, write_params_file
 
 #: Graph nodes: name -> the node's process entry point (``main``; ``NODE_CLASS`` for composed runs).
-#: Its package's public ``config`` module (CONFIG_MODULES) holds the schema (``PARAMS``) and the
-#: ``preflight`` check: nd_tools reads a node's configuration there, never from the node module.
+#: Its package's public ``config`` module (CONFIG_MODULES) holds the configuration record (``CONFIG``,
+#: from which the schema ``PARAMS`` derives) and the ``preflight`` check: nd_tools reads a node's
+#: configuration there, as that record, never from the node module or by string key.
 NODE_MODULES = {
     "nd_sim_bridge": "nd_sim_bridge.node",
     "nd_trajectory": "nd_trajectory.node",
@@ -147,6 +149,12 @@ def node_schema(node: str) -> Schema:
     return Schema(node, [*COMMON_PARAMS, *importlib.import_module(CONFIG_MODULES[node]).PARAMS])
 
 
+def config_record(node: str, snapshot: Mapping[str, Any]) -> Any:
+    """The node's configuration record (its config module's ``CONFIG``) of a validated snapshot."""
+    record: type[ConfigRecord] | None = getattr(importlib.import_module(CONFIG_MODULES[node]), "CONFIG", None)
+    return record.from_snapshot(snapshot) if record is not None else snapshot
+
+
 @dataclass
 class Scenario:
     name: str
@@ -161,6 +169,10 @@ class Scenario:
     def nodes(self) -> list[str]:
         return list(self.run["nodes"])
 
+    def config(self, node: str) -> Any:
+        """The configuration record of one of the graph's nodes (its section validated, defaults filled)."""
+        return config_record(node, node_schema(node).validate(self.sections.get(node, {})))
+
     def validate(self) -> None:
         """Check every section (schema, then the node's own preflight); the values are kept as coerced
         (e.g. an integer list for a float list becomes floats: rclpy would refuse the integer array)."""
@@ -171,7 +183,7 @@ class Scenario:
             check = getattr(module, "preflight", None)
             if check is not None:
                 try:
-                    check(snapshot)  # deeper, node-specific checks (e.g. the DNN spec), raising ConfigError
+                    check(config_record(node, snapshot))  # node-specific checks (e.g. the DNN spec), raising ConfigError
                 except ConfigError as error:
                     if error.key.startswith(f"{node}."):
                         raise
