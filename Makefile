@@ -50,8 +50,10 @@ STRESS_ROUNDS ?= 20
 test-stress: setup
 	$(PY) bench/stress_tests.py --rounds $(STRESS_ROUNDS)
 
+# ruff, and mypy --strict on the ROS-free modules (pyproject.toml [tool.mypy]; test/test_types.py checks the same).
 lint: setup
 	$(VENV)/bin/ruff check src test bench
+	$(PY) -m mypy
 
 # Regenerate the small MCAP fixtures the replay tests use.
 fixtures: setup

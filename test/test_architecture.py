@@ -11,6 +11,7 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from collections import defaultdict
+from collections.abc import Iterable
 from pathlib import Path
 
 import yaml
@@ -23,15 +24,21 @@ PACKAGES = sorted(p.name for p in SRC.iterdir() if (p / "package.xml").is_file()
 ROBOT_FACING = ("nd_sim_bridge", "nd_ik", "nd_control")
 
 
-def imported_modules(path: Path) -> set[str]:
-    """Absolute module names a Python file imports (``from x import y`` gives ``x``; ``import x.y``, ``x.y``)."""
+def imports_of(nodes: Iterable[ast.AST]) -> set[str]:
+    """Absolute module names the import statements among ``nodes`` import (``from x import y`` gives
+    ``x``; ``import x.y``, ``x.y``)."""
     found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+    for node in nodes:
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             found.add(node.module)
     return found
+
+
+def imported_modules(path: Path) -> set[str]:
+    """Absolute module names a Python file imports anywhere in it."""
+    return imports_of(ast.walk(ast.parse(path.read_text(), filename=str(path))))
 
 
 def top_level_imports(directory: Path) -> set[str]:
