@@ -21,6 +21,7 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from nd_common.config_records import ConfigRecord
@@ -30,6 +31,7 @@ from nd_common.liveness import Heartbeat, die_with_parent
 from nd_common.node_config import COMMON_PARAMS, NodeParams
 from nd_common.params import Param, ParamSnapshot, Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
+from nd_common.stop_signal import StopFlag, stop_on_signals
 from nd_common.tick_times import TickTimes
 
 #: Latched std_msgs/String, one writer per node: the node's fully qualified name, published once the
@@ -195,18 +197,22 @@ def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | N
     write their statistics, and return the process exit code."""
     ensure_loopback_discovery()
     die_with_parent()  # never outlive the orchestrator (nd_tools.child_process)
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[NdNode] = []
     exit_code = EXIT_OK
+    stop = StopFlag()
     try:
-        for factory in factories:
+        for factory in factories:  # a stop signal here interrupts the construction (KeyboardInterrupt)
             nodes.append(factory())
         executor = make_executor()
-        for node in nodes:
-            executor.add_node(node)
-            node.announce_ready()
-        while rclpy.ok() and not any(node.finished for node in nodes):
-            executor.spin_once(timeout_sec=0.05)
+        # from the first callback on, SIGINT/SIGTERM only set a flag that the loop checks between
+        # callbacks: a stop never lands between a publish and its count
+        with stop_on_signals(stop):
+            for node in nodes:
+                executor.add_node(node)
+                node.announce_ready()
+            while rclpy.ok() and not stop.requested and not any(node.finished for node in nodes):
+                executor.spin_once(timeout_sec=0.05)
     except NdError as error:
         failed = factories[len(nodes)] if len(nodes) < len(factories) else None
         name = getattr(failed, "node_name", None) or (nodes[-1].get_name() if nodes else "node")

@@ -82,6 +82,7 @@ from nd_common.liveness import die_with_parent
 from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NODE_READY_TOPIC, NdNode, finish_node
 from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
+from nd_common.stop_signal import StopFlag, stop_on_signals
 from nd_tools import msgdefs
 from nd_tools.bag_format import DEFAULT_CHUNK_SIZE_BYTES, BagError, stamp_ns_from_cdr
 from nd_tools.bag_writer import BagSummary, BagWriteError, BagWriter
@@ -483,16 +484,6 @@ class RecorderNode(NdNode):
 # Process runtime
 
 
-class _StopFlag:
-    def __init__(self) -> None:
-        self.requested = False
-        self.signal_name = ""
-
-    def __call__(self, signum: int, _frame: Any) -> None:
-        self.requested = True
-        self.signal_name = signal.Signals(signum).name
-
-
 def overrides_from_mapping(values: Mapping[str, Any]) -> list[Parameter]:
     """rclpy parameter overrides from plain values (lists are string arrays, as every list
     parameter of the recorder is)."""
@@ -512,15 +503,18 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
     ensure_loopback_discovery()
     die_with_parent()  # never outlive the orchestrator (nd_tools.child_process)
     use_project_profile()
-    stop = _StopFlag()
-    previous: dict[int, Any] = {}
+    stop = StopFlag()
     if install_signal_handlers:
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            previous[signum] = signal.signal(signum, stop)
         faulthandler.register(signal.SIGUSR1)  # `kill -USR1 <pid>` prints where a stuck recorder is
     context = rclpy.Context()
     rclpy.init(args=list(args) if args is not None else sys.argv, context=context,
                signal_handler_options=SignalHandlerOptions.NO)
+    with stop_on_signals(stop, install=install_signal_handlers):
+        return _record(context, stop, overrides, quiet)
+
+
+def _record(context: Any, stop: StopFlag, overrides: Mapping[str, Any] | None, quiet: bool) -> int:
+    """The recorder's life inside run_recorder: create, spin until a stop, drain, finalise."""
     node: RecorderNode | None = None
     exit_code = EXIT_OK
     failure = ""  # printed last, after the counts: the line a supervisor shows from the log's tail
@@ -548,8 +542,6 @@ def run_recorder(args: Sequence[str] | None = None, overrides: Mapping[str, Any]
             report = None if quiet else (lambda: print("\n".join(node.report_lines()), flush=True))
             exit_code = finish_node(node, exit_code, "error while finalising the bag", report)
         rclpy.try_shutdown(context=context)
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
         if failure:
             print(failure, file=sys.stderr, flush=True)
     return exit_code
