@@ -30,6 +30,7 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 
 class NetnsUnavailable(RuntimeError):
@@ -128,7 +129,7 @@ class VethPair:
         return ["ip", "netns", "exec", self.names[side], "sh", "-c", script, "sh", *argv]
 
     def popen(self, side: int, argv: Sequence[str], env: Mapping[str, str] | None = None, private_shm: bool = True,
-              **kwargs) -> subprocess.Popen:
+              **kwargs: Any) -> subprocess.Popen[bytes]:
         return subprocess.Popen(self.command(side, argv, private_shm), env=None if env is None else dict(env), **kwargs)
 
     def link_bytes(self, side: int) -> dict[str, int]:

@@ -9,9 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 
-def _vec(values, size: int) -> np.ndarray:
+def _vec(values: ArrayLike | None, size: int) -> NDArray[np.float64]:
     array = np.zeros(size) if values is None else np.asarray(values, dtype=float).reshape(size)
     return array
 
@@ -27,12 +28,12 @@ class TaskSample:
     """
 
     name: str
-    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    quaternion_xyzw: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))
-    linear_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    angular_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    linear_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    angular_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    position: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    quaternion_xyzw: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))
+    linear_velocity: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    angular_velocity: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    linear_acceleration: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    angular_acceleration: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self) -> None:
         self.position = _vec(self.position, 3)
@@ -68,9 +69,9 @@ class JointSample:
 
     stamp_ns: int
     names: tuple[str, ...]
-    position: np.ndarray
-    velocity: np.ndarray
-    effort: np.ndarray
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    effort: NDArray[np.float64]
 
 
 @dataclass
@@ -79,6 +80,6 @@ class JointReference:
 
     stamp_ns: int
     names: tuple[str, ...]
-    position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]

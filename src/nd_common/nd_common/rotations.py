@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 
-def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
     """Quaternion of R = Rz(yaw) Ry(pitch) Rx(roll) (ROS fixed-axis roll-pitch-yaw)."""
     cr, sr = np.cos(roll / 2), np.sin(roll / 2)
     cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
@@ -14,14 +15,14 @@ def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
                      cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy])
 
 
-def matrix_from_quaternion(q_xyzw: np.ndarray) -> np.ndarray:
+def matrix_from_quaternion(q_xyzw: NDArray[np.float64]) -> NDArray[np.float64]:
     x, y, z, w = np.asarray(q_xyzw, dtype=float) / np.linalg.norm(q_xyzw)
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def quaternion_from_matrix(rotation: np.ndarray) -> np.ndarray:
+def quaternion_from_matrix(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     m = np.asarray(rotation, dtype=float)
     trace = np.trace(m)
     if trace > 0:
@@ -36,11 +37,11 @@ def quaternion_from_matrix(rotation: np.ndarray) -> np.ndarray:
     else:
         s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
         q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.array(q)
-    return q if q[3] >= 0 else -q
+    q_xyzw = np.array(q)
+    return q_xyzw if q_xyzw[3] >= 0 else -q_xyzw
 
 
-def rpy_from_matrix(rotation: np.ndarray) -> np.ndarray:
+def rpy_from_matrix(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     """Roll, pitch, yaw (rad) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
     m = np.asarray(rotation, dtype=float)
     pitch = np.arcsin(np.clip(-m[2, 0], -1.0, 1.0))
@@ -49,10 +50,11 @@ def rpy_from_matrix(rotation: np.ndarray) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
-def rpy_from_quaternion(q_xyzw: np.ndarray) -> np.ndarray:
+def rpy_from_quaternion(q_xyzw: NDArray[np.float64]) -> NDArray[np.float64]:
     return rpy_from_matrix(matrix_from_quaternion(q_xyzw))
 
 
-def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
+def wrap_angle(angle: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
     """Angle(s) wrapped to [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+    wrapped: float | NDArray[np.float64] = (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+    return wrapped

@@ -12,7 +12,9 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from nd_common.params import write_params_file
 
@@ -43,23 +45,24 @@ class RosHarness:
 
     def __init__(self) -> None:
         import rclpy
-        from rclpy.experimental import EventsExecutor
+        from rclpy.context import Context
+        from rclpy.experimental.events_executor import EventsExecutor
 
         self.rclpy = rclpy
-        self.context = rclpy.Context()
+        self.context = Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node("nd_test_harness", context=self.context)
         self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
 
-    def spin_until(self, predicate, timeout_s: float = 10.0) -> bool:
+    def spin_until(self, predicate: Callable[[], object], timeout_s: float = 10.0) -> bool:
         """Spin until ``predicate()`` holds or ``timeout_s`` (scaled with the machine's load) passes."""
         deadline = time.monotonic() + scaled(timeout_s)
         while time.monotonic() < deadline:
             if predicate():
                 return True
             self.executor.spin_once(timeout_sec=0.02)
-        return predicate()
+        return bool(predicate())
 
     def spin_for(self, seconds: float) -> None:
         self.spin_until(lambda: False, seconds)
@@ -68,13 +71,13 @@ class RosHarness:
         """Destroy the node, its executor and its context: only a destroyed context takes the DDS
         participant, with every publisher it had, out of the graph (a shut-down one stays in it, and the
         bridge of the next test would see this harness's /joint_commands publisher as a second graph's)."""
-        self.node.destroy_node()
+        self.node.destroy_node()  # type: ignore[no-untyped-call]  # rclpy leaves it unannotated
         self.executor.shutdown()
         self.rclpy.shutdown(context=self.context)
         self.context.destroy()
 
 
-def start_node(module: str, params: dict, tmp_path: Path, name: str) -> subprocess.Popen:
+def start_node(module: str, params: dict[str, Any], tmp_path: Path, name: str) -> subprocess.Popen[bytes]:
     """Start ``python -m module`` with a parameter file; output goes to tmp_path/<name>.log."""
     params_path = tmp_path / f"{name}.params.yaml"
     write_params_file(params, params_path)
@@ -83,7 +86,7 @@ def start_node(module: str, params: dict, tmp_path: Path, name: str) -> subproce
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
 
 
-def stop_process(process: subprocess.Popen, timeout_s: float = 10.0) -> int:
+def stop_process(process: subprocess.Popen[bytes], timeout_s: float = 10.0) -> int:
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
         try:

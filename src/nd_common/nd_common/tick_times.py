@@ -10,6 +10,8 @@ the first and the last minutes).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +21,7 @@ MIN_MS, MAX_MS, BINS = 1e-4, 1e5, 4200  # log-spaced: ratio (1e9)^(1/4200) = 1.0
 class TickTimes:
     """Compute times of one node's ticks: histogram of the run + percentiles per ``window_s``."""
 
-    def __init__(self, window_s: float = 10.0, clock=time.monotonic) -> None:
+    def __init__(self, window_s: float = 10.0, clock: Callable[[], float] = time.monotonic) -> None:
         self.window_s = window_s
         self._clock = clock
         self._edges = np.geomspace(MIN_MS, MAX_MS, BINS + 1)
@@ -64,7 +66,7 @@ class TickTimes:
             return self.max_ms
         return float(np.sqrt(self._edges[index - 1] * self._edges[index]))
 
-    def summary(self) -> dict:
+    def summary(self) -> dict[str, Any]:
         """The stats-file figures (as before: mean, p50, p95, max in ms) plus the windows so far."""
         if not self.count:
             return {}

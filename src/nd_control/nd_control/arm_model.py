@@ -22,11 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 GRAVITY_M_S2 = 9.81
 
 
-def _as_vector(values, n: int, name: str) -> np.ndarray:
+def _as_vector(values: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     array = np.broadcast_to(np.asarray(values, dtype=float), (n,)).copy()
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite, got {array}")
@@ -37,17 +38,17 @@ def _as_vector(values, n: int, name: str) -> np.ndarray:
 class PlanarArm:
     """Planar serial arm with revolute joints about the plane normal (q = 0: stretched along +x)."""
 
-    lengths_m: np.ndarray
-    masses_kg: np.ndarray
-    com_m: np.ndarray
-    inertia_kg_m2: np.ndarray
+    lengths_m: NDArray[np.float64]
+    masses_kg: NDArray[np.float64]
+    com_m: NDArray[np.float64]
+    inertia_kg_m2: NDArray[np.float64]
     gravity_m_s2: float = GRAVITY_M_S2
-    viscous_n_m_s: np.ndarray | None = None
-    coulomb_n_m: np.ndarray | None = None
+    viscous_n_m_s: NDArray[np.float64] | None = None
+    coulomb_n_m: NDArray[np.float64] | None = None
     coulomb_velocity_rad_s: float = 0.01
-    _b: np.ndarray = field(init=False, repr=False)
-    _gamma: np.ndarray = field(init=False, repr=False)
-    _u: np.ndarray = field(init=False, repr=False)
+    _b: NDArray[np.float64] = field(init=False, repr=False)
+    _gamma: NDArray[np.float64] = field(init=False, repr=False)
+    _u: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         n = len(np.atleast_1d(self.lengths_m))
@@ -75,49 +76,54 @@ class PlanarArm:
     def total_mass_kg(self) -> float:
         return float(self.masses_kg.sum())
 
-    def link_angles(self, q: np.ndarray) -> np.ndarray:
+    def link_angles(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.cumsum(q)
 
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+    def mass_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         theta = self.link_angles(q)
         inner = self._b * np.cos(theta[:, None] - theta[None, :]) + np.diag(self.inertia_kg_m2)
         return self._u.T @ inner @ self._u
 
-    def coriolis_matrix(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+    def coriolis_matrix(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """C(q, q') with M' - 2C skew-symmetric (Christoffel form)."""
         theta = self.link_angles(q)
         theta_dot = self._u @ qdot
         inner = self._b * np.sin(theta[:, None] - theta[None, :]) * theta_dot[None, :]
         return self._u.T @ inner @ self._u
 
-    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
+    def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._u.T @ (self.gravity_m_s2 * self._gamma * np.cos(self.link_angles(q)))
 
-    def bias_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+    def bias_forces(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """C(q, q') q' + g(q), without friction (what Pinocchio's nonLinearEffects returns)."""
         theta = self.link_angles(q)
         theta_dot = self._u @ qdot
         centripetal = (self._b * np.sin(theta[:, None] - theta[None, :])) @ (theta_dot * theta_dot)
         return self._u.T @ (centripetal + self.gravity_m_s2 * self._gamma * np.cos(theta))
 
-    def friction_torques(self, qdot: np.ndarray) -> np.ndarray:
-        return self.viscous_n_m_s * qdot + self.coulomb_n_m * np.tanh(qdot / self.coulomb_velocity_rad_s)
+    def friction_torques(self, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
+        viscous, coulomb = self.viscous_n_m_s, self.coulomb_n_m
+        assert viscous is not None and coulomb is not None  # __post_init__ sets both
+        return viscous * qdot + coulomb * np.tanh(qdot / self.coulomb_velocity_rad_s)
 
-    def forward_dynamics(self, q: np.ndarray, qdot: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    def forward_dynamics(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                         tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """q'' = M^-1 (tau - C q' - g - tau_f)."""
         rhs = np.asarray(tau, dtype=float) - self.bias_forces(q, qdot) - self.friction_torques(qdot)
         return np.linalg.solve(self.mass_matrix(q), rhs)
 
-    def inverse_dynamics(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
+    def inverse_dynamics(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                         qddot: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.mass_matrix(q) @ qddot + self.bias_forces(q, qdot) + self.friction_torques(qdot)
 
-    def step(self, q: np.ndarray, qdot: np.ndarray, tau: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, q: NDArray[np.float64], qdot: NDArray[np.float64], tau: NDArray[np.float64],
+             dt_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """One semi-implicit Euler step with tau held over the step (the scheme PyBullet uses)."""
         qddot = self.forward_dynamics(q, qdot, tau)
         qdot_next = qdot + dt_s * qddot
         return q + dt_s * qdot_next, qdot_next
 
-    def tip_position(self, q: np.ndarray) -> np.ndarray:
+    def tip_position(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         theta = self.link_angles(q)
         return np.array([self.lengths_m @ np.cos(theta), self.lengths_m @ np.sin(theta)])
 
@@ -140,8 +146,9 @@ class PlanarArm:
         masses[link], coms[link], inertias[link] = m_new, c_new, inertia_new
         return replace(self, masses_kg=masses, com_m=coms, inertia_kg_m2=inertias)
 
-    def with_joint_friction(self, viscous_n_m_s, coulomb_n_m) -> PlanarArm:
-        return replace(self, viscous_n_m_s=viscous_n_m_s, coulomb_n_m=coulomb_n_m)
+    def with_joint_friction(self, viscous_n_m_s: ArrayLike, coulomb_n_m: ArrayLike) -> PlanarArm:
+        return replace(self, viscous_n_m_s=np.asarray(viscous_n_m_s, dtype=float),
+                       coulomb_n_m=np.asarray(coulomb_n_m, dtype=float))
 
 
 # The three-link arm of src/nd_sim_bridge/.../three_link/three_link.urdf: uniform rods of 3 kg/m,

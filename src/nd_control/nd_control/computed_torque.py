@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_control.controller import ControlError, Controller, DynamicsModel, GravityModel, per_joint
 
@@ -19,7 +20,7 @@ from nd_control.controller import ControlError, Controller, DynamicsModel, Gravi
 class ComputedTorqueController(Controller):
     """Feedback linearisation; K_p (1/s^2) and K_d (1/s) per joint."""
 
-    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, model: DynamicsModel,
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], model: DynamicsModel,
                  kp, kd, gravity_model: GravityModel | None = None) -> None:
         """``gravity_model``: a humanoid on its feet replaces the model's fixed-base g(q) by this one (e.g. the
         contact-phase load-shared gravity): tau = M a + (C q' + g) - g + g_contact."""
@@ -37,7 +38,7 @@ class ComputedTorqueController(Controller):
         if self.uses_contacts:
             self.gravity_model.update_contacts(t_s, in_contact)
 
-    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> NDArray[np.float64]:
         e, edot = q_d - q, qdot_d - qdot
         self._record_errors(e, edot + (self.kp / self.kd) * e)
         acceleration = qddot_d + self.kd * edot + self.kp * e

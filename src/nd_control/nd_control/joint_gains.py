@@ -20,21 +20,23 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_common.errors import ConfigError
 from nd_model.robot_model import RobotModel
 
 
-def effective_joint_inertia(robot: RobotModel, q_joints: np.ndarray) -> np.ndarray:
+def effective_joint_inertia(robot: RobotModel, q_joints: NDArray[np.float64]) -> NDArray[np.float64]:
     """1 / (M^-1)_jj per actuated joint (kg m^2), model joint order, at configuration ``q_joints``."""
     full = robot.full_q(np.asarray(q_joints, dtype=float))
     data = pin.Data(robot.model)
     pin.computeMinverse(robot.model, data, full)
     minv = np.triu(data.Minv) + np.triu(data.Minv, 1).T
-    return 1.0 / np.diag(minv)[robot.v_index]
+    inertia: NDArray[np.float64] = 1.0 / np.diag(minv)[robot.v_index]
+    return inertia
 
 
-def _per_joint(joint_names: Sequence[str], value: float | Mapping[str, float], key: str) -> np.ndarray:
+def _per_joint(joint_names: Sequence[str], value: float | Mapping[str, float], key: str) -> NDArray[np.float64]:
     if isinstance(value, Mapping):
         out = []
         for name in joint_names:
@@ -46,9 +48,9 @@ def _per_joint(joint_names: Sequence[str], value: float | Mapping[str, float], k
     return np.full(len(joint_names), float(value))
 
 
-def capped_pd_gains(joint_names: Sequence[str], inertia_kgm2: np.ndarray, dt_s: float,
+def capped_pd_gains(joint_names: Sequence[str], inertia_kgm2: NDArray[np.float64], dt_s: float,
                     kp_nominal: float | Mapping[str, float] = 1000.0, kd_nominal: float | Mapping[str, float] = 50.0,
-                    kp_frequency_cap: float = 0.5, kd_ratio_cap: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+                    kp_frequency_cap: float = 0.5, kd_ratio_cap: float = 0.5) -> tuple[NDArray[np.float64], np.ndarray]:
     """(K_p, K_d) per joint: the nominal gains (one value, or shell patterns -> value, first match
     wins) capped by the joint's effective inertia as in the module doc."""
     inertia = np.asarray(inertia_kgm2, dtype=float)

@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_common.errors import NdError
 from nd_model.robot_model import RobotModel
@@ -89,7 +90,7 @@ class LoadSharedGravity:
         self._data = robot.model.createData()
         self.load_weights: dict[str, float] = {}
         self.set_contacts(contacts)
-        self.last_wrenches: dict[str, np.ndarray] = {}
+        self.last_wrenches: dict[str, NDArray[np.float64]] = {}
 
     def set_reference_foot(self, side: str) -> None:
         """The foot taken as flat on level ground (the support foot)."""
@@ -115,7 +116,7 @@ class LoadSharedGravity:
         self.contacts = contacts
         self.load_weights = {}
 
-    def _full_q(self, q: np.ndarray, base_rotation: np.ndarray | None) -> np.ndarray:
+    def _full_q(self, q: NDArray[np.float64], base_rotation: NDArray[np.float64] | None) -> NDArray[np.float64]:
         q = np.asarray(q, dtype=float)
         if q.shape != (len(self.joint_names),):
             raise LoadSharingError("joint vector has the wrong length", expected=len(self.joint_names), got=q.shape)
@@ -128,13 +129,14 @@ class LoadSharedGravity:
         full[3:7] = pin.Quaternion(np.asarray(base_rotation, dtype=float)).normalized().coeffs()
         return full
 
-    def contact_wrenches(self, q: np.ndarray, base_rotation: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    def contact_wrenches(self, q: NDArray[np.float64],
+                         base_rotation: NDArray[np.float64] | None = None) -> dict[str, NDArray[np.float64]]:
         """Ground wrench on each loaded foot (force N, moment N m; sole frame, at the sole origin)."""
         self._solve(q, base_rotation)
         return {side: w.copy() for side, w in self.last_wrenches.items()}
 
-    def gravity_torques(self, q: np.ndarray, base_rotation: np.ndarray | None = None,
-                        support_fraction: float = 1.0) -> np.ndarray:
+    def gravity_torques(self, q: NDArray[np.float64], base_rotation: NDArray[np.float64] | None = None,
+                        support_fraction: float = 1.0) -> NDArray[np.float64]:
         """tau = g_joints - J_c,joints^T (s f) (N m, ``joint_names`` order) for the static load.
 
         ``support_fraction`` s in [0, 1] is the share of the weight the feet carry: 1 standing, 0 with
@@ -142,7 +144,8 @@ class LoadSharedGravity:
         """
         return self._solve(q, base_rotation, float(np.clip(support_fraction, 0.0, 1.0)))
 
-    def _solve(self, q: np.ndarray, base_rotation: np.ndarray | None, support_fraction: float = 1.0) -> np.ndarray:
+    def _solve(self, q: NDArray[np.float64], base_rotation: NDArray[np.float64] | None,
+               support_fraction: float = 1.0) -> NDArray[np.float64]:
         model, data = self.robot.model, self._data
         full = self._full_q(q, base_rotation)
         gravity = pin.computeGeneralizedGravity(model, data, full)
@@ -218,5 +221,5 @@ class ContactRampedGravity:
             weights[self.support] = 1e-3
         self.gravity.set_load_weights(weights)
 
-    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
+    def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.gravity.gravity_torques(q, None, self.support_fraction)

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_control.controller import ControlError, Controller, GravityModel, per_joint
 
@@ -17,7 +18,7 @@ from nd_control.controller import ControlError, Controller, GravityModel, per_jo
 class PDController(Controller):
     """tau = K_p e + K_d e' (+ g(q)); gains per joint (N m/rad, N m s/rad)."""
 
-    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, kp, kd,
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], kp, kd,
                  gravity_model: GravityModel | None = None) -> None:
         super().__init__(joint_names, torque_limits_n_m)
         self.kp = per_joint(kp, self.n_joints, "kp")
@@ -32,14 +33,14 @@ class PDController(Controller):
             self.gravity_model.update_contacts(t_s, in_contact)
 
     @classmethod
-    def from_filtered_error_gains(cls, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, kv, lam,
+    def from_filtered_error_gains(cls, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], kv, lam,
                                   gravity_model: GravityModel | None = None) -> PDController:
         """tau = K_v (e' + Lambda e) = K_v r: K_p = K_v Lambda, K_d = K_v."""
         n = len(joint_names)
         kv, lam = per_joint(kv, n, "kv"), per_joint(lam, n, "lambda")
         return cls(joint_names, torque_limits_n_m, kv * lam, kv, gravity_model)
 
-    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> NDArray[np.float64]:
         e, edot = q_d - q, qdot_d - qdot
         self._record_errors(e, edot + (self.kp / self.kd) * e)
         tau = self.kp * e + self.kd * edot

@@ -8,9 +8,11 @@ angle of the last link, q1 + q2 + q3. The [x, y, theta] Jacobian is singular at 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from nd_control.arm_model import THREE_LINK_LENGTHS_M
 
@@ -19,12 +21,12 @@ from nd_control.arm_model import THREE_LINK_LENGTHS_M
 class JointReference:
     """q_d, q_d', q_d'' at one instant (rad, rad/s, rad/s^2)."""
 
-    q: np.ndarray
-    qdot: np.ndarray
-    qddot: np.ndarray
+    q: NDArray[np.float64]
+    qdot: NDArray[np.float64]
+    qddot: NDArray[np.float64]
 
 
-def task_jacobian(q: np.ndarray, lengths_m=THREE_LINK_LENGTHS_M) -> np.ndarray:
+def task_jacobian(q: NDArray[np.float64], lengths_m: Sequence[float] = THREE_LINK_LENGTHS_M) -> NDArray[np.float64]:
     """3 x 3 Jacobian of [x, y, theta] (appendix A)."""
     theta = np.cumsum(q)
     a = np.asarray(lengths_m)
@@ -33,7 +35,8 @@ def task_jacobian(q: np.ndarray, lengths_m=THREE_LINK_LENGTHS_M) -> np.ndarray:
     return np.vstack([-np.cumsum(ls[::-1])[::-1], np.cumsum(lc[::-1])[::-1], np.ones(3)])
 
 
-def task_bias_acceleration(q: np.ndarray, qdot: np.ndarray, lengths_m=THREE_LINK_LENGTHS_M) -> np.ndarray:
+def task_bias_acceleration(q: NDArray[np.float64], qdot: NDArray[np.float64],
+                           lengths_m: Sequence[float] = THREE_LINK_LENGTHS_M) -> NDArray[np.float64]:
     """J'(q, q') q': x'' = J q'' + J' q', with J' q' = -sum_k a_k theta'_k^2 (cos, sin)(theta_k)."""
     theta, theta_dot = np.cumsum(q), np.cumsum(qdot)
     a = np.asarray(lengths_m)
@@ -42,7 +45,7 @@ def task_bias_acceleration(q: np.ndarray, qdot: np.ndarray, lengths_m=THREE_LINK
 
 
 def inverse_kinematics(x: float, y: float, theta: float, elbow: int = 1,
-                       lengths_m=THREE_LINK_LENGTHS_M) -> np.ndarray:
+                       lengths_m: Sequence[float] = THREE_LINK_LENGTHS_M) -> NDArray[np.float64]:
     """Closed-form IK of [x, y, theta]; ``elbow`` = +1 gives q2 > 0, -1 gives q2 < 0."""
     a1, a2, a3 = lengths_m
     wx, wy = x - a3 * np.cos(theta), y - a3 * np.sin(theta)
@@ -69,7 +72,7 @@ class CircleReference:
     phase_rad: float = 0.0
     elbow: int = 1
 
-    def task(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def task(self, t_s: float) -> tuple[NDArray[np.float64], np.ndarray, np.ndarray]:
         angle = self.omega_rad_s * t_s + self.phase_rad
         c, s = np.cos(angle), np.sin(angle)
         r, w = self.radius_m, self.omega_rad_s
@@ -80,7 +83,7 @@ class CircleReference:
 
     def __call__(self, t_s: float) -> JointReference:
         pose, velocity, acceleration = self.task(t_s)
-        q = inverse_kinematics(*pose, elbow=self.elbow)
+        q = inverse_kinematics(pose[0], pose[1], pose[2], elbow=self.elbow)
         jac = task_jacobian(q)
         qdot = np.linalg.solve(jac, velocity)
         qddot = np.linalg.solve(jac, acceleration - task_bias_acceleration(q, qdot))
@@ -91,14 +94,14 @@ class CircleReference:
 class RandomSmoothReference:
     """q_d(t) = q0 + sum_k A_k sin(w_k t + phi_k): C-infinity and bounded, with bounded derivatives."""
 
-    q0: np.ndarray
-    amplitudes: np.ndarray
-    omegas_rad_s: np.ndarray
-    phases_rad: np.ndarray
+    q0: NDArray[np.float64]
+    amplitudes: NDArray[np.float64]
+    omegas_rad_s: NDArray[np.float64]
+    phases_rad: NDArray[np.float64]
 
     @classmethod
     def draw(cls, rng: np.random.Generator, n_joints: int, n_terms: int = 3, amplitude_rad: float = 0.4,
-             max_omega_rad_s: float = 4.0, q0=None) -> RandomSmoothReference:
+             max_omega_rad_s: float = 4.0, q0: ArrayLike | None = None) -> RandomSmoothReference:
         return cls(q0=np.zeros(n_joints) if q0 is None else np.asarray(q0, dtype=float),
                    amplitudes=rng.uniform(-amplitude_rad, amplitude_rad, (n_terms, n_joints)) / n_terms,
                    omegas_rad_s=rng.uniform(0.5, max_omega_rad_s, (n_terms, n_joints)),

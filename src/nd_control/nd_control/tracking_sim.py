@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_control.arm_model import PlanarArm
 from nd_control.controller import Controller
@@ -15,31 +16,31 @@ from nd_control.planar_reference import JointReference
 
 @dataclass
 class TrackingRun:
-    t_s: np.ndarray
-    q: np.ndarray
-    q_d: np.ndarray
-    effort_n_m: np.ndarray
-    filtered_error_norm: np.ndarray  # sampled at diagnostics_t_s
-    weight_norm: np.ndarray
+    t_s: NDArray[np.float64]
+    q: NDArray[np.float64]
+    q_d: NDArray[np.float64]
+    effort_n_m: NDArray[np.float64]
+    filtered_error_norm: NDArray[np.float64]  # sampled at diagnostics_t_s
+    weight_norm: NDArray[np.float64]
     diagnostics: dict[str, float]  # at the end of the run
-    diagnostics_t_s: np.ndarray
+    diagnostics_t_s: NDArray[np.float64]
 
-    def joint_rms_rad(self, from_s: float = 0.0) -> np.ndarray:
+    def joint_rms_rad(self, from_s: float = 0.0) -> NDArray[np.float64]:
         """RMS of q_d - q per joint over t >= from_s."""
         window = self.t_s >= from_s
-        return np.sqrt(np.mean((self.q_d[window] - self.q[window]) ** 2, axis=0))
+        return np.asarray(np.sqrt(np.mean((self.q_d[window] - self.q[window]) ** 2, axis=0)), dtype=float)
 
     def rms_rad(self, from_s: float = 0.0) -> float:
         """RMS over joints and samples of q_d - q for t >= from_s (sqrt of the mean of squares)."""
         return float(np.sqrt(np.mean(self.joint_rms_rad(from_s) ** 2)))
 
-    def peak_effort_n_m(self) -> np.ndarray:
-        return np.max(np.abs(self.effort_n_m), axis=0)
+    def peak_effort_n_m(self) -> NDArray[np.float64]:
+        return np.asarray(np.max(np.abs(self.effort_n_m), axis=0), dtype=float)
 
 
 def run_tracking(arm: PlanarArm, controller: Controller, reference: Callable[[float], JointReference],
-                 duration_s: float, dt_s: float = 1e-3, q0: np.ndarray | None = None,
-                 qdot0: np.ndarray | None = None, period_s: float | None = None,
+                 duration_s: float, dt_s: float = 1e-3, q0: NDArray[np.float64] | None = None,
+                 qdot0: NDArray[np.float64] | None = None, period_s: float | None = None,
                  diagnostics_every: int = 10) -> TrackingRun:
     """Simulate ``duration_s`` at ``dt_s``; starts on the reference unless q0 / qdot0 are given.
 
@@ -53,9 +54,10 @@ def run_tracking(arm: PlanarArm, controller: Controller, reference: Callable[[fl
     period_steps = round(period_s / dt_s) if period_s else 0
     cache: dict[int, JointReference] = {}
     n = len(q)
-    t_s = np.arange(steps + 1) * dt_s
+    t_s = np.arange(steps + 1, dtype=float) * dt_s
     qs, qds, taus = np.empty((steps + 1, n)), np.empty((steps + 1, n)), np.empty((steps + 1, n))
-    r_norm, w_norm = [], []
+    r_norm: list[float] = []
+    w_norm: list[float] = []
     for k in range(steps + 1):
         t = t_s[k]
         if period_steps:

@@ -55,7 +55,7 @@ def _fmt(value: float) -> str:
 def perturb_urdf_tree(root: ET.Element, perturbation: PlantPerturbation) -> None:
     """Apply ``perturbation`` to a parsed URDF in place."""
     p = perturbation
-    links = {link.get("name"): link for link in root.findall("link")}
+    links = {link.get("name", ""): link for link in root.findall("link")}
     scaled = set(links) if p.links is None else set(p.links)
     unknown = scaled - set(links)
     if unknown:
@@ -65,12 +65,14 @@ def perturb_urdf_tree(root: ET.Element, perturbation: PlantPerturbation) -> None
         if inertial is None:
             continue
         mass = inertial.find("mass")
-        mass.set("value", _fmt(float(mass.get("value")) * p.mass_scale))
+        if mass is None:
+            raise UrdfPerturbError("an inertial without a mass", link=name)
+        mass.set("value", _fmt(float(mass.attrib["value"]) * p.mass_scale))
         inertia = inertial.find("inertia")
         if inertia is not None:
             for key in INERTIA_KEYS:
-                if inertia.get(key) is not None:
-                    inertia.set(key, _fmt(float(inertia.get(key)) * p.mass_scale))
+                if (value := inertia.get(key)) is not None:
+                    inertia.set(key, _fmt(float(value) * p.mass_scale))
     for joint in root.findall("joint"):
         if joint.get("type") in ("revolute", "continuous", "prismatic"):
             dynamics = joint.find("dynamics")

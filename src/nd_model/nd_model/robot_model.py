@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_common.errors import NdError
 
@@ -30,7 +31,7 @@ class ModelError(NdError):
     """The URDF, a frame name or a vector does not fit the model."""
 
 
-def skew(v: np.ndarray) -> np.ndarray:
+def skew(v: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
@@ -64,13 +65,13 @@ class RobotModel:
             raise ModelError("joints not in the model", unknown=unknown, known=actuated)
         self.joint_names: tuple[str, ...] = names
         joint_ids = [self.model.getJointId(n) for n in names]
-        self.q_index = np.array([self.model.joints[j].idx_q for j in joint_ids], dtype=int)
-        self.v_index = np.array([self.model.joints[j].idx_v for j in joint_ids], dtype=int)
-        self.lower = self.model.lowerPositionLimit[self.q_index].copy()
-        self.upper = self.model.upperPositionLimit[self.q_index].copy()
-        self.effort_limit = self.model.effortLimit[self.v_index].copy()
-        self.velocity_limit = self.model.velocityLimit[self.v_index].copy()
-        self._neutral = pin.neutral(self.model)
+        self.q_index: NDArray[np.intp] = np.array([self.model.joints[j].idx_q for j in joint_ids], dtype=int)
+        self.v_index: NDArray[np.intp] = np.array([self.model.joints[j].idx_v for j in joint_ids], dtype=int)
+        self.lower: NDArray[np.float64] = self.model.lowerPositionLimit[self.q_index].copy()
+        self.upper: NDArray[np.float64] = self.model.upperPositionLimit[self.q_index].copy()
+        self.effort_limit: NDArray[np.float64] = self.model.effortLimit[self.v_index].copy()
+        self.velocity_limit: NDArray[np.float64] = self.model.velocityLimit[self.v_index].copy()
+        self._neutral: NDArray[np.float64] = pin.neutral(self.model)
         self._fixed_frames: dict[str, bool] = {}
         self._frame_ids: dict[str, int] = {}
 
@@ -129,7 +130,7 @@ class RobotModel:
             fixed = self._fixed_frames[name] = self.model.frames[self.frame_id(name)].parentJoint == 0
         return fixed
 
-    def full_q(self, q_joints: np.ndarray, base_pose: pin.SE3 | None = None) -> np.ndarray:
+    def full_q(self, q_joints: NDArray[np.float64], base_pose: pin.SE3 | None = None) -> NDArray[np.float64]:
         """Pinocchio configuration vector from the actuated joint positions (and base pose)."""
         q_joints = np.asarray(q_joints, dtype=float)
         if q_joints.shape != (self.n_joints,):
@@ -140,41 +141,43 @@ class RobotModel:
             q[:7] = pin.SE3ToXYZQUAT(base_pose)
         return q
 
-    def full_v(self, v_joints: np.ndarray | None) -> np.ndarray:
+    def full_v(self, v_joints: NDArray[np.float64] | None) -> NDArray[np.float64]:
         v = np.zeros(self.model.nv)
         if v_joints is not None:
             v[self.v_index] = np.asarray(v_joints, dtype=float)
         return v
 
-    def configuration(self, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
+    def configuration(self, q_joints: NDArray[np.float64], v_joints: NDArray[np.float64] | None = None,
                       base_pose: pin.SE3 | None = None, data: pin.Data | None = None) -> Configuration:
         return Configuration(self, q_joints, v_joints, base_pose, data)
 
     # Joint-space dynamics of a fixed-base robot (the arm): M(q) q'' + C(q, q') q' + g(q) = tau.
-    def mass_matrix(self, q_joints: np.ndarray) -> np.ndarray:
+    def mass_matrix(self, q_joints: NDArray[np.float64]) -> NDArray[np.float64]:
         q = self.full_q(q_joints)
-        mass = pin.crba(self.model, self.data, q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
+        upper: NDArray[np.float64] = pin.crba(self.model, self.data, q)
+        mass = np.triu(upper) + np.triu(upper, 1).T
         return mass[np.ix_(self.v_index, self.v_index)]
 
-    def bias_forces(self, q_joints: np.ndarray, v_joints: np.ndarray) -> np.ndarray:
+    def bias_forces(self, q_joints: NDArray[np.float64], v_joints: NDArray[np.float64]) -> NDArray[np.float64]:
         """C(q, q') q' + g(q), by RNEA with zero acceleration."""
-        tau = pin.nonLinearEffects(self.model, self.data, self.full_q(q_joints), self.full_v(v_joints))
+        tau: NDArray[np.float64] = pin.nonLinearEffects(self.model, self.data, self.full_q(q_joints), self.full_v(v_joints))
         return tau[self.v_index].copy()
 
-    def gravity_torques(self, q_joints: np.ndarray) -> np.ndarray:
-        tau = pin.computeGeneralizedGravity(self.model, self.data, self.full_q(q_joints))
+    def gravity_torques(self, q_joints: NDArray[np.float64]) -> NDArray[np.float64]:
+        tau: NDArray[np.float64] = pin.computeGeneralizedGravity(self.model, self.data, self.full_q(q_joints))
         return tau[self.v_index].copy()
 
-    def inverse_dynamics(self, q_joints: np.ndarray, v_joints: np.ndarray, a_joints: np.ndarray) -> np.ndarray:
-        tau = pin.rnea(self.model, self.data, self.full_q(q_joints), self.full_v(v_joints), self.full_v(a_joints))
+    def inverse_dynamics(self, q_joints: NDArray[np.float64], v_joints: NDArray[np.float64],
+                         a_joints: NDArray[np.float64]) -> NDArray[np.float64]:
+        tau: NDArray[np.float64] = pin.rnea(self.model, self.data, self.full_q(q_joints), self.full_v(v_joints),
+                                            self.full_v(a_joints))
         return tau[self.v_index].copy()
 
 
 class Configuration:
     """Forward kinematics of one joint configuration, computed once and queried many times."""
 
-    def __init__(self, robot: RobotModel, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
+    def __init__(self, robot: RobotModel, q_joints: NDArray[np.float64], v_joints: NDArray[np.float64] | None = None,
                  base_pose: pin.SE3 | None = None, data: pin.Data | None = None) -> None:
         """``data``: a scratch ``pin.Data`` of ``robot.model`` to compute into (allocating one costs
         ~0.1 ms for Atlas, 20 times the kinematics); the caller must not use it for another live
@@ -185,7 +188,7 @@ class Configuration:
         self.q = robot.full_q(self.q_joints, base_pose)
         self.v = robot.full_v(self.v_joints)
         self._data = pin.Data(robot.model) if data is None else data
-        self._frame_jacobians: dict[str, np.ndarray] = {}
+        self._frame_jacobians: dict[str, NDArray[np.float64]] = {}
         if self.v_joints is None:
             pin.forwardKinematics(robot.model, self._data, self.q)
         else:
@@ -197,7 +200,7 @@ class Configuration:
         """Pose of ``frame`` in the world (root) frame."""
         return self._data.oMf[self.robot.frame_id(frame)]
 
-    def frame_jacobian(self, frame: str) -> np.ndarray:
+    def frame_jacobian(self, frame: str) -> NDArray[np.float64]:
         """6 x n_joints Jacobian of ``frame`` (linear velocity of its origin; angular velocity),
         both in world axes (LOCAL_WORLD_ALIGNED), over the actuated joints."""
         if frame not in self._frame_jacobians:
@@ -209,40 +212,44 @@ class Configuration:
         return self._frame_jacobians[frame]
 
     @cached_property
-    def _com(self) -> tuple[np.ndarray, np.ndarray]:
+    def _com(self) -> tuple[NDArray[np.float64], np.ndarray]:
         jac = pin.jacobianCenterOfMass(self.robot.model, self._data, self.q, False)
         return self._data.com[0].copy(), jac[:, self.robot.v_index].copy()
 
-    def com(self) -> np.ndarray:
+    def com(self) -> NDArray[np.float64]:
         """Centre of mass of the whole robot in the world frame."""
         return self._com[0]
 
-    def com_jacobian(self) -> np.ndarray:
+    def com_jacobian(self) -> NDArray[np.float64]:
         return self._com[1]
 
     def relative_pose(self, frame: str, base_frame: str) -> pin.SE3:
         """Pose of ``frame`` in ``base_frame``."""
         return self.frame_pose(base_frame).actInv(self.frame_pose(frame))
 
-    def point_in_base(self, point_world: np.ndarray, base_frame: str) -> np.ndarray:
+    def point_in_base(self, point_world: NDArray[np.float64], base_frame: str) -> NDArray[np.float64]:
         base = self.frame_pose(base_frame)
-        return base.rotation.T @ (np.asarray(point_world) - base.translation)
+        rotation: NDArray[np.float64] = base.rotation
+        origin: NDArray[np.float64] = base.translation
+        return rotation.T @ (np.asarray(point_world) - origin)
 
-    def relative_point_jacobian(self, point_world: np.ndarray, point_jacobian: np.ndarray,
-                                base_frame: str) -> np.ndarray:
+    def relative_point_jacobian(self, point_world: NDArray[np.float64], point_jacobian: NDArray[np.float64],
+                                base_frame: str) -> NDArray[np.float64]:
         """3 x n Jacobian of a point's coordinates in ``base_frame``.
 
         d/dt R_b^T (p - p_b) = R_b^T (v_p - v_b + (p - p_b) x w_b); v_b = w_b = 0 for a base frame
         fixed to the world (the arm's base_link).
         """
         base = self.frame_pose(base_frame)
+        rotation: NDArray[np.float64] = base.rotation
         if self.robot.is_fixed_frame(base_frame):
-            return base.rotation.T @ point_jacobian
+            return rotation.T @ point_jacobian
         jac_base = self.frame_jacobian(base_frame)
-        offset = np.asarray(point_world) - base.translation
-        return base.rotation.T @ (point_jacobian - jac_base[:3] + skew(offset) @ jac_base[3:])
+        origin: NDArray[np.float64] = base.translation
+        offset = np.asarray(point_world) - origin
+        return rotation.T @ (point_jacobian - jac_base[:3] + skew(offset) @ jac_base[3:])
 
-    def relative_frame_jacobian(self, frame: str, base_frame: str) -> np.ndarray:
+    def relative_frame_jacobian(self, frame: str, base_frame: str) -> NDArray[np.float64]:
         """6 x n Jacobian of ``frame`` relative to ``base_frame``, in base axes: rows 0-2 the
         origin's velocity, rows 3-5 the angular velocity R_b^T (w_f - w_b).
 

@@ -18,6 +18,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypedDict
 
 from nd_common.errors import NdError
 
@@ -69,6 +70,18 @@ class JointRow:
 
 
 @dataclass(frozen=True)
+class _JointCommon(TypedDict):
+    """The columns every joint row has (fixed or moving)."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz_m: tuple[float, float, float]
+    rpy_rad: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
 class ShapeRow:
     link: str
     use: str
@@ -78,6 +91,16 @@ class ShapeRow:
     size_m: tuple[float, float, float] | None = None
     radius_m: float | None = None
     length_m: float | None = None
+
+
+class _ShapeCommon(TypedDict):
+    """The columns every shape row has (box, cylinder or sphere)."""
+
+    link: str
+    use: str
+    shape: str
+    xyz_m: tuple[float, float, float]
+    rpy_rad: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -134,9 +157,9 @@ def load_tables(directory: Path = HERE) -> AtlasTables:
         kind = row["type"]
         if kind not in JOINT_TYPES:
             raise AtlasTableError("unknown joint type", path=joints_path.name, line=line, type=kind, known=JOINT_TYPES)
-        common = dict(name=row["joint"], type=kind, parent=row["parent"], child=row["child"],
-                      xyz_m=_triple(joints_path, line, row, JOINT_COLUMNS[4:7]),
-                      rpy_rad=_triple(joints_path, line, row, JOINT_COLUMNS[7:10]))
+        common = _JointCommon(name=row["joint"], type=kind, parent=row["parent"], child=row["child"],
+                              xyz_m=_triple(joints_path, line, row, JOINT_COLUMNS[4:7]),
+                              rpy_rad=_triple(joints_path, line, row, JOINT_COLUMNS[7:10]))
         if kind == "fixed":
             _blank(joints_path, line, row, JOINT_COLUMNS[10:])
             joints.append(JointRow(**common))
@@ -152,19 +175,19 @@ def load_tables(directory: Path = HERE) -> AtlasTables:
     for line, row in _read_csv(shapes_path, SHAPE_COLUMNS):
         if row["use"] not in SHAPE_USES or row["shape"] not in SHAPE_KINDS:
             raise AtlasTableError("unknown use or shape", path=shapes_path.name, line=line, use=row["use"], shape=row["shape"])
-        common = dict(link=row["link"], use=row["use"], shape=row["shape"],
-                      xyz_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[3:6]),
-                      rpy_rad=_triple(shapes_path, line, row, SHAPE_COLUMNS[6:9]))
+        shape_common = _ShapeCommon(link=row["link"], use=row["use"], shape=row["shape"],
+                                    xyz_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[3:6]),
+                                    rpy_rad=_triple(shapes_path, line, row, SHAPE_COLUMNS[6:9]))
         if row["shape"] == "box":
             _blank(shapes_path, line, row, ("radius_m", "length_m"))
-            shapes.append(ShapeRow(**common, size_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[9:12])))
+            shapes.append(ShapeRow(**shape_common, size_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[9:12])))
         elif row["shape"] == "cylinder":
             _blank(shapes_path, line, row, SHAPE_COLUMNS[9:12])
-            shapes.append(ShapeRow(**common, radius_m=_number(shapes_path, line, row, "radius_m"),
+            shapes.append(ShapeRow(**shape_common, radius_m=_number(shapes_path, line, row, "radius_m"),
                                    length_m=_number(shapes_path, line, row, "length_m")))
         else:
             _blank(shapes_path, line, row, (*SHAPE_COLUMNS[9:12], "length_m"))
-            shapes.append(ShapeRow(**common, radius_m=_number(shapes_path, line, row, "radius_m")))
+            shapes.append(ShapeRow(**shape_common, radius_m=_number(shapes_path, line, row, "radius_m")))
     tables = AtlasTables(tuple(links), tuple(joints), tuple(shapes))
     _check_tree(tables)
     return tables
