@@ -62,8 +62,8 @@ def main() -> None:
     print(f"# static IK error {clik.task_error_norm:.2e}; COM in the world {np.round(com_world, 4).tolist()}")
     print(f"robot.base_position_m: {base.translation.tolist()}")
     print(f"robot.base_orientation_xyzw: {pin.Quaternion(base.rotation).coeffs().tolist()}")
-    print(f"robot.initial_joint_names: {list(names)}")
-    print(f"robot.initial_positions: {[round(float(v), 6) for v in q]}")
+    print("robot.initial_positions: {" + ", ".join(f"{n}: {round(float(v), 6)}" for n, v in zip(names, q, strict=True))
+          + "}")
     print(f"gait.hand_offset_x_m: {float(np.mean(hands) - com_world[0]):.4f}")
     for key, values in (("pd.kp", kp), ("pd.kd", kd), ("nac.lambda", kp / kd)):  # maps keyed by joint name
         print(f"{key}: {{" + ", ".join(f"{n}: {round(float(v), 3)}" for n, v in zip(names, values, strict=True)) + "}")

@@ -267,8 +267,7 @@ def atlas_solver():
     params = Schema("nd_ik", PARAMS).validate(scenario["nd_ik"]["ros__parameters"])
     robot = RobotModel(resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf"), floating_base=True)
     stack = HumanoidTasks(robot, humanoid_config(params)).stack
-    bridge = scenario["nd_sim_bridge"]["ros__parameters"]
-    start = dict(zip(bridge["robot.initial_joint_names"], bridge["robot.initial_positions"], strict=True))
+    start = scenario["nd_sim_bridge"]["ros__parameters"]["robot.initial_positions"]  # a map keyed by joint name
     q0 = np.array([float(start[name]) for name in robot.joint_names])  # PyYAML reads -1e-05 as a string
     inverse = WeightedInverse(make_inverse(params), joint_weights(params, robot.joint_names))  # as nd_ik.node
     return robot, stack, ClikSolver.from_params(robot, stack, inverse, params), q0

@@ -18,8 +18,13 @@ nd_sim_bridge:
     robot.base_orientation_xyzw: [-1.0880686067401196e-05, -0.06762839851152701, 5.759152654581321e-06, 0.9977105790574784]
     # start: the IK solution for COM (0.043, -0.135, 0.80) in the left foot frame nearest an arms-down
     # posture (arm joints with lower limit 0 start inside)
-    robot.initial_joint_names: ['back_bkz', 'back_bky', 'back_bkx', 'l_arm_shy', 'l_arm_shx', 'l_arm_ely', 'l_arm_elx', 'l_arm_wry', 'l_arm_wrx', 'neck_ry', 'r_arm_shy', 'r_arm_shx', 'r_arm_ely', 'r_arm_elx', 'r_arm_wry', 'r_arm_wrx', 'l_leg_hpz', 'l_leg_hpx', 'l_leg_hpy', 'l_leg_kny', 'l_leg_aky', 'l_leg_akx', 'r_leg_hpz', 'r_leg_hpx', 'r_leg_hpy', 'r_leg_kny', 'r_leg_aky', 'r_leg_akx']
-    robot.initial_positions: [-1e-05, 0.135358, 2.1e-05, 0.000253, -1.301174, 0.300007, 0.499374, 0.200002, -9.9e-05, -7.6e-05, 0.000253, 1.301174, 0.300007, -0.499374, 0.200002, 9.9e-05, -0.008164, 0.059801, -0.420172, 1.051974, -0.496198, -0.060333, 0.008244, -0.060532, -0.419997, 1.051657, -0.496049, 0.061112]
+    robot.initial_positions: {back_bkz: -1e-05, back_bky: 0.135358, back_bkx: 2.1e-05, l_arm_shy: 0.000253,
+                              l_arm_shx: -1.301174, l_arm_ely: 0.300007, l_arm_elx: 0.499374, l_arm_wry: 0.200002,
+                              l_arm_wrx: -9.9e-05, neck_ry: -7.6e-05, r_arm_shy: 0.000253, r_arm_shx: 1.301174,
+                              r_arm_ely: 0.300007, r_arm_elx: -0.499374, r_arm_wry: 0.200002, r_arm_wrx: 9.9e-05,
+                              l_leg_hpz: -0.008164, l_leg_hpx: 0.059801, l_leg_hpy: -0.420172, l_leg_kny: 1.051974,
+                              l_leg_aky: -0.496198, l_leg_akx: -0.060333, r_leg_hpz: 0.008244, r_leg_hpx: -0.060532,
+                              r_leg_hpy: -0.419997, r_leg_kny: 1.051657, r_leg_aky: -0.496049, r_leg_akx: 0.061112}
     physics.time_step_s: 0.001
     world.ground_plane: true
     world.ground_friction: 1.0

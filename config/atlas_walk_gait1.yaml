@@ -23,8 +23,13 @@ nd_sim_bridge:
     # sole 1 cm above the ground, level; harness as atlas_com (lowered 1 cm, paid out 1.5-4.5 s, released at 4.5 s)
     robot.base_position_m: [-0.051918652067193094, 0.002615023998052246, 0.8227012757874855]
     robot.base_orientation_xyzw: [0.006955873570013243, -0.06642632866510367, -0.002167857665354955, 0.9977647313250235]
-    robot.initial_joint_names: ['back_bkz', 'back_bky', 'back_bkx', 'l_arm_shy', 'l_arm_shx', 'l_arm_ely', 'l_arm_elx', 'l_arm_wry', 'l_arm_wrx', 'neck_ry', 'r_arm_shy', 'r_arm_shx', 'r_arm_ely', 'r_arm_elx', 'r_arm_wry', 'r_arm_wrx', 'l_leg_hpz', 'l_leg_hpx', 'l_leg_hpy', 'l_leg_kny', 'l_leg_aky', 'l_leg_akx', 'r_leg_hpz', 'r_leg_hpx', 'r_leg_hpy', 'r_leg_kny', 'r_leg_aky', 'r_leg_akx']
-    robot.initial_positions: [0.003432, 0.132976, -0.013714, 0.000158, -1.30118, 0.300024, 0.499369, 0.200003, -9.9e-05, -7.8e-05, 0.000151, 1.301285, 0.30003, -0.499339, 0.200003, 0.000103, -0.002595, 0.045029, -0.705157, 1.132062, -0.293792, -0.059145, 0.014087, -0.079484, -0.141161, 1.000877, -0.726313, 0.066479]
+    robot.initial_positions: {back_bkz: 0.003432, back_bky: 0.132976, back_bkx: -0.013714, l_arm_shy: 0.000158,
+                              l_arm_shx: -1.30118, l_arm_ely: 0.300024, l_arm_elx: 0.499369, l_arm_wry: 0.200003,
+                              l_arm_wrx: -9.9e-05, neck_ry: -7.8e-05, r_arm_shy: 0.000151, r_arm_shx: 1.301285,
+                              r_arm_ely: 0.30003, r_arm_elx: -0.499339, r_arm_wry: 0.200003, r_arm_wrx: 0.000103,
+                              l_leg_hpz: -0.002595, l_leg_hpx: 0.045029, l_leg_hpy: -0.705157, l_leg_kny: 1.132062,
+                              l_leg_aky: -0.293792, l_leg_akx: -0.059145, r_leg_hpz: 0.014087, r_leg_hpx: -0.079484,
+                              r_leg_hpy: -0.141161, r_leg_kny: 1.000877, r_leg_aky: -0.726313, r_leg_akx: 0.066479}
     physics.time_step_s: 0.001
     lockstep.startup_timeout_s: 1800.0 # the first run trains the gait's networks (minutes on 2 cores; cached after)
     world.ground_plane: true

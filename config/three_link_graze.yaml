@@ -10,8 +10,8 @@ nd_sim_bridge:
   ros__parameters:
     robot.urdf: three_link/three_link.urdf
     robot.fixed_base: true
-    robot.initial_joint_names: [joint1, joint2, joint3]
-    robot.initial_positions: [0.6294807150944388, -1.4564850371093856, 0.8270043220149468]  # EE at (1.95, 0)
+    # start: the EE at (1.95, 0)
+    robot.initial_positions: {joint1: 0.6294807150944388, joint2: -1.4564850371093856, joint3: 0.8270043220149468}
     physics.time_step_s: 0.001
 nd_trajectory:
   ros__parameters:

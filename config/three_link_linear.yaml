@@ -12,8 +12,7 @@ nd_sim_bridge:
     robot.urdf: three_link/three_link.urdf
     robot.fixed_base: true
     # start configuration to full precision: the baseline's failure depends on it (src/nd_ik/README.md)
-    robot.initial_joint_names: [joint1, joint2, joint3]
-    robot.initial_positions: [-0.11698731249486194, -0.5258583983969117, 2.1025457108917736]
+    robot.initial_positions: {joint1: -0.11698731249486194, joint2: -0.5258583983969117, joint3: 2.1025457108917736}
     physics.time_step_s: 0.001
     physics.gravity_m_s2: [0.0, 0.0, -9.81]
 nd_trajectory:

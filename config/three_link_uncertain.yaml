@@ -15,12 +15,11 @@ nd_sim_bridge:
   ros__parameters:
     robot.urdf: three_link/three_link.urdf
     robot.fixed_base: true
-    robot.initial_joint_names: [joint1, joint2, joint3]
-    robot.initial_positions: [-0.11698731249486194, -0.5258583983969117, 2.1025457108917736]
+    robot.initial_positions: {joint1: -0.11698731249486194, joint2: -0.5258583983969117, joint3: 2.1025457108917736}
     # start on the reference (issue 6): the arm moves with the IK's first joint-velocity reference
     # (the DLS inverse at q0 times the circle's start velocity); from rest the NAC's start transient
     # costs it tens of seconds of learning
-    robot.initial_velocities: [0.79576011, 0.31299958, -0.06013496]
+    robot.initial_velocities: {joint1: 0.79576011, joint2: 0.31299958, joint3: -0.06013496}
     physics.time_step_s: 0.001
     plant.mass_scale: 1.3
     plant.payload_kg: 1.0

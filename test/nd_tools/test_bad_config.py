@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 
 from nd_common.errors import ConfigError, NdError
 from nd_common.params import ROS_BUILTIN_PARAMS
-from nd_tools.scenario import NODE_MODULES, RUN_SECTION, ScenarioError, load_scenario, node_schema
+from nd_model.robots import resolve_urdf, urdf_names
+from nd_tools.scenario import NODE_MODULES, RUN_SECTION, ScenarioError, find_scenario, load_scenario, node_schema
 
 SCENARIOS = ("three_link_neuro", "three_link_apf", "atlas_stand", "dnn_circle")
 
@@ -98,15 +99,61 @@ def test_a_per_joint_list_must_match_the_robot(scenario, entry, length):
 
 
 @given(st.integers(0, 8), st.booleans())
-def test_initial_positions_and_velocities_pair_with_the_joint_names(length, velocities):
+def test_initial_positions_and_velocities_as_lists_are_per_joint(length, velocities):
     key = "nd_sim_bridge.robot.initial_velocities" if velocities else "nd_sim_bridge.robot.initial_positions"
-    override = f"{key}:={[0.1 * (i + 1) for i in range(length)]}"
-    if length == 3:  # three_link_neuro names three joints
+    override = f"{key}:={[0.1 * (i + 1) for i in range(length)]}"  # replaces the scenario's map
+    if length in (1, 3):  # one value for every joint, or one per joint of the arm
         load_scenario("three_link_neuro", [override])
         return
     with pytest.raises(ConfigError) as caught:
         load_scenario("three_link_neuro", [override])
     assert caught.value.key == key
+
+
+@given(st.integers(0, 8))
+def test_an_initial_position_list_pairs_with_the_initial_joint_names(length):
+    override = f"nd_sim_bridge.robot.initial_positions:={[0.1 * (i + 1) for i in range(length)]}"
+    names = "nd_sim_bridge.robot.initial_joint_names:=[joint1, joint3]"
+    if length == 2:
+        load_scenario("three_link_graze", [names, override])
+        return
+    with pytest.raises(ConfigError) as caught:
+        load_scenario("three_link_graze", [names, override])
+    assert caught.value.key == "nd_sim_bridge.robot.initial_positions"
+
+
+@pytest.mark.parametrize("scenario, node, key", [
+    ("atlas_stand", "nd_sim_bridge", "robot.initial_positions"),
+    ("three_link_neuro", "nd_sim_bridge", "robot.initial_velocities"),
+    ("atlas_stand", "nd_ik", "limits.acceleration_rad_s2"),
+    ("three_link_neuro", "nd_ik", "approach.acceleration_rad_s2"),
+    ("atlas_stand", "nd_control", "nac.lambda"),
+])
+def test_a_per_joint_map_names_its_missing_or_unknown_joint(tmp_path, scenario, node, key):
+    """The orchestrator's preflight (load_scenario checks every section before any process starts)
+    refuses a map keyed by joint name that misses a joint or names one the robot lacks: ``node.key.<joint>``."""
+    document = yaml.safe_load(find_scenario(scenario).read_text())
+    urdf = document["nd_sim_bridge"]["ros__parameters"]["robot.urdf"]
+    joints = urdf_names(resolve_urdf(urdf)).joints
+    section = document[node]["ros__parameters"]
+
+    def load(values: dict[str, float]):
+        section[key] = values
+        path = tmp_path / f"{scenario}.yaml"
+        path.write_text(yaml.safe_dump(document))
+        return load_scenario(str(path))
+
+    full = {joint: 1.0 + 0.5 * i for i, joint in enumerate(joints)}
+    loaded = load(full).sections[node]
+    assert [loaded[f"{key}.{joint}"] for joint in joints] == list(full.values())
+    with pytest.raises(ConfigError, match="is missing") as caught:
+        load({joint: value for joint, value in full.items() if joint != joints[1]})
+    assert caught.value.key == f"{node}.{key}.{joints[1]}"
+    assert_one_line_naming(caught.value, f"{node}.{key}")
+    with pytest.raises(ConfigError, match="is not a") as caught:
+        load({**full, "knee": 1.0})
+    assert caught.value.key == f"{node}.{key}.knee"
+    assert_one_line_naming(caught.value, f"{node}.{key}")
 
 
 @given(st.integers(0, 5))

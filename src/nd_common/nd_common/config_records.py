@@ -87,17 +87,28 @@ class JointValues:
     by_joint: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
     default: tuple[float, ...] = ()
 
-    def for_joints(self, joint_names: Sequence[str]) -> np.ndarray:
-        """One value per joint in ``joint_names`` order; a ConfigError names the key."""
+    @classmethod
+    def from_snapshot(cls, snapshot: Mapping[str, Any], key: str, default: Sequence[float],
+                      error_key: str | None = None) -> JointValues:
+        """The list ``key`` and the map ``key.<joint>`` of validated flat parameters (``error_key``: the
+        key errors name, e.g. with the node in front; default ``key``)."""
+        head = key + "."
+        by_joint = {k[len(head):]: float(v) for k, v in snapshot.items() if k.startswith(head) and "." not in k[len(head):]}
+        values = tuple(float(v) for v in default)
+        return cls(error_key or key, tuple(snapshot.get(key, values)), MappingProxyType(by_joint), values)
+
+    def for_joints(self, joint_names: Sequence[str], noun: str = "controlled joint") -> np.ndarray:
+        """One value per joint in ``joint_names`` order; a ConfigError names the key (``noun``: what
+        the joints are, in the message)."""
         head = self.key + "."
         if self.by_joint:
             unknown = [j for j in self.by_joint if j not in joint_names]
             if unknown:
-                raise ConfigError(f"{head}{unknown[0]}", "is not a controlled joint", known=list(joint_names))
+                raise ConfigError(f"{head}{unknown[0]}", f"is not a {noun}", known=list(joint_names))
             missing = [j for j in joint_names if j not in self.by_joint]
             if missing:
-                raise ConfigError(f"{head}{missing[0]}", f"is missing: the map {self.key} needs every controlled "
-                                  f"joint ({len(missing)} missing: {missing})")
+                raise ConfigError(f"{head}{missing[0]}", f"is missing: the map {self.key} needs every {noun} "
+                                  f"({len(missing)} missing: {missing})")
             if self.values != self.default:
                 raise ConfigError(self.key, f"is given both as a list and as a map ({head}<joint>); give one")
             return np.array([float(self.by_joint[j]) for j in joint_names])
@@ -108,6 +119,17 @@ class JointValues:
         if values.shape != (n,):
             raise ConfigError(self.key, f"expected 1 or {n} values (one per joint), got {len(values)}")
         return values
+
+
+def joint_value_params(key: str, default: Sequence[float], description: str, *,
+                       check: Callable[[Any], str | None] | None = None, minimum: float | None = None,
+                       item_minimum: float | None = None,
+                       item_check: Callable[[Any], str | None] | None = None) -> tuple[Param, Param]:
+    """The schema of a per-joint parameter: the list ``key`` (``check``, ``minimum``: of its items) and
+    its map form ``key.*`` (``item_*``: of one joint's entry)."""
+    return (Param(key, [float(v) for v in default], description, kind="float[]", check=check, minimum=minimum),
+            Param(f"{key}.*", 1.0, f"{key} of one joint: a map keyed by joint name instead of the list (every "
+                  "joint then needs an entry)", minimum=item_minimum, check=item_check))
 
 
 def joint_values(default: Sequence[float], description: str, *, name: str | None = None,
@@ -149,9 +171,9 @@ class ConfigRecord:
             if meta.role == "value":
                 result.append(Param(key, meta.default, meta.description, **meta.options))
             elif meta.role == "joints":
-                result.append(Param(key, meta.default, meta.description, **meta.options))
-                result.append(Param(f"{key}.*", 1.0, f"{key} of one joint: a map keyed by joint name instead of the "
-                                    "list (every controlled joint then needs an entry)", **meta.item_options))
+                result.extend(joint_value_params(key, meta.default, meta.description, check=meta.options["check"],
+                                                 item_minimum=meta.item_options["minimum"],
+                                                 item_check=meta.item_options["check"]))
             else:
                 assert meta.record is not None
                 result.extend(meta.record.params(_key(key, "*") if meta.role == "groups" else key))
@@ -180,12 +202,7 @@ class ConfigRecord:
                 elif meta.options.get("required"):
                     raise ConfigError(key, "is required")
             elif meta.role == "joints":
-                head = key + "."
-                by_joint = {k[len(head):]: float(v) for k, v in snapshot.items()
-                            if k.startswith(head) and "." not in k[len(head):]}
-                default = tuple(meta.default)
-                values = tuple(snapshot.get(key, default))
-                kwargs[item.name] = JointValues(key, values, MappingProxyType(by_joint), default)
+                kwargs[item.name] = JointValues.from_snapshot(snapshot, key, meta.default)
             elif meta.role == "record":
                 assert meta.record is not None
                 kwargs[item.name] = meta.record.from_snapshot(snapshot, key)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nd_common.config_records import JointValues, joint_value_params
 from nd_common.errors import ConfigError, NdError
 from nd_common.params import Param
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
@@ -44,16 +45,19 @@ PARAMS = (
           "pose (norm of the task error)", minimum=0.0),
     Param("approach.velocity_fraction", 0.5, "approach: fraction of the URDF joint velocity limits", minimum=1e-3,
           maximum=1.0),
-    Param("approach.acceleration_rad_s2", [5.0], "approach: joint acceleration limit, one value or one per joint",
-          kind="float[]", minimum=1e-6),
+    *joint_value_params("approach.acceleration_rad_s2", [5.0], "approach: joint acceleration limit (rad/s^2), one "
+                        "value or one per joint, or a map keyed by joint name", minimum=1e-6,
+                        item_minimum=1e-6),
     Param("limits.enforce", True, "limit the published joint reference to limits.velocity_fraction x the URDF velocity "
           "limits and limits.acceleration_rad_s2 (counted); false = count the samples over the limits only"),
     Param("limits.velocity_fraction", 1.0, "limiter: fraction of the URDF joint velocity limits", minimum=1e-3,
           maximum=1.0),
-    Param("limits.acceleration_rad_s2", [1000.0], "limiter: joint acceleration limit, one value or one per joint",
-          kind="float[]", minimum=1e-6),
+    *joint_value_params("limits.acceleration_rad_s2", [1000.0], "limiter: joint acceleration limit (rad/s^2), one "
+                        "value or one per joint, or a map keyed by joint name", minimum=1e-6,
+                        item_minimum=1e-6),
     *IK_PARAMS,
 )
+DEFAULTS = {p.name: p.default for p in PARAMS}
 
 
 def build_tasks(params, base_frame: str) -> TaskStack:
@@ -105,6 +109,16 @@ def joint_weights(params, joint_names: tuple[str, ...]) -> np.ndarray | None:
     return None
 
 
+#: The per-joint acceleration limits (rad/s^2): a list (one value, or one per joint) or a map by joint name.
+ACCELERATION_LIMITS = ("approach.acceleration_rad_s2", "limits.acceleration_rad_s2")
+
+
+def acceleration_limit(params, key: str, joint_names: tuple[str, ...]) -> np.ndarray:
+    """The acceleration limit ``key`` per joint, in ``joint_names`` order (a list, or a map keyed by joint name)."""
+    values = JointValues.from_snapshot(params, key, DEFAULTS[key], error_key=f"nd_ik.{key}")
+    return values.for_joints(joint_names, noun="joint of the IK")
+
+
 def _as_config_error(key: str, step):
     """Run ``step``; an IK or model error it raises becomes a ConfigError naming ``key``."""
     try:
@@ -137,6 +151,6 @@ def preflight(params) -> None:
     if len(gains) not in (1, stack.dim):
         raise ConfigError("nd_ik.clik.gain_per_s", f"needs 1 or {stack.dim} values (one per task row), got {len(gains)}")
     joint_weights(params, robot.joint_names)
-    for key in ("approach.acceleration_rad_s2", "limits.acceleration_rad_s2"):
-        if len(params[key]) not in (1, robot.n_joints):
-            raise ConfigError(f"nd_ik.{key}", f"needs 1 or {robot.n_joints} values (one per joint), got {len(params[key])}")
+    for key in ACCELERATION_LIMITS:
+        acceleration_limit(params, key, robot.joint_names)
+

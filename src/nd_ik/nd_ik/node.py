@@ -33,7 +33,7 @@ from nd_common.records import JointReference, JointSample, TaskReference
 from nd_common.stamps import from_ns, ns_from_seconds, seconds
 from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
 from nd_ik.clik import ClikResult, ClikSolver, make_inverse
-from nd_ik.config import PARAMS, build_tasks, humanoid_config, joint_weights
+from nd_ik.config import PARAMS, acceleration_limit, build_tasks, humanoid_config, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
 from nd_ik.via_points import ViaPointPlanner
@@ -76,10 +76,12 @@ class IkNode(NdNode):
         self.solved_ticks = 0
         n = self.robot.n_joints
         self.velocity_limit = joint_velocity_limits(self.robot)
+        names = self.robot.joint_names
         self.limiter = JointLimiter(self.velocity_limit * params["limits.velocity_fraction"],
-                                    per_joint(params["limits.acceleration_rad_s2"], n, "nd_ik.limits.acceleration_rad_s2"),
+                                    per_joint(acceleration_limit(params, "limits.acceleration_rad_s2", names), n,
+                                              "nd_ik.limits.acceleration_rad_s2"),
                                     enforce=params["limits.enforce"])
-        self.approach_acceleration = per_joint(params["approach.acceleration_rad_s2"], n,
+        self.approach_acceleration = per_joint(acceleration_limit(params, "approach.acceleration_rad_s2", names), n,
                                                "nd_ik.approach.acceleration_rad_s2")
         self.approach: Approach | None = None
         self.approach_end_ns: int | None = None  # set on the first tick

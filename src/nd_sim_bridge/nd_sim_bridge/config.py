@@ -4,8 +4,12 @@ nd_tools reads it without importing the node."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
 
+from nd_common.config_records import JointValues, joint_value_params
 from nd_common.errors import ConfigError
 from nd_common.params import Param
 from nd_model.robots import resolve_urdf, urdf_names
@@ -19,10 +23,13 @@ PARAMS = (
     Param("robot.base_position_m", [0.0, 0.0, 0.0], "initial pose of the base link frame in the world", length=3),
     Param("robot.base_orientation_xyzw", [0.0, 0.0, 0.0, 1.0], "initial base orientation (quaternion)", length=4),
     Param("robot.joints", [""], "simulated joints in the order of /joint_states and array commands; [''] = all"),
-    Param("robot.initial_joint_names", [""], "joints with a non-zero initial position"),
-    Param("robot.initial_positions", [0.0], "initial positions (rad) of robot.initial_joint_names"),
-    Param("robot.initial_velocities", [0.0], "initial velocities (rad/s) of robot.initial_joint_names (to start on a "
-          "moving reference); [0.0] = at rest"),
+    *joint_value_params("robot.initial_positions", [0.0], "initial joint positions (rad): a map keyed by joint name "
+                        "(every simulated joint), or a list: one value for all, one per simulated joint, or one per "
+                        "robot.initial_joint_names"),
+    *joint_value_params("robot.initial_velocities", [0.0], "initial joint velocities (rad/s, to start on a moving "
+                        "reference), as robot.initial_positions; [0.0] = at rest"),
+    Param("robot.initial_joint_names", [""], "the list form's joints: robot.initial_positions / initial_velocities "
+          "hold one value per name (the others start at 0); [''] = the lists are per simulated joint"),
     Param("physics.time_step_s", 0.001, "physics step", minimum=1e-5, maximum=0.05),
     Param("physics.gravity_m_s2", [0.0, 0.0, -9.81], "gravity in the world frame", length=3),
     Param("physics.solver_iterations", 50, "PyBullet constraint solver iterations", minimum=1),
@@ -94,15 +101,7 @@ def preflight(params) -> None:
         unknown = [n for n in names(params[key]) if n not in urdf_has.joints]
         if unknown:
             raise ConfigError(f"nd_sim_bridge.{key}", f"joints not in the URDF: {unknown}", known=list(urdf_has.joints))
-    initial = names(params["robot.initial_joint_names"])
-    if len(params["robot.initial_positions"]) != len(initial) and (initial or params["robot.initial_positions"] != [0.0]):
-        raise ConfigError("nd_sim_bridge.robot.initial_positions",
-                          f"needs one value per robot.initial_joint_names ({len(initial)}), got "
-                          f"{len(params['robot.initial_positions'])}")
-    if params["robot.initial_velocities"] != [0.0] and len(params["robot.initial_velocities"]) != len(initial):
-        raise ConfigError("nd_sim_bridge.robot.initial_velocities",
-                          f"needs one value per robot.initial_joint_names ({len(initial)}) or [0.0], got "
-                          f"{len(params['robot.initial_velocities'])}")
+    initial_state(params, names(params["robot.joints"]) or urdf_has.joints)
     for link in names(params["contacts.links"]):
         if link not in urdf_has.links:
             raise ConfigError("nd_sim_bridge.contacts.links", f"link {link!r} is not in the URDF", known=list(urdf_has.links))
@@ -111,3 +110,26 @@ def preflight(params) -> None:
                           known=list(urdf_has.links))
     if not np.linalg.norm(params["robot.base_orientation_xyzw"]) > 1e-9:
         raise ConfigError("nd_sim_bridge.robot.base_orientation_xyzw", "a quaternion must not be zero")
+
+
+def initial_state(params: Mapping[str, Any], joints: Sequence[str]) -> tuple[dict[str, float], dict[str, float]]:
+    """(positions, velocities) by joint name of the simulated ``joints`` at the start:
+    the maps ``robot.initial_positions.<joint>`` / ``robot.initial_velocities.<joint>`` (every simulated
+    joint), or the lists, paired with ``robot.initial_joint_names`` when that names joints. A list left
+    at its default [0.0] gives no entry (every joint starts at rest at 0)."""
+    listed = names(params["robot.initial_joint_names"])
+    state = []
+    for key in ("robot.initial_positions", "robot.initial_velocities"):
+        values = JointValues.from_snapshot(params, key, [0.0], error_key=f"nd_sim_bridge.{key}")
+        if values.by_joint and listed:
+            raise ConfigError(values.key, "is a map keyed by joint name: leave robot.initial_joint_names empty")
+        if listed and (key == "robot.initial_positions" or values.values != values.default):
+            if len(values.values) != len(listed):
+                raise ConfigError(values.key, f"needs one value per robot.initial_joint_names ({len(listed)}), got "
+                                  f"{len(values.values)}")
+            state.append(dict(zip(listed, values.values, strict=True)))
+        elif not values.by_joint and values.values == values.default:
+            state.append({})  # at rest at 0
+        else:
+            state.append(dict(zip(joints, values.for_joints(joints, noun="simulated joint").tolist(), strict=True)))
+    return state[0], state[1]

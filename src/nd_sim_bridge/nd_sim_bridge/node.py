@@ -37,9 +37,9 @@ from nd_common.node import EXIT_FAILURE, EXIT_OK, NdNode, main_for
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
-from nd_model.robots import resolve_urdf
+from nd_model.robots import resolve_urdf, urdf_names
 from nd_sim_bridge.commands import CommandValidator, Rejection
-from nd_sim_bridge.config import ANSWER_TYPE_NAMES, PARAMS
+from nd_sim_bridge.config import ANSWER_TYPE_NAMES, PARAMS, initial_state
 from nd_sim_bridge.config import names as _names
 from nd_sim_bridge.graph_check import (
     describe_foreign,
@@ -48,7 +48,7 @@ from nd_sim_bridge.graph_check import (
     second_state_publishers,
 )
 from nd_sim_bridge.lockstep_protocol import LockstepProtocol, LockstepTiming, PollAction, WaitingFor
-from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec, joint_map
+from nd_sim_bridge.world import FrictionSpec, HarnessSpec, SimWorld, WorldSpec
 
 EXIT_TIMEOUT = 3
 EXIT_FOREIGN_PUBLISHER = 4
@@ -137,13 +137,9 @@ class SimBridge(NdNode):
     # -- configuration ----------------------------------------------------------------------
     def _world_spec(self) -> WorldSpec:
         params = self.params
-        names = _names(params["robot.initial_joint_names"])
-        initial = joint_map(names, params["robot.initial_positions"] if names else [],
-                            "robot.initial_joint_names / robot.initial_positions")
-        velocities = params["robot.initial_velocities"]
-        initial_velocities = {} if velocities == [0.0] else joint_map(
-            names, velocities, "robot.initial_joint_names / robot.initial_velocities")
         urdf = resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")
+        initial, initial_velocities = initial_state(params, _names(params["robot.joints"]) or
+                                                    urdf_names(urdf, "nd_sim_bridge.robot.urdf").joints)
         if params["plant.mass_scale"] != 1.0 or params["plant.payload_kg"] > 0.0:
             # the simulated plant differs from the URDF the other nodes model (friction: see FrictionSpec)
             perturbation = PlantPerturbation(mass_scale=params["plant.mass_scale"], payload_kg=params["plant.payload_kg"],

@@ -329,10 +329,3 @@ class SimWorld:
         if self.client >= 0:
             p.disconnect(physicsClientId=self.client)
             self.client = -1
-
-
-def joint_map(names: Sequence[str], values: Sequence[float], what: str) -> dict[str, float]:
-    """Pair names and values from parallel config lists, naming the config in the error."""
-    if len(names) != len(values):
-        raise SimError(f"{what}: names and values differ in length", names=len(names), values=len(values))
-    return dict(zip(names, (float(v) for v in values), strict=True))

@@ -70,13 +70,16 @@ class RobotDescription:
 
         if not params["robot.urdf"]:
             raise RunFolderError("the run simulated no robot (nd_sim_bridge.robot.urdf is empty)")
-        names = [n for n in params["robot.initial_joint_names"] if n]
-        values = params["robot.initial_positions"] if names else []
-        return cls(urdf=resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf"),
+        from nd_model.robots import urdf_names
+        from nd_sim_bridge.config import initial_state
+
+        urdf = resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")
+        joints = tuple(n for n in params["robot.joints"] if n) or urdf_names(urdf, "nd_sim_bridge.robot.urdf").joints
+        return cls(urdf=urdf,
                    fixed_base=bool(params["robot.fixed_base"]),
                    base_position_m=tuple(params["robot.base_position_m"]),
                    base_orientation_xyzw=tuple(params["robot.base_orientation_xyzw"]),
-                   initial_positions=dict(zip(names, (float(v) for v in values), strict=False)),
+                   initial_positions=initial_state(params, joints)[0],
                    ground_plane=bool(params["world.ground_plane"]),
                    contact_links=tuple(link for link in params["contacts.links"] if link))
 
