@@ -43,12 +43,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from nd_ik.errors import IkError
 
 
-def wrap(angle: np.ndarray) -> np.ndarray:
-    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+def wrap(angle: ArrayLike) -> NDArray[np.float64]:
+    wrapped: NDArray[np.float64] = (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+    return wrapped
 
 
 @dataclass
@@ -64,8 +66,8 @@ class PseudoDistance:
 class SuperquadricRepulsion:
     """U_rep = A exp(-alpha K) / K around a singular configuration (eq. 5.7)."""
 
-    def __init__(self, center: np.ndarray, widths_rad: np.ndarray, gain: float = 1e-3, alpha: float = 2.0,
-                 beta_n: float = 1.0, periodic: bool | np.ndarray = True, tolerance: float = 1e-12,
+    def __init__(self, center: NDArray[np.float64], widths_rad: NDArray[np.float64], gain: float = 1e-3, alpha: float = 2.0,
+                 beta_n: float = 1.0, periodic: bool | NDArray[np.bool_] = True, tolerance: float = 1e-12,
                  max_iterations: int = 30) -> None:
         self.center = np.asarray(center, dtype=float).copy()
         widths = np.broadcast_to(np.asarray(widths_rad, dtype=float), self.center.shape).copy()
@@ -82,17 +84,17 @@ class SuperquadricRepulsion:
         self.tolerance = tolerance
         self.max_iterations = max_iterations
         half = 0.5 * widths[self.active]
-        self._half = half
-        self._active_index = np.flatnonzero(self.active)
-        self._center_active = self.center[self._active_index]
-        self._periodic_active = self.periodic[self._active_index]
+        self._half: NDArray[np.float64] = half
+        self._active_index: NDArray[np.intp] = np.flatnonzero(self.active)
+        self._center_active: NDArray[np.float64] = self.center[self._active_index]
+        self._periodic_active: NDArray[np.bool_] = self.periodic[self._active_index]
         self._log_weight = 2.0 * np.log(widths[self.active] / widths[self.active][0])  # (c_i / c_1)^2 of eq. 5.5
         self._log_count = np.log(self.active.sum())
         # K >= S(1) - 1; beyond this the potential is < exp(-30) * gain / K: no influence
         self.influence_k = 30.0 / self.alpha
 
     # --- eq. 5.5-5.6 -------------------------------------------------------------------------------
-    def normalised_offset(self, q: np.ndarray) -> np.ndarray:
+    def normalised_offset(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """z_i = (q_i - q^s_i) / (w_i / 2) of the active joints (wrapped for periodic joints)."""
         delta = np.asarray(q, dtype=float)[self._active_index] - self._center_active
         if self._periodic_active.all():
@@ -101,12 +103,12 @@ class SuperquadricRepulsion:
             delta = np.where(self._periodic_active, wrap(delta), delta)
         return delta / self._half
 
-    def _log_terms(self, z: np.ndarray, n: float) -> tuple[np.ndarray, float]:
+    def _log_terms(self, z: NDArray[np.float64], n: float) -> tuple[NDArray[np.float64], float]:
         terms = self._log_weight + n * np.log(np.maximum(z * z, 1e-300))  # 2n log|z|, |z| = 0 -> -690 n
         top = terms.max()
         return terms, top + np.log(np.exp(terms - top).sum())
 
-    def _superquadric(self, z: np.ndarray, n: float) -> float:
+    def _superquadric(self, z: NDArray[np.float64], n: float) -> float:
         """S(n) = K + 1 (eq. 5.5) for a given exponent n."""
         _, lse = self._log_terms(z, n)
         return float(np.exp((lse - self._log_count) / (2.0 * n)))
@@ -115,7 +117,7 @@ class SuperquadricRepulsion:
         """n(K) = 1 / (1 - exp(-alpha beta_n K)) (eq. 5.6), K > 0."""
         return float(1.0 / -np.expm1(-self.alpha * self.beta_n * k))
 
-    def pseudo_distance(self, q: np.ndarray) -> PseudoDistance:
+    def pseudo_distance(self, q: NDArray[np.float64]) -> PseudoDistance:
         """Solve the implicit pair K = S(n(K)) - 1, n = n(K): fixed-point iteration K <- g(K), accelerated
         by Wegstein's secant relaxation and kept inside the bracket where K - g(K) changes sign."""
         z = self.normalised_offset(q)
@@ -146,17 +148,17 @@ class SuperquadricRepulsion:
         raise IkError("superquadric pseudo-distance did not converge", q=np.asarray(q).tolist(), k=k, bracket=(low, high))
 
     # --- eq. 5.7 and its gradient -----------------------------------------------------------------
-    def potential(self, q: np.ndarray) -> float:
+    def potential(self, q: NDArray[np.float64]) -> float:
         distance = self.pseudo_distance(q)
         if distance.inside:
             return float("inf")
-        return self.gain * np.exp(-self.alpha * distance.k) / distance.k
+        return float(self.gain * np.exp(-self.alpha * distance.k) / distance.k)
 
-    def lower_bound(self, q: np.ndarray) -> float:
+    def lower_bound(self, q: NDArray[np.float64]) -> float:
         """S(1) - 1 <= K: the cheap n = 1 (ellipse) pseudo-distance."""
         return self._superquadric(self.normalised_offset(q), 1.0) - 1.0
 
-    def gradient(self, q: np.ndarray) -> np.ndarray:
+    def gradient(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """dU_rep/dq (zero on free joints and out of range); inside the buffer: the outward box normal, scaled huge."""
         grad = np.zeros_like(self.center)
         z = self.normalised_offset(q)
@@ -184,7 +186,7 @@ class SuperquadricRepulsion:
         grad[self.active] = du_dk * dk_dq
         return grad
 
-    def contains(self, q: np.ndarray) -> bool:
+    def contains(self, q: NDArray[np.float64]) -> bool:
         """True inside the buffer box (K <= 0)."""
         return float(np.abs(self.normalised_offset(q)).max()) <= 1.0
 
@@ -192,18 +194,18 @@ class SuperquadricRepulsion:
 class AttractiveWell:
     """U_att = kappa / 2 ||q - q_f||^2 (eq. 5.9)."""
 
-    def __init__(self, goal: np.ndarray, kappa: float = 1.0) -> None:
+    def __init__(self, goal: NDArray[np.float64], kappa: float = 1.0) -> None:
         if not kappa > 0.0:
             raise IkError("attractive gain kappa must be > 0", kappa=kappa)
         self.goal = np.asarray(goal, dtype=float).copy()
         self.kappa = float(kappa)
 
-    def potential(self, q: np.ndarray) -> float:
+    def potential(self, q: NDArray[np.float64]) -> float:
         d = np.asarray(q, dtype=float) - self.goal
         return 0.5 * self.kappa * float(d @ d)
 
-    def gradient(self, q: np.ndarray) -> np.ndarray:
-        return self.kappa * (np.asarray(q, dtype=float) - self.goal)
+    def gradient(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.asarray(self.kappa * (np.asarray(q, dtype=float) - self.goal), dtype=float)
 
 
 class GlobalPotential:
@@ -214,16 +216,16 @@ class GlobalPotential:
         self.repulsions = list(repulsions)
         self.repulsion_scale = 1.0
 
-    def potential(self, q: np.ndarray) -> float:
+    def potential(self, q: NDArray[np.float64]) -> float:
         return self.well.potential(q) + self.repulsion_scale * sum(r.potential(q) for r in self.repulsions)
 
-    def repulsive_gradients(self, q: np.ndarray) -> list[np.ndarray]:
+    def repulsive_gradients(self, q: NDArray[np.float64]) -> list[NDArray[np.float64]]:
         return [self.repulsion_scale * r.gradient(q) for r in self.repulsions]
 
-    def gradient(self, q: np.ndarray) -> np.ndarray:
+    def gradient(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.well.gradient(q) + sum(self.repulsive_gradients(q), np.zeros_like(self.well.goal))
 
-    def inside_any(self, q: np.ndarray) -> bool:
+    def inside_any(self, q: NDArray[np.float64]) -> bool:
         return any(r.contains(q) for r in self.repulsions)
 
 
@@ -231,7 +233,7 @@ class GlobalPotential:
 class ApfPath:
     """Joint path of one planning query (rows: q_0 = start ... q_K = goal) and how it was found."""
 
-    points: np.ndarray
+    points: NDArray[np.float64]
     reached: bool
     iterations: int
     stalls: int = 0
@@ -277,7 +279,7 @@ class ApfPlanner:
         self.settings = settings or ApfSettings()
         self.settings.validate()
 
-    def plan(self, start: np.ndarray, goal: np.ndarray) -> ApfPath:
+    def plan(self, start: NDArray[np.float64], goal: NDArray[np.float64]) -> ApfPath:
         st = self.settings
         start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
         if start.shape != goal.shape:
@@ -340,18 +342,20 @@ class ApfPlanner:
         return path
 
     @staticmethod
-    def _segment_hits_buffer(potential: GlobalPotential, q: np.ndarray, goal: np.ndarray, samples: int = 64) -> bool:
+    def _segment_hits_buffer(potential: GlobalPotential, q: NDArray[np.float64], goal: NDArray[np.float64],
+                             samples: int = 64) -> bool:
         """The straight way to the goal crosses a buffer box."""
         return any(potential.inside_any(q + s * (goal - q)) for s in np.linspace(0.0, 1.0, samples)[1:])
 
     @staticmethod
-    def _blocked(potential: GlobalPotential, q: np.ndarray, goal: np.ndarray) -> bool:
+    def _blocked(potential: GlobalPotential, q: NDArray[np.float64], goal: NDArray[np.float64]) -> bool:
         """The repulsive force opposes the way to the goal."""
         force = -sum(potential.repulsive_gradients(q), np.zeros_like(q))
         return float(force @ (goal - q)) < 0.0
 
     @staticmethod
-    def _escape_step(potential: GlobalPotential, q: np.ndarray, goal: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
+    def _escape_step(potential: GlobalPotential, q: NDArray[np.float64], goal: NDArray[np.float64],
+                     previous: NDArray[np.float64] | None) -> NDArray[np.float64]:
         """Move along the isopotential surface of the strongest repulsion, towards the goal, on one side."""
         gradients = potential.repulsive_gradients(q)
         if not gradients:

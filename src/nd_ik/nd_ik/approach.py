@@ -24,6 +24,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from nd_common.records import TaskSample
 from nd_ik.errors import IkError
@@ -36,14 +37,14 @@ PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)  # quintic: max |s''(tau)|
 FALLBACK_VELOCITY_LIMIT_RAD_S = 1.0  # joints whose URDF gives no velocity limit
 
 
-def joint_velocity_limits(robot: RobotModel) -> np.ndarray:
+def joint_velocity_limits(robot: RobotModel) -> NDArray[np.float64]:
     """The URDF velocity limits (rad/s); joints without one get FALLBACK_VELOCITY_LIMIT_RAD_S."""
     limit = np.asarray(robot.velocity_limit, dtype=float).copy()
     limit[~np.isfinite(limit) | (limit <= 0.0)] = FALLBACK_VELOCITY_LIMIT_RAD_S
     return limit
 
 
-def per_joint(values, n_joints: int, name: str) -> np.ndarray:
+def per_joint(values: ArrayLike, n_joints: int, name: str) -> NDArray[np.float64]:
     """One value for every joint, or one per joint, as a vector of n_joints (> 0)."""
     array = np.asarray(values, dtype=float).reshape(-1)
     if array.size == 1:
@@ -53,7 +54,8 @@ def per_joint(values, n_joints: int, name: str) -> np.ndarray:
     return array
 
 
-def approach_duration(dq: np.ndarray, velocity_limit: np.ndarray, acceleration_limit: np.ndarray) -> float:
+def approach_duration(dq: NDArray[np.float64], velocity_limit: NDArray[np.float64],
+                      acceleration_limit: NDArray[np.float64]) -> float:
     """The shortest T of the quintic path over dq within the velocity and acceleration limits."""
     dq = np.abs(np.asarray(dq, dtype=float))
     by_velocity = PEAK_VELOCITY * dq / velocity_limit
@@ -65,8 +67,8 @@ def approach_duration(dq: np.ndarray, velocity_limit: np.ndarray, acceleration_l
 class Approach:
     """The quintic joint path from q0 at t0_s to q1 at t0_s + duration_s."""
 
-    q0: np.ndarray
-    q1: np.ndarray
+    q0: NDArray[np.float64]
+    q1: NDArray[np.float64]
     t0_s: float
     duration_s: float
 
@@ -74,7 +76,7 @@ class Approach:
     def end_s(self) -> float:
         return self.t0_s + self.duration_s
 
-    def sample(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample(self, t_s: float) -> tuple[NDArray[np.float64], np.ndarray, np.ndarray]:
         """(q, qdot, qddot) at t_s (held at q0 before t0_s and at q1 after the end)."""
         dq = self.q1 - self.q0
         if self.duration_s <= 0.0:
@@ -86,8 +88,8 @@ class Approach:
         return self.q0 + s * dq, s1 * dq, s2 * dq
 
 
-def plan_approach(q0: np.ndarray, q1: np.ndarray, t0_s: float, velocity_limit: np.ndarray,
-                  acceleration_limit: np.ndarray, quantum_s: float = 1e-3) -> Approach:
+def plan_approach(q0: NDArray[np.float64], q1: NDArray[np.float64], t0_s: float, velocity_limit: NDArray[np.float64],
+                  acceleration_limit: NDArray[np.float64], quantum_s: float = 1e-3) -> Approach:
     """The quickest quintic approach within the limits, its duration rounded up to ``quantum_s``."""
     duration = approach_duration(np.asarray(q1) - np.asarray(q0), velocity_limit, acceleration_limit)
     duration = math.ceil(duration / quantum_s - 1e-9) * quantum_s
@@ -96,13 +98,13 @@ def plan_approach(q0: np.ndarray, q1: np.ndarray, t0_s: float, velocity_limit: n
 
 @dataclass(frozen=True)
 class StartSolution:
-    q: np.ndarray
+    q: NDArray[np.float64]
     task_error: float  # ||x_d - f(q)|| at the solution
     iterations: int
     converged: bool
 
 
-def solve_start(robot: RobotModel, stack: TaskStack, q_seed: np.ndarray, targets: Mapping[str, TaskSample],
+def solve_start(robot: RobotModel, stack: TaskStack, q_seed: NDArray[np.float64], targets: Mapping[str, TaskSample],
                 tolerance: float = 1e-9, max_iterations: int = 200, damping: float = 1e-3) -> StartSolution:
     """Damped Newton IK of the task targets from q_seed (q += J^T (J J^T + lambda^2 I)^-1 e, eq. 6.8),
     kept within the URDF joint limits; the closest reachable point when the target is out of reach."""
@@ -131,7 +133,7 @@ class JointLimiter:
     ``rejoin_rad`` and ``rejoin_rad_s`` of the reference.
     """
 
-    def __init__(self, velocity_limit: np.ndarray, acceleration_limit: np.ndarray, enforce: bool = True,
+    def __init__(self, velocity_limit: NDArray[np.float64], acceleration_limit: NDArray[np.float64], enforce: bool = True,
                  catch_up_s: float = 0.02, rejoin_rad: float = 1e-6, rejoin_rad_s: float = 1e-4) -> None:
         self.velocity_limit = np.asarray(velocity_limit, dtype=float)
         self.acceleration_limit = np.asarray(acceleration_limit, dtype=float)
@@ -143,8 +145,8 @@ class JointLimiter:
         self.catch_up_s = catch_up_s
         self.rejoin_rad = rejoin_rad
         self.rejoin_rad_s = rejoin_rad_s
-        self.q: np.ndarray | None = None
-        self.qdot: np.ndarray | None = None
+        self.q: NDArray[np.float64] | None = None
+        self.qdot: NDArray[np.float64] | None = None
         self.tracking = False
         self.limited_samples = 0  # samples the limiter changed
         self.over_limit_samples = 0  # samples of the incoming reference outside the limits
@@ -152,23 +154,23 @@ class JointLimiter:
         self.peak_velocity_ratio = 0.0  # max |qdot_out| / limit over the published samples
         self.peak_reference_velocity_ratio = 0.0  # the same of the incoming reference
 
-    def reset(self, q: np.ndarray, qdot: np.ndarray) -> None:
+    def reset(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> None:
         """Continue from (q, qdot) (e.g. the end of the approach) without counting a sample."""
         self.q, self.qdot = np.asarray(q, dtype=float).copy(), np.asarray(qdot, dtype=float).copy()
         self.tracking = False
 
-    def _within(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray, dt_s: float) -> bool:
+    def _within(self, q: NDArray[np.float64], qdot: NDArray[np.float64], qddot: NDArray[np.float64], dt_s: float) -> bool:
         v, a = self.velocity_limit, self.acceleration_limit
         if np.any(np.abs(qdot) > v) or np.any(np.abs(qddot) > a):
             return False
-        if self.q is None or dt_s <= 0.0:
+        if self.q is None or self.qdot is None or dt_s <= 0.0:
             return True
         slack = 1e-9
         return bool(np.all(np.abs(q - self.q) <= v * dt_s * (1 + slack) + 1e-12)
                     and np.all(np.abs(qdot - self.qdot) <= a * dt_s * (1 + slack) + 1e-12))
 
-    def limit(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray,
-              dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    def limit(self, q: NDArray[np.float64], qdot: NDArray[np.float64], qddot: NDArray[np.float64],
+              dt_s: float) -> tuple[NDArray[np.float64], np.ndarray, np.ndarray, bool]:
         """The published (q, qdot, qddot) for this reference sample, dt_s after the previous one;
         the flag says whether the limiter changed it."""
         self.samples += 1
@@ -182,7 +184,7 @@ class JointLimiter:
             self.peak_velocity_ratio = max(self.peak_velocity_ratio,
                                            float(np.max(np.abs(qdot) / self.velocity_limit, initial=0.0)))
             return q, qdot, qddot, False
-        if self.q is None or dt_s <= 0.0:  # no history: hold the sample's position, clip its rates
+        if self.q is None or self.qdot is None or dt_s <= 0.0:  # no history: hold the sample's position, clip its rates
             self.q, self.qdot = q, np.clip(qdot, -self.velocity_limit, self.velocity_limit)
             self.tracking = True
             self.limited_samples += 1

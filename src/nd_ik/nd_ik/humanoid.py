@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
@@ -86,7 +87,7 @@ class HumanoidTaskConfig:
         return "right" if self.support_foot == "left" else "left"
 
 
-def rpy_rate_matrix(rpy: np.ndarray) -> np.ndarray:
+def rpy_rate_matrix(rpy: NDArray[np.float64]) -> NDArray[np.float64]:
     """E(rpy) with w = E (roll', pitch', yaw')' for R = Rz(yaw) Ry(pitch) Rx(roll), w in the fixed axes."""
     _, pitch, yaw = rpy
     cp, sp, cy, sy = np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
@@ -139,25 +140,25 @@ class HumanoidTasks:
     def dim(self) -> int:
         return self.stack.dim
 
-    def error(self, configuration: Configuration, targets: Mapping[str, TaskSample]) -> np.ndarray:
+    def error(self, configuration: Configuration, targets: Mapping[str, TaskSample]) -> NDArray[np.float64]:
         """x_d - f(q) (eq. 2.6) with proper rotation errors."""
         return self.stack.error(configuration, targets)
 
-    def jacobian(self, configuration: Configuration) -> np.ndarray:
+    def jacobian(self, configuration: Configuration) -> NDArray[np.float64]:
         """dim x 28 Jacobian (eq. 8.2) with angular-velocity rows for the orientations."""
         return self.stack.jacobian(configuration)
 
-    def target_rate(self, targets: Mapping[str, TaskSample]) -> np.ndarray:
+    def target_rate(self, targets: Mapping[str, TaskSample]) -> NDArray[np.float64]:
         return self.stack.target_rate(targets)
 
-    def target_rate_derivative(self, targets: Mapping[str, TaskSample]) -> np.ndarray:
+    def target_rate_derivative(self, targets: Mapping[str, TaskSample]) -> NDArray[np.float64]:
         return self.stack.target_rate_derivative(targets)
 
     def measure(self, configuration: Configuration) -> dict[str, TaskSample]:
         return self.stack.measure(configuration)
 
     # -- the thesis's roll-pitch-yaw form ----------------------------------------------------------
-    def thesis_task_vector(self, configuration: Configuration) -> np.ndarray:
+    def thesis_task_vector(self, configuration: Configuration) -> NDArray[np.float64]:
         """x_e as the thesis writes it: COM xyz, torso rpy, swing foot xyz + rpy (+ hand rows)."""
         base = self.base_frame
         com = configuration.point_in_base(configuration.com(), base)
@@ -169,7 +170,7 @@ class HumanoidTasks:
             parts.append(task.select(np.concatenate([hand.translation, rpy_from_matrix(hand.rotation)])))
         return np.concatenate(parts)
 
-    def thesis_jacobian(self, configuration: Configuration) -> np.ndarray:
+    def thesis_jacobian(self, configuration: Configuration) -> NDArray[np.float64]:
         """d(thesis x_e)/dq: our Jacobian with each angular-velocity block mapped by E(rpy)^-1."""
         if self.config.hands and any(r.startswith("r") for r in self.config.hand_rows):
             raise TaskError("thesis_jacobian supports position rows of the hands only", hand_rows=self.config.hand_rows)
@@ -220,7 +221,7 @@ class JointWeights:
     dA/dt = ``scale_jacobian(dJ/dt)``, the weights being constant), and ``joint_rate(u)`` maps back.
     """
 
-    def __init__(self, weights: np.ndarray) -> None:
+    def __init__(self, weights: NDArray[np.float64]) -> None:
         weights = np.asarray(weights, dtype=float)
         if weights.ndim != 1 or np.any(~np.isfinite(weights)) or np.any(weights <= 0):
             raise ConfigError("joint_weights", "weights must be finite and positive", got=weights.tolist())
@@ -236,10 +237,10 @@ class JointWeights:
         weights = [next((float(w) for p, w in patterns.items() if fnmatch.fnmatchcase(n, p)), default) for n in joint_names]
         return cls(np.array(weights))
 
-    def scale_jacobian(self, jacobian: np.ndarray) -> np.ndarray:
+    def scale_jacobian(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         """A = J W^(-1/2) (columns scaled)."""
         return np.asarray(jacobian) * self.inv_sqrt
 
-    def joint_rate(self, weighted_rate: np.ndarray) -> np.ndarray:
+    def joint_rate(self, weighted_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         """q' = W^(-1/2) u."""
         return self.inv_sqrt * np.asarray(weighted_rate)

@@ -14,18 +14,24 @@ from collections.abc import Mapping
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix
 from nd_ik.errors import IkError
 
 
-def hermite_basis(tau: float) -> tuple[np.ndarray, np.ndarray]:
+def hermite_basis(tau: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Cubic Hermite weights of (p0, T v0, p1, T v1) and their d/dtau at tau in [0, 1]."""
     t2, t3 = tau * tau, tau * tau * tau
     value = np.array([2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + tau, -2 * t3 + 3 * t2, t3 - t2])
     slope = np.array([6 * t2 - 6 * tau, 3 * t2 - 4 * tau + 1, -6 * t2 + 6 * tau, 3 * t2 - 2 * tau])
     return value, slope
+
+
+def _blend(weights: NDArray[np.float64], parts: tuple[NDArray[np.float64], ...]) -> NDArray[np.float64]:
+    """sum_k weights[k] parts[k] (summed in order, from 0)."""
+    return np.asarray(sum(w * v for w, v in zip(weights, parts, strict=True)), dtype=float)
 
 
 class HermiteSegment:
@@ -64,10 +70,10 @@ class HermiteSegment:
             start = self.previous[name]
             parts_p = (start.position, duration * start.linear_velocity, end.position, duration * end.linear_velocity)
             parts_r = (np.zeros(3), duration * start.angular_velocity, self._phi1[name], duration * end.angular_velocity)
-            position = sum(w * v for w, v in zip(weights, parts_p, strict=True))
-            velocity = sum(w * v for w, v in zip(slopes, parts_p, strict=True)) / duration
-            phi = sum(w * v for w, v in zip(weights, parts_r, strict=True))
-            omega = sum(w * v for w, v in zip(slopes, parts_r, strict=True)) / duration
+            position = _blend(weights, parts_p)
+            velocity = _blend(slopes, parts_p) / duration
+            phi = _blend(weights, parts_r)
+            omega = _blend(slopes, parts_r) / duration
             rotation = pin.exp3(phi) @ self._rotation0[name]
             out[name] = TaskSample(
                 name, position, quaternion_from_matrix(rotation), velocity, omega,

@@ -14,31 +14,32 @@ differentiating X M = A^T gives (the same identity as the thesis's eq. 6.27-6.28
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_ik.errors import IkError
 
 
-def damped_gram(jacobian: np.ndarray, damping: float) -> np.ndarray:
+def damped_gram(jacobian: NDArray[np.float64], damping: float) -> NDArray[np.float64]:
     """M = A A^T + lambda^2 I, the damped Gram matrix of eq. 6.8 and 6.15."""
     m = jacobian @ jacobian.T
     m.flat[:: m.shape[0] + 1] += damping * damping
     return m
 
 
-def conditioning(jacobian: np.ndarray) -> tuple[float, float]:
+def conditioning(jacobian: NDArray[np.float64]) -> tuple[float, float]:
     """(cond(J) = sigma_max / sigma_min, inf at a singularity; sigma_min) from one SVD."""
     singular_values = np.linalg.svd(jacobian, compute_uv=False)
     sigma_min = float(singular_values[-1])
     return (float(singular_values[0] / sigma_min) if sigma_min > 0.0 else float("inf")), sigma_min
 
 
-def dls_inverse(jacobian: np.ndarray, damping: float) -> np.ndarray:
+def dls_inverse(jacobian: NDArray[np.float64], damping: float) -> NDArray[np.float64]:
     """Damped-least-squares inverse A^T (A A^T + lambda^2 I)^-1 (eq. 6.8), by one M x M solve."""
     a = np.asarray(jacobian, dtype=float)
     return np.linalg.solve(damped_gram(a, damping), a).T  # M symmetric: (M^-1 A)^T = A^T M^-1
 
 
-def dls_residual(x: np.ndarray, jacobian: np.ndarray, damping: float) -> float:
+def dls_residual(x: NDArray[np.float64], jacobian: NDArray[np.float64], damping: float) -> float:
     """||X (A A^T + lambda^2 I) - A^T||_F: the M-ZNN error E of eq. 6.15 (0 for the exact DLS inverse)."""
     a = np.asarray(jacobian, dtype=float)
     return float(np.linalg.norm(x @ damped_gram(a, damping) - a.T))
@@ -51,15 +52,16 @@ class InverseProvider:
     is_dynamic = False
     damping = 0.0
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         """X(A) for static providers; for dynamic ones the direct value X would converge to."""
         raise NotImplementedError
 
-    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         """dX/dt: the exact derivative of the formula (static) or the neuro-dynamics (dynamic)."""
         raise NotImplementedError
 
-    def residual(self, x: np.ndarray, jacobian: np.ndarray) -> float:
+    def residual(self, x: NDArray[np.float64], jacobian: NDArray[np.float64]) -> float:
         """||X (A A^T + lambda^2 I) - A^T||_F, the M-ZNN error (eq. 6.15) of the provider's formula."""
         return dls_residual(x, jacobian, self.damping)
 
@@ -76,7 +78,7 @@ class WeightedInverse(InverseProvider):
     residual live in the scaled coordinates, X~ = W^1/2 X.
     """
 
-    def __init__(self, base: InverseProvider, weights: np.ndarray) -> None:
+    def __init__(self, base: InverseProvider, weights: NDArray[np.float64]) -> None:
         weights = np.asarray(weights, dtype=float)
         if weights.ndim != 1 or not np.all(np.isfinite(weights)) or np.any(weights <= 0):
             raise IkError("joint weights must be finite and positive", weights=weights.tolist())
@@ -87,27 +89,29 @@ class WeightedInverse(InverseProvider):
         self._inv_sqrt = 1.0 / np.sqrt(weights)
         self._sqrt = np.sqrt(weights)
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._inv_sqrt[:, None] * self.base.inverse(jacobian * self._inv_sqrt)
 
-    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         scaled = self.base.inverse_rate(self._sqrt[:, None] * x, jacobian * self._inv_sqrt,
                                         jacobian_rate * self._inv_sqrt)
         return self._inv_sqrt[:, None] * scaled
 
-    def residual(self, x: np.ndarray, jacobian: np.ndarray) -> float:
+    def residual(self, x: NDArray[np.float64], jacobian: NDArray[np.float64]) -> float:
         return self.base.residual(self._sqrt[:, None] * x, jacobian * self._inv_sqrt)
 
     def describe(self) -> dict[str, float | str]:
         return {**self.base.describe(), "kind": self.name}
 
 
-def _damped_rate(x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, damping: float, damping_sq_rate: float = 0.0) -> np.ndarray:
+def _damped_rate(x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64], damping: float,
+                 damping_sq_rate: float = 0.0) -> NDArray[np.float64]:
     m = damped_gram(a, damping)
     m_dot = a_dot @ a.T + a @ a_dot.T
     if damping_sq_rate:
         m_dot.flat[:: m_dot.shape[0] + 1] += damping_sq_rate
-    return np.linalg.solve(m, (a_dot.T - x @ m_dot).T).T
+    return np.asarray(np.linalg.solve(m, (a_dot.T - x @ m_dot).T).T, dtype=float)
 
 
 class ExactInverse(InverseProvider):
@@ -115,7 +119,7 @@ class ExactInverse(InverseProvider):
 
     name = "inverse"
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         a = np.asarray(jacobian, dtype=float)
         if a.shape[0] != a.shape[1]:
             raise IkError("the exact inverse needs a square task Jacobian; use pinv, dls or mzn", shape=a.shape)
@@ -124,7 +128,8 @@ class ExactInverse(InverseProvider):
         except np.linalg.LinAlgError as error:
             raise IkError("task Jacobian is singular", cond=float(np.linalg.cond(a))) from error
 
-    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         return -x @ jacobian_rate @ x  # d(A^-1)/dt = -A^-1 dA A^-1
 
 
@@ -136,10 +141,11 @@ class PseudoInverse(InverseProvider):
     def __init__(self, rcond: float = 1e-15) -> None:
         self.rcond = float(rcond)
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.linalg.pinv(np.asarray(jacobian, dtype=float), rcond=self.rcond)
 
-    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         # right inverse of a full-row-rank A: the damped formula with lambda = 0
         return _damped_rate(x, jacobian, jacobian_rate, 0.0)
 
@@ -154,10 +160,11 @@ class DampedLeastSquares(InverseProvider):
             raise IkError("dls damping must be > 0", damping=damping)
         self.damping = float(damping)
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         return dls_inverse(jacobian, self.damping)
 
-    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         return _damped_rate(x, jacobian, jacobian_rate, self.damping)
 
 
@@ -184,11 +191,11 @@ class VariableDamping(InverseProvider):
             return 0.0
         return self.max_damping ** 2 * (1.0 - (sigma_min / self.epsilon) ** 2)
 
-    def _sigma(self, a: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    def _sigma(self, a: NDArray[np.float64]) -> tuple[float, np.ndarray, NDArray[np.float64]]:
         u, s, vt = np.linalg.svd(a, full_matrices=False)
         return float(s[-1]), u[:, -1], vt[-1]
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         a = np.asarray(jacobian, dtype=float)
         sigma, _, _ = self._sigma(a)
         lam_sq = self.damping_squared(sigma)
@@ -197,7 +204,8 @@ class VariableDamping(InverseProvider):
             return np.linalg.pinv(a)
         return dls_inverse(a, self.damping)
 
-    def inverse_rate(self, x: np.ndarray, jacobian: np.ndarray, jacobian_rate: np.ndarray) -> np.ndarray:
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
         a = np.asarray(jacobian, dtype=float)
         sigma, u, v = self._sigma(a)
         lam_sq = self.damping_squared(sigma)

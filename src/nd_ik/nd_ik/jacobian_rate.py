@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_ik.errors import IkError
 from nd_ik.tasks import FrameTask, TaskStack
@@ -28,8 +29,8 @@ def analytic_supported(robot: RobotModel, stack: TaskStack) -> bool:
                for t in stack.tasks)
 
 
-def jacobian_tensor(robot: RobotModel, stack: TaskStack, q: np.ndarray, delta: float = 1e-7,
-                    jacobian: np.ndarray | None = None) -> np.ndarray:
+def jacobian_tensor(robot: RobotModel, stack: TaskStack, q: NDArray[np.float64], delta: float = 1e-7,
+                    jacobian: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """dJ/dq as a (dim, n_joints, n_joints) tensor, slice [:, :, i] = dJ/dq_i by eq. 8.5."""
     q = np.asarray(q, dtype=float)
     base = stack.jacobian(robot.configuration(q)) if jacobian is None else jacobian
@@ -41,14 +42,15 @@ def jacobian_tensor(robot: RobotModel, stack: TaskStack, q: np.ndarray, delta: f
     return tensor
 
 
-def jacobian_rate_tensor(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray,
-                         delta: float = 1e-7, jacobian: np.ndarray | None = None) -> np.ndarray:
+def jacobian_rate_tensor(robot: RobotModel, stack: TaskStack, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                         delta: float = 1e-7, jacobian: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """dJ/dt = (dJ/dq) qdot (eq. 8.4) with the tensor of eq. 8.5."""
-    return jacobian_tensor(robot, stack, q, delta, jacobian) @ np.asarray(qdot, dtype=float)
+    rate: NDArray[np.float64] = jacobian_tensor(robot, stack, q, delta, jacobian) @ np.asarray(qdot, dtype=float)
+    return rate
 
 
-def jacobian_rate_analytic(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray,
-                           data: pin.Data | None = None) -> np.ndarray:
+def jacobian_rate_analytic(robot: RobotModel, stack: TaskStack, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                           data: pin.Data | None = None) -> NDArray[np.float64]:
     """dJ/dt from pinocchio.computeJointJacobiansTimeVariation (frame tasks, world-fixed base frame)."""
     model = robot.model
     if robot.floating_base:
@@ -71,8 +73,9 @@ def jacobian_rate_analytic(robot: RobotModel, stack: TaskStack, q: np.ndarray, q
     return np.vstack(blocks)
 
 
-def jacobian_rate_directional(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray,
-                              jacobian: np.ndarray | None = None, step: float = 1e-7, data: pin.Data | None = None) -> np.ndarray:
+def jacobian_rate_directional(robot: RobotModel, stack: TaskStack, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                              jacobian: NDArray[np.float64] | None = None, step: float = 1e-7,
+                              data: pin.Data | None = None) -> NDArray[np.float64]:
     """dJ/dt = (dJ/dq) qdot as a forward difference along qdot: (J(q + h qdot) - J(q)) / h, h = step / |qdot|."""
     q, qdot = np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)
     speed = float(np.linalg.norm(qdot))
@@ -84,8 +87,9 @@ def jacobian_rate_directional(robot: RobotModel, stack: TaskStack, q: np.ndarray
     return (stack.jacobian(robot.configuration(q + h * qdot, data=data)) - jacobian) / h
 
 
-def jacobian_rate(robot: RobotModel, stack: TaskStack, q: np.ndarray, qdot: np.ndarray, method: str = "directional",
-                  jacobian: np.ndarray | None = None, data: pin.Data | None = None) -> np.ndarray:
+def jacobian_rate(robot: RobotModel, stack: TaskStack, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                  method: str = "directional",
+                  jacobian: NDArray[np.float64] | None = None, data: pin.Data | None = None) -> NDArray[np.float64]:
     """dJ/dt of ``stack`` at (q, qdot) by ``method`` (one of METHODS; ``auto``: analytic where supported,
     else directional); ``data``: scratch pinocchio.Data."""
     if method == "auto":

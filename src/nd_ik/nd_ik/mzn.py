@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_ik.errors import IkError
 from nd_ik.inverses import InverseProvider, damped_gram, dls_inverse
@@ -39,7 +40,7 @@ RK4_REAL_STABILITY = 2.785
 KERNELS = ("fused", "numpy")
 
 
-def power_sigmoid(e: np.ndarray, p: int = 3, zeta: float = 4.0) -> np.ndarray:
+def power_sigmoid(e: NDArray[np.float64], p: int = 3, zeta: float = 4.0) -> NDArray[np.float64]:
     """Elementwise power-sigmoid activation F (eq. 6.12 with DESIGN 7's fix of the |e| < 1 branch):
 
     f(e) = e^p for |e| >= 1, else (1+exp(-zeta))/(1-exp(-zeta)) * (1-exp(-zeta e))/(1+exp(-zeta e))
@@ -56,15 +57,15 @@ def power_sigmoid(e: np.ndarray, p: int = 3, zeta: float = 4.0) -> np.ndarray:
 
 def power_sigmoid_slope_at_zero(zeta: float) -> float:
     """f'(0) = zeta / (2 tanh(zeta / 2)): the linear gain of F near convergence."""
-    return 0.5 * zeta / np.tanh(0.5 * zeta)
+    return float(0.5 * zeta / np.tanh(0.5 * zeta))
 
 
-def _vec(matrix: np.ndarray) -> np.ndarray:
+def _vec(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
     """Column-stacking vec (eq. 6.37)."""
     return np.asarray(matrix).reshape(-1, order="F")
 
 
-def _unvec(vector: np.ndarray, rows: int, cols: int) -> np.ndarray:
+def _unvec(vector: NDArray[np.float64], rows: int, cols: int) -> NDArray[np.float64]:
     return np.asarray(vector).reshape(rows, cols, order="F")
 
 
@@ -103,50 +104,57 @@ class MZnn(InverseProvider):
                 "kernel": self.kernel}
 
     # --- the pieces of eq. 6.19 -------------------------------------------------------------
-    def damped_gram(self, a: np.ndarray) -> np.ndarray:
+    def damped_gram(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
         """M = A A^T + lambda^2 I."""
         return damped_gram(a, self.damping)
 
     @staticmethod
-    def gram_rate(a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
+    def gram_rate(a: NDArray[np.float64], a_dot: NDArray[np.float64]) -> NDArray[np.float64]:
         """G = Adot A^T + A Adot^T (= dM/dt)."""
         g = a_dot @ a.T
         return g + g.T
 
-    def error(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+    def error(self, x: NDArray[np.float64], a: NDArray[np.float64]) -> NDArray[np.float64]:
         """E = X M - A^T (eq. 6.15)."""
         return x @ self.damped_gram(a) - a.T
 
-    def residual(self, x: np.ndarray, a: np.ndarray) -> float:
+    def residual(self, x: NDArray[np.float64], a: NDArray[np.float64]) -> float:
         """||X M - A^T||_F, published on /nd_ik/mzn_residual."""
         if self._kernels is not None:
-            return self._kernels.residual(np.ascontiguousarray(x), np.ascontiguousarray(a), self.damping)
+            residual: float = self._kernels.residual(np.ascontiguousarray(x), np.ascontiguousarray(a), self.damping)
+            return residual
         return float(np.linalg.norm(self.error(x, a)))
 
-    def activation(self, e: np.ndarray) -> np.ndarray:
+    def activation(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         return power_sigmoid(e, self.p, self.zeta)
 
-    def inverse(self, jacobian: np.ndarray) -> np.ndarray:
+    def inverse(self, jacobian: NDArray[np.float64]) -> NDArray[np.float64]:
         """The direct DLS inverse A^dagger (eq. 6.8): warm start X(0) and divergence reset."""
         return dls_inverse(jacobian, self.damping)
 
     warm_start = inverse
 
-    def rate(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
+    def rate(self, x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64]) -> NDArray[np.float64]:
         """Xdot from eq. 6.19, matrix form: one LU solve with the M x M matrix M (eq. 8.6)."""
         if self._kernels is not None:  # C order: the layout the kernels were compiled for (no copy if it is)
-            return self._kernels.rate(np.ascontiguousarray(x), np.ascontiguousarray(a), np.ascontiguousarray(a_dot),
-                                      self.gamma, self.damping, self.p, self.zeta)
+            fused: NDArray[np.float64] = self._kernels.rate(
+                np.ascontiguousarray(x), np.ascontiguousarray(a), np.ascontiguousarray(a_dot), self.gamma, self.damping,
+                self.p, self.zeta)
+            return fused
         m = self.damped_gram(a)
-        return np.linalg.solve(m, self._rhs(x, a, a_dot, m).T).T  # Xdot M = rhs <=> M Xdot^T = rhs^T (M symmetric)
+        return np.asarray(np.linalg.solve(m, self._rhs(x, a, a_dot, m).T).T,
+                          dtype=float)  # Xdot M = rhs <=> M Xdot^T = rhs^T (M symmetric)
 
-    def _rhs(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, m: np.ndarray) -> np.ndarray:
+    def _rhs(self, x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64],
+             m: NDArray[np.float64]) -> NDArray[np.float64]:
         """Adot^T - gamma F(X M - A^T) - X G: the right-hand side of eq. 6.19."""
         return a_dot.T - self.gamma * self.activation(x @ m - a.T) - x @ self.gram_rate(a, a_dot)
 
-    inverse_rate = rate
+    def inverse_rate(self, x: NDArray[np.float64], jacobian: NDArray[np.float64],
+                     jacobian_rate: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.rate(x, jacobian, jacobian_rate)
 
-    def rate_kronecker(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
+    def rate_kronecker(self, x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64]) -> NDArray[np.float64]:
         """Xdot from the vectorised eq. 6.36, solving the NM x NM Kronecker system naively."""
         n_joints, n_rows = x.shape
         eye = np.eye(n_joints)
@@ -157,7 +165,8 @@ class MZnn(InverseProvider):
         return _unvec(np.linalg.solve(kron_m, rhs), n_joints, n_rows)
 
     # --- integration ------------------------------------------------------------------------
-    def step(self, x: np.ndarray, jacobian_at: Callable[[float], tuple[np.ndarray, np.ndarray]], dt_s: float) -> np.ndarray:
+    def step(self, x: NDArray[np.float64], jacobian_at: Callable[[float], tuple[NDArray[np.float64], NDArray[np.float64]]],
+             dt_s: float) -> NDArray[np.float64]:
         """One classical RK4 step of eq. 6.19; ``jacobian_at(s)`` gives (A, Adot) at s in [0, dt].
 
         Three M x M factorisations (s = 0, dt/2, dt; the two midpoint stages share one) and four
@@ -168,8 +177,9 @@ class MZnn(InverseProvider):
         a1, ad1 = jacobian_at(dt_s)
         if self._kernels is not None:
             c = np.ascontiguousarray
-            return self._kernels.rk4_step(c(x), c(a0), c(ad0), c(am), c(adm), c(a1), c(ad1), float(dt_s), self.gamma,
-                                          self.damping, self.p, self.zeta)
+            fused: NDArray[np.float64] = self._kernels.rk4_step(
+                c(x), c(a0), c(ad0), c(am), c(adm), c(a1), c(ad1), float(dt_s), self.gamma, self.damping, self.p, self.zeta)
+            return fused
         m0, mm, m1 = self.damped_gram(a0), self.damped_gram(am), self.damped_gram(a1)
         mm_inv = np.linalg.inv(mm)
         k1 = np.linalg.solve(m0, self._rhs(x, a0, ad0, m0).T).T
@@ -178,8 +188,8 @@ class MZnn(InverseProvider):
         k4 = np.linalg.solve(m1, self._rhs(x + dt_s * k3, a1, ad1, m1).T).T
         return x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
-    def step_linear(self, x: np.ndarray, a: np.ndarray, a_dot: np.ndarray, dt_s: float,
-                    factorise_once: bool = False) -> np.ndarray:
+    def step_linear(self, x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64], dt_s: float,
+                    factorise_once: bool = False) -> NDArray[np.float64]:
         """RK4 step with a first-order hold A(s) = A + s Adot (only J and dJ/dt at one sample known).
 
         M(s) = A A^T + lambda^2 I + s G_0 + s^2 Adot Adot^T and G(s) = G_0 + 2 s Adot Adot^T follow from
@@ -196,10 +206,10 @@ class MZnn(InverseProvider):
         gamma = self.gamma
         inverse = np.linalg.inv(p0 + 0.5 * dt_s * g0 + 0.25 * dt_s * dt_s * p2) if factorise_once else None
 
-        def rate(xs: np.ndarray, s: float) -> np.ndarray:
+        def rate(xs: NDArray[np.float64], s: float) -> NDArray[np.float64]:
             m = p0 + s * g0 + (s * s) * p2
             rhs = a_dot_t - gamma * self.activation(xs @ m - (a_t + s * a_dot_t)) - xs @ (g0 + (2.0 * s) * p2)
-            return rhs @ inverse if inverse is not None else np.linalg.solve(m, rhs.T).T
+            return rhs @ inverse if inverse is not None else np.asarray(np.linalg.solve(m, rhs.T).T, dtype=float)
 
         half = 0.5 * dt_s
         k1 = rate(x, 0.0)
@@ -208,7 +218,7 @@ class MZnn(InverseProvider):
         k4 = rate(x + dt_s * k3, dt_s)
         return x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
-    def linearised_rates(self, a: np.ndarray, a_dot: np.ndarray) -> np.ndarray:
+    def linearised_rates(self, a: NDArray[np.float64], a_dot: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eigenvalues mu of the X-dynamics linearised at E = 0: mu = -(gamma f'(0) + g_i),
         g_i the (real) eigenvalues of G M^-1. RK4 at step h is stable while h |mu| <= 2.785."""
         m = self.damped_gram(a)
@@ -217,14 +227,14 @@ class MZnn(InverseProvider):
         g = np.linalg.eigvalsh(m_inv_sqrt @ self.gram_rate(a, a_dot) @ m_inv_sqrt)
         return -(self.gamma * power_sigmoid_slope_at_zero(self.zeta) + g)
 
-    def max_stable_step(self, a: np.ndarray, a_dot: np.ndarray) -> float:
+    def max_stable_step(self, a: NDArray[np.float64], a_dot: NDArray[np.float64]) -> float:
         """Largest RK4 step (s) that keeps every linearised mode stable at this (A, Adot)."""
         rates = self.linearised_rates(a, a_dot)
         stiff = -rates[rates < 0.0]
         return float(RK4_REAL_STABILITY / stiff.max()) if stiff.size else float("inf")
 
 
-def diverged(x: np.ndarray, a: np.ndarray, mzn: MZnn, bound_relative: float) -> tuple[bool, float]:
+def diverged(x: NDArray[np.float64], a: NDArray[np.float64], mzn: MZnn, bound_relative: float) -> tuple[bool, float]:
     """Divergence test of the M-ZNN state: non-finite X, or ||X M - A^T||_F > bound * ||A^T||_F.
 
     Returns (diverged, residual). ``bound_relative`` = 0.5 means X is off by half the scale of A^T;

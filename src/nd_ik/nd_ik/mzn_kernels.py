@@ -17,18 +17,19 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 
 @njit(cache=True)
-def _power_sigmoid(e, p, zeta, scale):
+def _power_sigmoid(e: float, p: float, zeta: float, scale: float) -> float:
     """eq. 6.12 as fixed in nd_ik.mzn.power_sigmoid: e^p for |e| >= 1, else tanh(zeta e / 2) / tanh(zeta / 2)."""
     if abs(e) >= 1.0:
-        return e ** p
+        return float(e ** p)
     return math.tanh((0.5 * zeta) * e) * scale
 
 
 @njit(cache=True)
-def _gram(a, damping, m):
+def _gram(a: NDArray[np.float64], damping: float, m: NDArray[np.float64]) -> None:
     rows, cols = a.shape
     for i in range(rows):
         for j in range(i + 1):
@@ -41,7 +42,7 @@ def _gram(a, damping, m):
 
 
 @njit(cache=True)
-def _cholesky(m, low):
+def _cholesky(m: NDArray[np.float64], low: NDArray[np.float64]) -> None:
     """low low^T = m (lower triangle of ``low``)."""
     n = m.shape[0]
     for j in range(n):
@@ -57,7 +58,7 @@ def _cholesky(m, low):
 
 
 @njit(cache=True)
-def _solve_rows(low, rhs, out):
+def _solve_rows(low: NDArray[np.float64], rhs: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     """out M = rhs row by row, M = low low^T (M symmetric: each row solves M y = r)."""
     n = low.shape[0]
     for row in range(rhs.shape[0]):
@@ -74,7 +75,7 @@ def _solve_rows(low, rhs, out):
 
 
 @njit(cache=True)
-def _gram_rate(a, a_dot, g):
+def _gram_rate(a: NDArray[np.float64], a_dot: NDArray[np.float64], g: NDArray[np.float64]) -> None:
     """G = Adot A^T + A Adot^T."""
     rows, cols = a.shape
     for i in range(rows):
@@ -90,7 +91,9 @@ def _gram_rate(a, a_dot, g):
 
 
 @njit(cache=True)
-def _rhs(x, a, a_dot, m, g, gamma, p, zeta, scale, out):
+def _rhs(x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64], m: NDArray[np.float64],
+         g: NDArray[np.float64], gamma: float, p: float, zeta: float, scale: float,
+         out: NDArray[np.float64]) -> None:
     """Adot^T - gamma F(X M - A^T) - X G into out (N x M)."""
     n_rows, n_cols = a.shape  # A is M x N; X is N x M
     for i in range(n_cols):
@@ -104,7 +107,8 @@ def _rhs(x, a, a_dot, m, g, gamma, p, zeta, scale, out):
 
 
 @njit(cache=True)
-def rate(x, a, a_dot, gamma, damping, p, zeta):
+def rate(x: NDArray[np.float64], a: NDArray[np.float64], a_dot: NDArray[np.float64], gamma: float, damping: float, p: float,
+         zeta: float) -> NDArray[np.float64]:
     """Xdot of eq. 6.19 (``MZnn.rate``)."""
     n_rows = a.shape[0]
     m = np.empty((n_rows, n_rows))
@@ -121,7 +125,9 @@ def rate(x, a, a_dot, gamma, damping, p, zeta):
 
 
 @njit(cache=True)
-def rk4_step(x, a0, ad0, am, adm, a1, ad1, dt, gamma, damping, p, zeta):
+def rk4_step(x: NDArray[np.float64], a0: NDArray[np.float64], ad0: NDArray[np.float64], am: NDArray[np.float64],
+             adm: NDArray[np.float64], a1: NDArray[np.float64], ad1: NDArray[np.float64], dt: float, gamma: float,
+             damping: float, p: float, zeta: float) -> NDArray[np.float64]:
     """One classical RK4 step of eq. 6.19 with (A, Adot) at s = 0, dt/2, dt (``MZnn.step``)."""
     half = 0.5 * dt
     k1 = rate(x, a0, ad0, gamma, damping, p, zeta)
@@ -132,7 +138,7 @@ def rk4_step(x, a0, ad0, am, adm, a1, ad1, dt, gamma, damping, p, zeta):
 
 
 @njit(cache=True)
-def residual(x, a, damping):
+def residual(x: NDArray[np.float64], a: NDArray[np.float64], damping: float) -> float:
     """||X (A A^T + lambda^2 I) - A^T||_F (eq. 6.15)."""
     n_rows = a.shape[0]
     m = np.empty((n_rows, n_rows))

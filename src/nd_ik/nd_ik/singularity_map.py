@@ -24,8 +24,10 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_ik.apf import SuperquadricRepulsion, wrap
 from nd_ik.errors import IkError
@@ -37,17 +39,18 @@ from nd_model.robot_model import RobotModel
 class SingularConfiguration:
     """One singular configuration: its joint values (rad), which joints it does not depend on, sigma_min."""
 
-    center: np.ndarray
-    free: np.ndarray
+    center: NDArray[np.float64]
+    free: NDArray[np.bool_]
     sigma_min: float
 
-    def repulsion(self, width_rad: float | np.ndarray, **params: float) -> SuperquadricRepulsion:
-        """Superquadric potential on this configuration; the buffer spans the free joints."""
+    def repulsion(self, width_rad: float | NDArray[np.float64], **params: Any) -> SuperquadricRepulsion:
+        """Superquadric potential on this configuration (``params``: SuperquadricRepulsion's keyword
+        arguments); the buffer spans the free joints."""
         widths = np.broadcast_to(np.asarray(width_rad, dtype=float), self.center.shape).copy()
         widths[self.free] = np.inf
         return SuperquadricRepulsion(self.center, widths, **params)
 
-    def distance(self, q: np.ndarray) -> float:
+    def distance(self, q: NDArray[np.float64]) -> float:
         """Wrapped joint-space distance over the joints the singularity depends on."""
         d = wrap(np.asarray(q, dtype=float) - self.center)
         return float(np.linalg.norm(d[~self.free]))
@@ -62,15 +65,16 @@ class SingularityMapper:
         self._data = robot.model.createData()
         self.evaluations = 0
 
-    def singular_values(self, q: np.ndarray) -> np.ndarray:
+    def singular_values(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         self.evaluations += 1
-        return np.linalg.svd(self.stack.jacobian(self.robot.configuration(q, data=self._data)), compute_uv=False)
+        return np.asarray(np.linalg.svd(self.stack.jacobian(self.robot.configuration(q, data=self._data)), compute_uv=False),
+                          dtype=float)
 
-    def sigma_min(self, q: np.ndarray) -> float:
+    def sigma_min(self, q: NDArray[np.float64]) -> float:
         return float(self.singular_values(q)[-1])
 
-    def free_joints(self, lower: np.ndarray, upper: np.ndarray, samples: int = 12, rtol: float = 1e-9,
-                    seed: int = 0) -> np.ndarray:
+    def free_joints(self, lower: NDArray[np.float64], upper: NDArray[np.float64], samples: int = 12, rtol: float = 1e-9,
+                    seed: int = 0) -> NDArray[np.bool_]:
         """Joints whose motion leaves all singular values of J unchanged at random samples of the region."""
         rng = np.random.default_rng(seed)
         free = np.ones(self.robot.n_joints, dtype=bool)
@@ -84,7 +88,8 @@ class SingularityMapper:
                     free[j] = False
         return free
 
-    def refine(self, q: np.ndarray, joints: np.ndarray, step_rad: float, tol_rad: float) -> tuple[np.ndarray, float]:
+    def refine(self, q: NDArray[np.float64], joints: NDArray[np.intp], step_rad: float,
+               tol_rad: float) -> tuple[NDArray[np.float64], float]:
         """Pattern search on sigma_min over ``joints``, halving the step until it is below tol_rad."""
         q = np.asarray(q, dtype=float).copy()
         best = self.sigma_min(q)
@@ -102,7 +107,7 @@ class SingularityMapper:
         return q, best
 
 
-def _grid_minima(values: np.ndarray, periodic: Sequence[bool]) -> list[tuple[int, ...]]:
+def _grid_minima(values: NDArray[np.float64], periodic: Sequence[bool]) -> list[tuple[int, ...]]:
     """Indices of grid points not larger than any neighbour (diagonals included, periodic axes wrap)."""
     minima = []
     shape = values.shape
@@ -128,7 +133,8 @@ def _grid_minima(values: np.ndarray, periodic: Sequence[bool]) -> list[tuple[int
     return minima
 
 
-def singularity_map(robot: RobotModel, stack: TaskStack, lower: np.ndarray | None = None, upper: np.ndarray | None = None,
+def singularity_map(robot: RobotModel, stack: TaskStack, lower: NDArray[np.float64] | None = None,
+                    upper: NDArray[np.float64] | None = None,
                     *, resolution: int = 24, threshold: float = 1e-4, cluster_radius_rad: float = 0.3,
                     refine_tol_rad: float = 1e-7, grid_max_dims: int = 3, random_starts: int = 200,
                     seed: int = 0) -> list[SingularConfiguration]:

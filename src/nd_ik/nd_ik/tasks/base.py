@@ -5,6 +5,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_common.errors import NdError
 from nd_common.records import TaskSample
@@ -43,24 +44,24 @@ class Task(ABC):
         return len(self.rows)
 
     @abstractmethod
-    def compute_error(self, configuration: Configuration, target: TaskSample) -> np.ndarray:
+    def compute_error(self, configuration: Configuration, target: TaskSample) -> NDArray[np.float64]:
         """Task error x_d - f(q) of the selected rows."""
 
     @abstractmethod
-    def compute_jacobian(self, configuration: Configuration) -> np.ndarray:
+    def compute_jacobian(self, configuration: Configuration) -> NDArray[np.float64]:
         """dim x n_joints Jacobian of the selected rows."""
 
     @abstractmethod
     def measure(self, configuration: Configuration) -> TaskSample:
         """The task's actual pose (and twist, when the configuration has velocities)."""
 
-    def target_rate(self, target: TaskSample) -> np.ndarray:
+    def target_rate(self, target: TaskSample) -> NDArray[np.float64]:
         """Desired task rate x_d' of the selected rows (linear velocity, angular velocity)."""
         return np.concatenate([target.linear_velocity, target.angular_velocity])[self._row_index]
 
-    def target_rate_derivative(self, target: TaskSample) -> np.ndarray:
+    def target_rate_derivative(self, target: TaskSample) -> NDArray[np.float64]:
         """Desired task acceleration x_d'' of the selected rows."""
         return np.concatenate([target.linear_acceleration, target.angular_acceleration])[self._row_index]
 
-    def select(self, full: np.ndarray) -> np.ndarray:
+    def select(self, full: NDArray[np.float64]) -> NDArray[np.float64]:
         return full[self._row_index]

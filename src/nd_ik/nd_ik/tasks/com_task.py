@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_ik.tasks.base import Task
@@ -17,11 +18,11 @@ class ComTask(Task):
         if any(r.startswith("r") for r in rows):
             raise ValueError("a COM task has only x, y, z rows")
 
-    def compute_error(self, configuration: Configuration, target: TaskSample) -> np.ndarray:
+    def compute_error(self, configuration: Configuration, target: TaskSample) -> NDArray[np.float64]:
         com = configuration.point_in_base(configuration.com(), self.base_frame)
         return self.select(np.concatenate([target.position - com, np.zeros(3)]))
 
-    def compute_jacobian(self, configuration: Configuration) -> np.ndarray:
+    def compute_jacobian(self, configuration: Configuration) -> NDArray[np.float64]:
         linear = configuration.relative_point_jacobian(configuration.com(), configuration.com_jacobian(), self.base_frame)
         return np.vstack([linear, np.zeros_like(linear)])[self._row_index]
 

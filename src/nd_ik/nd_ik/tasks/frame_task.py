@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix
@@ -24,7 +25,7 @@ class FrameTask(Task):
         self.frame = frame
         self._has_rotation_rows = any(r.startswith("r") for r in rows)
 
-    def compute_error(self, configuration: Configuration, target: TaskSample) -> np.ndarray:
+    def compute_error(self, configuration: Configuration, target: TaskSample) -> NDArray[np.float64]:
         pose = configuration.relative_pose(self.frame, self.base_frame)
         position_error = target.position - pose.translation
         if not self._has_rotation_rows:
@@ -32,7 +33,7 @@ class FrameTask(Task):
         rotation_error = pin.log3(matrix_from_quaternion(target.quaternion_xyzw) @ pose.rotation.T)
         return self.select(np.concatenate([position_error, rotation_error]))
 
-    def compute_jacobian(self, configuration: Configuration) -> np.ndarray:
+    def compute_jacobian(self, configuration: Configuration) -> NDArray[np.float64]:
         return configuration.relative_frame_jacobian(self.frame, self.base_frame)[self._row_index]
 
     def measure(self, configuration: Configuration) -> TaskSample:

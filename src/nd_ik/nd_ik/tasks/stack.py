@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_ik.tasks.base import Task, TaskError
@@ -31,17 +32,17 @@ class TaskStack:
             raise TaskError("reference lacks tasks", missing=missing, got=sorted(targets))
         return [targets[t.name] for t in self.tasks]
 
-    def error(self, configuration: Configuration, targets: Mapping[str, TaskSample]) -> np.ndarray:
+    def error(self, configuration: Configuration, targets: Mapping[str, TaskSample]) -> NDArray[np.float64]:
         samples = self._targets(targets)
         return np.concatenate([t.compute_error(configuration, s) for t, s in zip(self.tasks, samples, strict=True)])
 
-    def jacobian(self, configuration: Configuration) -> np.ndarray:
+    def jacobian(self, configuration: Configuration) -> NDArray[np.float64]:
         return np.vstack([t.compute_jacobian(configuration) for t in self.tasks])
 
-    def target_rate(self, targets: Mapping[str, TaskSample]) -> np.ndarray:
+    def target_rate(self, targets: Mapping[str, TaskSample]) -> NDArray[np.float64]:
         return np.concatenate([t.target_rate(s) for t, s in zip(self.tasks, self._targets(targets), strict=False)])
 
-    def target_rate_derivative(self, targets: Mapping[str, TaskSample]) -> np.ndarray:
+    def target_rate_derivative(self, targets: Mapping[str, TaskSample]) -> NDArray[np.float64]:
         return np.concatenate([t.target_rate_derivative(s) for t, s in zip(self.tasks, self._targets(targets), strict=False)])
 
     def measure(self, configuration: Configuration) -> dict[str, TaskSample]:
