@@ -50,7 +50,7 @@ def _per_joint(joint_names: Sequence[str], value: float | Mapping[str, float], k
 
 def capped_pd_gains(joint_names: Sequence[str], inertia_kgm2: NDArray[np.float64], dt_s: float,
                     kp_nominal: float | Mapping[str, float] = 1000.0, kd_nominal: float | Mapping[str, float] = 50.0,
-                    kp_frequency_cap: float = 0.5, kd_ratio_cap: float = 0.5) -> tuple[NDArray[np.float64], np.ndarray]:
+                    kp_frequency_cap: float = 0.5, kd_ratio_cap: float = 0.5) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(K_p, K_d) per joint: the nominal gains (one value, or shell patterns -> value, first match
     wins) capped by the joint's effective inertia as in the module doc."""
     inertia = np.asarray(inertia_kgm2, dtype=float)

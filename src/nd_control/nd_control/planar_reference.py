@@ -72,7 +72,7 @@ class CircleReference:
     phase_rad: float = 0.0
     elbow: int = 1
 
-    def task(self, t_s: float) -> tuple[NDArray[np.float64], np.ndarray, np.ndarray]:
+    def task(self, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         angle = self.omega_rad_s * t_s + self.phase_rad
         c, s = np.cos(angle), np.sin(angle)
         r, w = self.radius_m, self.omega_rad_s
@@ -85,8 +85,8 @@ class CircleReference:
         pose, velocity, acceleration = self.task(t_s)
         q = inverse_kinematics(pose[0], pose[1], pose[2], elbow=self.elbow)
         jac = task_jacobian(q)
-        qdot = np.linalg.solve(jac, velocity)
-        qddot = np.linalg.solve(jac, acceleration - task_bias_acceleration(q, qdot))
+        qdot = np.asarray(np.linalg.solve(jac, velocity), dtype=float)
+        qddot = np.asarray(np.linalg.solve(jac, acceleration - task_bias_acceleration(q, qdot)), dtype=float)
         return JointReference(q, qdot, qddot)
 
 

@@ -96,7 +96,7 @@ class SuperquadricRepulsion:
     # --- eq. 5.5-5.6 -------------------------------------------------------------------------------
     def normalised_offset(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """z_i = (q_i - q^s_i) / (w_i / 2) of the active joints (wrapped for periodic joints)."""
-        delta = np.asarray(q, dtype=float)[self._active_index] - self._center_active
+        delta: NDArray[np.float64] = np.asarray(q, dtype=float)[self._active_index] - self._center_active
         if self._periodic_active.all():
             delta = (delta + np.pi) % (2.0 * np.pi) - np.pi
         elif self._periodic_active.any():

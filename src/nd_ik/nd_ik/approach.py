@@ -76,7 +76,7 @@ class Approach:
     def end_s(self) -> float:
         return self.t0_s + self.duration_s
 
-    def sample(self, t_s: float) -> tuple[NDArray[np.float64], np.ndarray, np.ndarray]:
+    def sample(self, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(q, qdot, qddot) at t_s (held at q0 before t0_s and at q1 after the end)."""
         dq = self.q1 - self.q0
         if self.duration_s <= 0.0:
@@ -170,7 +170,7 @@ class JointLimiter:
                     and np.all(np.abs(qdot - self.qdot) <= a * dt_s * (1 + slack) + 1e-12))
 
     def limit(self, q: NDArray[np.float64], qdot: NDArray[np.float64], qddot: NDArray[np.float64],
-              dt_s: float) -> tuple[NDArray[np.float64], np.ndarray, np.ndarray, bool]:
+              dt_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], bool]:
         """The published (q, qdot, qddot) for this reference sample, dt_s after the previous one;
         the flag says whether the limiter changed it."""
         self.samples += 1

@@ -212,7 +212,7 @@ class Configuration:
         return self._frame_jacobians[frame]
 
     @cached_property
-    def _com(self) -> tuple[NDArray[np.float64], np.ndarray]:
+    def _com(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         jac = pin.jacobianCenterOfMass(self.robot.model, self._data, self.q, False)
         return self._data.com[0].copy(), jac[:, self.robot.v_index].copy()
 

@@ -16,9 +16,12 @@ derivatives d/dθ and d²/dθ²; in time, y' = ω dy/dθ and y'' = ω² d²y/dθ
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.errors import TrajectoryError
 
@@ -38,25 +41,26 @@ class Curve:
     def is_constant(self) -> bool:
         return False
 
-    def _evaluate(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         raise NotImplementedError
 
-    def evaluate(self, theta: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, theta: float | NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                 NDArray[np.float64]]:
         """(value, d/dθ, d²/dθ²): (n,) each for a scalar θ, (N, n) for an array."""
         scalar = np.ndim(theta) == 0
         th = np.atleast_1d(np.asarray(theta, dtype=float)) + self.phase_offset_rad
         v, d1, d2 = self._evaluate(th)
         return (v[0], d1[0], d2[0]) if scalar else (v, d1, d2)
 
-    def value(self, theta: float | np.ndarray) -> np.ndarray:
+    def value(self, theta: float | NDArray[np.float64]) -> NDArray[np.float64]:
         return self.evaluate(theta)[0]
 
-    def value_at(self, theta: float) -> np.ndarray:
+    def value_at(self, theta: float) -> NDArray[np.float64]:
         """Value at one phase (scalar fast path where a subclass has one)."""
         return self.evaluate(float(theta))[0]
 
 
-def _planar(center: np.ndarray, xy: tuple[np.ndarray, ...]) -> np.ndarray:
+def _planar(center: NDArray[np.float64], xy: tuple[NDArray[np.float64], ...]) -> NDArray[np.float64]:
     """Stack planar components and append any constant third centre component."""
     out = np.empty((xy[0].shape[0], center.size))
     out[:, 0], out[:, 1] = center[0] + xy[0], center[1] + xy[1]
@@ -65,7 +69,7 @@ def _planar(center: np.ndarray, xy: tuple[np.ndarray, ...]) -> np.ndarray:
     return out
 
 
-def _planar_rate(center: np.ndarray, xy: tuple[np.ndarray, ...]) -> np.ndarray:
+def _planar_rate(center: NDArray[np.float64], xy: tuple[NDArray[np.float64], ...]) -> NDArray[np.float64]:
     return _planar(np.zeros_like(center), xy)
 
 
@@ -84,12 +88,12 @@ class Circle(Curve):
     def dimension(self) -> int:
         return len(self.center)
 
-    def value_at(self, theta: float) -> np.ndarray:
+    def value_at(self, theta: float) -> NDArray[np.float64]:
         a = self.direction * (theta + self.phase_offset_rad)
         r = 0.5 * self.diameter
         return np.array([self.center[0] + r * math.cos(a), self.center[1] + r * math.sin(a), *self.center[2:]])
 
-    def _evaluate(self, theta):
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         c, r, s = np.asarray(self.center, dtype=float), 0.5 * self.diameter, float(self.direction)
         cos, sin = np.cos(s * theta), np.sin(s * theta)
         return (_planar(c, (r * cos, r * sin)), _planar_rate(c, (-s * r * sin, s * r * cos)),
@@ -111,12 +115,12 @@ class FigureEight(Curve):
     def dimension(self) -> int:
         return len(self.center)
 
-    def value_at(self, theta: float) -> np.ndarray:
+    def value_at(self, theta: float) -> NDArray[np.float64]:
         a = theta + self.phase_offset_rad
         ax, ay = self.amplitude
         return np.array([self.center[0] + ax * math.cos(a), self.center[1] - ay * math.sin(2 * a), *self.center[2:]])
 
-    def _evaluate(self, theta):
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         c = np.asarray(self.center, dtype=float)
         ax, ay = self.amplitude
         return (_planar(c, (ax * np.cos(theta), -ay * np.sin(2 * theta))),
@@ -139,11 +143,11 @@ class Sinusoid(Curve):
     def dimension(self) -> int:
         return len(self.mean)
 
-    def value_at(self, theta: float) -> np.ndarray:
+    def value_at(self, theta: float) -> NDArray[np.float64]:
         c = math.cos(theta + self.phase_offset_rad)
         return np.array([m + a * c for m, a in zip(self.mean, self.amplitude, strict=True)])
 
-    def _evaluate(self, theta):
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         m, a = np.asarray(self.mean, dtype=float), np.asarray(self.amplitude, dtype=float)
         cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
         return m + a * cos, -a * sin, -a * cos
@@ -162,10 +166,10 @@ class Constant(Curve):
     def is_constant(self) -> bool:
         return True
 
-    def value_at(self, theta: float) -> np.ndarray:
+    def value_at(self, theta: float) -> NDArray[np.float64]:
         return np.array(self.constant, dtype=float)
 
-    def _evaluate(self, theta):
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         v = np.broadcast_to(np.asarray(self.constant, dtype=float), (theta.size, self.dimension)).copy()
         return v, np.zeros_like(v), np.zeros_like(v)
 
@@ -173,7 +177,7 @@ class Constant(Curve):
 class PiecewiseCurve(Curve):
     """Periodic cubic spline (C², period 2π) through ``keyframes`` (K, n) at ``phases_rad`` (K,)."""
 
-    def __init__(self, phases_rad: np.ndarray, keyframes: np.ndarray, phase_offset_rad: float = 0.0) -> None:
+    def __init__(self, phases_rad: NDArray[np.float64], keyframes: NDArray[np.float64], phase_offset_rad: float = 0.0) -> None:
         t = np.asarray(phases_rad, dtype=float)
         y = np.asarray(keyframes, dtype=float)
         if y.ndim == 1:
@@ -200,9 +204,9 @@ class PiecewiseCurve(Curve):
 
     @property
     def dimension(self) -> int:
-        return self.keyframes.shape[1]
+        return int(self.keyframes.shape[1])
 
-    def value_at(self, theta: float) -> np.ndarray:
+    def value_at(self, theta: float) -> NDArray[np.float64]:
         t, k = self.phases_rad, self.phases_rad.size
         th = (theta + self.phase_offset_rad - t[0]) % TWO_PI + t[0]
         i = min(max(int(np.searchsorted(t, th, side="right")) - 1, 0), k - 1)
@@ -211,10 +215,11 @@ class PiecewiseCurve(Curve):
         s = th - t[i]
         r = h - s
         mi, mp = self._m[i], self._m[ip]
-        return (mi * r**3 + mp * s**3) / (6 * h) + (self.keyframes[i] / h - mi * h / 6) * r + (
+        value: NDArray[np.float64] = (mi * r**3 + mp * s**3) / (6 * h) + (self.keyframes[i] / h - mi * h / 6) * r + (
             self.keyframes[ip] / h - mp * h / 6) * s
+        return value
 
-    def _evaluate(self, theta):
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         t, y, m, h = self.phases_rad, self.keyframes, self._m, self._h
         k = t.size
         th = np.mod(theta - t[0], TWO_PI) + t[0]
@@ -233,7 +238,7 @@ class PiecewiseCurve(Curve):
 CURVE_KINDS = ("circle", "figure_eight", "sinusoid", "constant", "piecewise", "gait")
 
 
-def curve_to_dict(curve: Curve) -> dict:
+def curve_to_dict(curve: Curve) -> dict[str, Any]:
     """JSON-able description of a curve (for the saved DNN and the spec hash)."""
     if isinstance(curve, Circle):
         return {"kind": "circle", "center": list(curve.center), "diameter": curve.diameter,
@@ -256,7 +261,7 @@ def curve_to_dict(curve: Curve) -> dict:
     raise TrajectoryError("cannot describe curve", curve=type(curve).__name__)
 
 
-def curve_from_dict(data: dict) -> Curve:
+def curve_from_dict(data: Mapping[str, Any]) -> Curve:
     kind, offset = data.get("kind"), float(data.get("phase_offset_rad", 0.0))
     if kind == "circle":
         return Circle(tuple(data["center"]), float(data["diameter"]), int(data["direction"]), offset)

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.curves import Curve, curve_from_dict, curve_to_dict
 from nd_trajectory.errors import TrajectoryError
@@ -51,12 +52,12 @@ class DnnOutput:
     """The DNN at one instant: per task (value, rate, acceleration) in the task's coordinates."""
 
     time_s: float
-    tasks: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
-    oscillator_state: np.ndarray
+    tasks: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]
+    oscillator_state: NDArray[np.float64]
     feedback_input: float  # the e applied to the RNN (relay or feedback net)
     relay_input: float  # f*(w_RN x3): the feedback net's training target
     phase_rad: float
-    desired: dict[str, np.ndarray] = field(default_factory=dict)
+    desired: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
 
 @dataclass
@@ -68,7 +69,8 @@ class ShapingTask:
     network: FeedForwardNetwork | None
 
 
-def feedback_features(inputs: str, value: np.ndarray, rate: np.ndarray | None, omega_rad_s: float) -> np.ndarray:
+def feedback_features(inputs: str, value: NDArray[np.float64], rate: NDArray[np.float64] | None,
+                      omega_rad_s: float) -> NDArray[np.float64]:
     """Feedback net input from the task output: y (``position``) or (y, y'/ω) (``position_velocity``);
     (n,) or (N, n)."""
     if inputs == "position":
@@ -99,13 +101,13 @@ class FeedbackNetwork:
     def uses_velocity(self) -> bool:
         return self.inputs == "position_velocity"
 
-    def features(self, value: np.ndarray, rate: np.ndarray | None) -> np.ndarray:
+    def features(self, value: NDArray[np.float64], rate: NDArray[np.float64] | None) -> NDArray[np.float64]:
         return feedback_features(self.inputs, value, rate, self.omega_rad_s)
 
-    def raw(self, features: np.ndarray) -> np.ndarray:
+    def raw(self, features: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.network.forward(features)[..., 0]
 
-    def input(self, features: np.ndarray) -> np.ndarray | float:
+    def input(self, features: NDArray[np.float64]) -> NDArray[np.float64]:
         """e = f*(ẑ) (relay mode) or the net's output (linear mode)."""
         z = self.raw(features)
         return relay_activation(z, self.sharpness) if self.output == "relay" else z
@@ -114,7 +116,7 @@ class FeedbackNetwork:
 HASH_KEY = "content_sha256"
 
 
-def content_hash(arrays: dict[str, np.ndarray]) -> str:
+def content_hash(arrays: dict[str, NDArray[np.float64]]) -> str:
     """SHA-256 over every array's name, dtype, shape and bytes, in name order."""
     digest = hashlib.sha256()
     for name in sorted(arrays):
@@ -128,7 +130,7 @@ class DynamicNeuralNetwork:
     """Oscillator + shaping nets (+ feedback net), stepped with RK4 at a fixed maximum substep."""
 
     def __init__(self, oscillator: RelayOscillator, substep_s: float, cycle_amplitude: float, cycle_omega_rad_s: float,
-                 initial_state: np.ndarray, phase_map: PhaseMap, tasks: list[ShapingTask],
+                 initial_state: NDArray[np.float64], phase_map: PhaseMap, tasks: list[ShapingTask],
                  feedback: FeedbackNetwork | None = None, info: dict[str, Any] | None = None) -> None:
         if substep_s <= 0:
             raise TrajectoryError("substep must be positive", substep_s=substep_s)
@@ -162,12 +164,12 @@ class DynamicNeuralNetwork:
         self.state = self.initial_state.copy()
         self.time_s = 0.0
 
-    def shaping_input(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def shaping_input(self, state: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """o = N x and o' = N x' (x' without the input term: x3' = x2, x2' = x1)."""
         a, b = self._o_scale
         return np.array([a * state[2], b * state[1]]), np.array([a * state[1], b * state[0]])
 
-    def oscillator_input(self, state: np.ndarray) -> float:
+    def oscillator_input(self, state: NDArray[np.float64]) -> float:
         """e applied to the RNN in this state: the relay, or the feedback net on the shaping output."""
         fb = self.feedback
         if fb is None:
@@ -207,8 +209,8 @@ class DynamicNeuralNetwork:
         o, o_rate = self.shaping_input(state)
         o_acc = np.array([self._o_scale[0] * x_rate[1], self._o_scale[1] * x_rate[0]])
         phase = self.phase_map.phase(o)
-        tasks: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        desired: dict[str, np.ndarray] = {}
+        tasks: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
+        desired: dict[str, NDArray[np.float64]] = {}
         for task in self.tasks:
             if task.network is None:
                 value = task.curve.value_at(0.0)
@@ -228,7 +230,7 @@ class DynamicNeuralNetwork:
         return [self.step(dt_s) for _ in range(round(duration_s / dt_s))]
 
     # ----------------------------------------------------------------- storage (.npz, no pickle)
-    def to_arrays(self) -> dict[str, np.ndarray]:
+    def to_arrays(self) -> dict[str, NDArray[np.float64]]:
         osc = self.oscillator
         meta = {
             "format": FILE_FORMAT,
@@ -253,7 +255,7 @@ class DynamicNeuralNetwork:
         return arrays
 
     @classmethod
-    def from_arrays(cls, arrays: dict[str, np.ndarray]) -> DynamicNeuralNetwork:
+    def from_arrays(cls, arrays: dict[str, NDArray[np.float64]]) -> DynamicNeuralNetwork:
         try:
             meta = json.loads(str(arrays["meta_json"]))
         except (KeyError, ValueError) as exc:
@@ -279,7 +281,7 @@ class DynamicNeuralNetwork:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp.npz")
         arrays = self.to_arrays()
-        np.savez(tmp, **arrays, **{HASH_KEY: np.array(content_hash(arrays))})
+        np.savez(tmp, allow_pickle=True, **arrays, **{HASH_KEY: np.array(content_hash(arrays))})
         tmp.replace(path)
         return path
 

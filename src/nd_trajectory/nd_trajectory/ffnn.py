@@ -17,17 +17,21 @@ Hidden activations: ``tanh`` (MATLAB's tansig, what the thesis calls "sigmoid") 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.errors import TrajectoryError
 
 ACTIVATIONS = ("tanh", "logsig", "sigmoid")
 
 
-def activation_derivatives(name: str, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def activation_derivatives(name: str, h: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                           NDArray[np.float64], NDArray[np.float64]]:
     """σ(h) and its first three derivatives."""
     if name == "tanh":
         t = np.tanh(h)
@@ -44,18 +48,19 @@ def activation_derivatives(name: str, h: np.ndarray) -> tuple[np.ndarray, np.nda
 class Jet:
     """Values and (optionally) first/second directional derivatives of every layer, kept for backprop."""
 
-    inputs: list[tuple[np.ndarray, np.ndarray | None, np.ndarray | None]]
-    derivs: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]  # σ..σ''' per hidden layer
-    pre: list[tuple[np.ndarray, np.ndarray | None, np.ndarray | None]]  # h, h', h'' per hidden layer
-    value: np.ndarray
-    rate: np.ndarray | None
-    acceleration: np.ndarray | None
+    inputs: list[tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None]]
+    # σ..σ''' per hidden layer
+    derivs: list[tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]
+    pre: list[tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None]]  # h, h', h'' per hidden layer
+    value: NDArray[np.float64]
+    rate: NDArray[np.float64] | None
+    acceleration: NDArray[np.float64] | None
 
 
 class FeedForwardNetwork:
     """Multi-layer perceptron with arbitrary hidden layers and a linear output layer."""
 
-    def __init__(self, weights: list[np.ndarray], biases: list[np.ndarray], activations: list[str]) -> None:
+    def __init__(self, weights: list[NDArray[np.float64]], biases: list[NDArray[np.float64]], activations: list[str]) -> None:
         if len(weights) != len(biases) or len(activations) != len(weights) - 1:
             raise TrajectoryError("inconsistent network layers", n_weights=len(weights), n_biases=len(biases),
                                   n_activations=len(activations))
@@ -86,20 +91,20 @@ class FeedForwardNetwork:
 
     @property
     def n_inputs(self) -> int:
-        return self.weights[0].shape[1]
+        return int(self.weights[0].shape[1])
 
     @property
     def n_outputs(self) -> int:
-        return self.weights[-1].shape[0]
+        return int(self.weights[-1].shape[0])
 
     @property
     def n_params(self) -> int:
         return sum(w.size + b.size for w, b in zip(self.weights, self.biases, strict=True))
 
-    def get_params(self) -> np.ndarray:
+    def get_params(self) -> NDArray[np.float64]:
         return np.concatenate([p for w, b in zip(self.weights, self.biases, strict=True) for p in (w.ravel(), b)])
 
-    def set_params(self, flat: np.ndarray) -> None:
+    def set_params(self, flat: NDArray[np.float64]) -> None:
         flat = np.asarray(flat, dtype=float)
         if flat.size != self.n_params:
             raise TrajectoryError("parameter vector has the wrong size", expected=self.n_params, got=flat.size)
@@ -114,7 +119,7 @@ class FeedForwardNetwork:
         return FeedForwardNetwork([w.copy() for w in self.weights], [b.copy() for b in self.biases], self.activations)
 
     # ----------------------------------------------------------------- evaluation
-    def forward(self, x: np.ndarray) -> np.ndarray:
+    def forward(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """y = g(x) for one input (n_in,) or a batch (N, n_in)."""
         a = np.asarray(x, dtype=float)
         if a.ndim == 1:
@@ -122,14 +127,16 @@ class FeedForwardNetwork:
         for w, b, name in zip(self.weights[:-1], self.biases[:-1], self.activations, strict=True):
             h = a @ w.T + b
             a = np.tanh(h) if name == "tanh" else 0.5 * (1.0 + np.tanh(0.5 * h))
-        return a @ self.weights[-1].T + self.biases[-1]
+        batch: NDArray[np.float64] = a @ self.weights[-1].T + self.biases[-1]
+        return batch
 
-    def _forward1(self, a: np.ndarray) -> np.ndarray:
+    def _forward1(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
         for w, b, is_tanh in self._hidden:
             a = np.tanh(w @ a + b) if is_tanh else 0.5 * (1.0 + np.tanh(0.5 * (w @ a + b)))
-        return self.weights[-1] @ a + self.biases[-1]
+        out: NDArray[np.float64] = self.weights[-1] @ a + self.biases[-1]
+        return out
 
-    def jet1_rate(self, x: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def jet1_rate(self, x: NDArray[np.float64], rate: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(y, J v) for one input."""
         a, ad = x, rate
         for w, b, is_tanh in self._hidden:
@@ -143,8 +150,8 @@ class FeedForwardNetwork:
         w = self.weights[-1]
         return w @ a + self.biases[-1], w @ ad
 
-    def jet1(self, x: np.ndarray, rate: np.ndarray, acceleration: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def jet1(self, x: NDArray[np.float64], rate: NDArray[np.float64], acceleration: NDArray[np.float64]
+             ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(y, J v, J w + D²g[v, v]) for one input: the lean path the DNN calls every step."""
         a, ad, add = x, rate, acceleration
         for w, b, is_tanh in self._hidden:
@@ -161,7 +168,8 @@ class FeedForwardNetwork:
         w = self.weights[-1]
         return w @ a + self.biases[-1], w @ ad, w @ add
 
-    def jet(self, x: np.ndarray, rate: np.ndarray | None = None, acceleration: np.ndarray | None = None) -> Jet:
+    def jet(self, x: NDArray[np.float64], rate: NDArray[np.float64] | None = None,
+            acceleration: NDArray[np.float64] | None = None) -> Jet:
         """Forward pass with the first (J v) and second (J w + D²g[v, v]) directional derivatives.
 
         ``x``, ``rate`` v, ``acceleration`` w: (N, n_in) or (n_in,). With ``rate`` None only values;
@@ -189,7 +197,7 @@ class FeedForwardNetwork:
         return Jet(inputs, derivs, pre, a @ w.T + b, None if ad is None else ad @ w.T,
                    None if add is None else add @ w.T)
 
-    def jacobian(self, x: np.ndarray) -> np.ndarray:
+    def jacobian(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """dg/dx at one input: (n_out, n_in)."""
         x = np.asarray(x, dtype=float)
         eye = np.eye(self.n_inputs)
@@ -197,15 +205,15 @@ class FeedForwardNetwork:
         assert jet.rate is not None
         return jet.rate.T
 
-    def second_derivative(self, x: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    def second_derivative(self, x: NDArray[np.float64], direction: NDArray[np.float64]) -> NDArray[np.float64]:
         """D²g(x)[v, v] along one direction v: (n_out,)."""
         jet = self.jet(x, direction, np.zeros_like(np.asarray(direction, dtype=float)))
         assert jet.acceleration is not None
         return jet.acceleration
 
     # ----------------------------------------------------------------- backpropagation
-    def backprop(self, jet: Jet, grad_value: np.ndarray, grad_rate: np.ndarray | None = None,
-                 grad_acceleration: np.ndarray | None = None, per_sample: bool = False) -> np.ndarray:
+    def backprop(self, jet: Jet, grad_value: NDArray[np.float64], grad_rate: NDArray[np.float64] | None = None,
+                 grad_acceleration: NDArray[np.float64] | None = None, per_sample: bool = False) -> NDArray[np.float64]:
         """Reverse pass through :meth:`jet` (batch inputs (N, n_in)).
 
         ``grad_*`` are dL/dy, dL/dy', dL/dy'' (N, n_out). Returns dL/dθ (P,) summed over the batch,
@@ -214,7 +222,7 @@ class FeedForwardNetwork:
         gv = np.asarray(grad_value, dtype=float)  # gradients w.r.t. the current layer's h, h', h''
         gd = None if grad_rate is None else np.asarray(grad_rate, dtype=float)
         gdd = None if grad_acceleration is None else np.asarray(grad_acceleration, dtype=float)
-        grads: list[np.ndarray] = []  # collected last layer first: b_L, W_L, ..., b_0, W_0
+        grads: list[NDArray[np.float64]] = []  # collected last layer first: b_L, W_L, ..., b_0, W_0
         for layer in range(len(self.weights) - 1, -1, -1):
             a, ad, add = jet.inputs[layer]
             terms = [(gv, a)]
@@ -223,10 +231,10 @@ class FeedForwardNetwork:
             if gdd is not None and add is not None:
                 terms.append((gdd, add))
             if per_sample:
-                gw = sum(g[:, :, None] * x[:, None, :] for g, x in terms)
+                gw = np.asarray(sum(g[:, :, None] * x[:, None, :] for g, x in terms), dtype=float)
                 grads.extend((gv, gw.reshape(gw.shape[0], -1)))
             else:
-                gw = sum(g.T @ x for g, x in terms)
+                gw = np.asarray(sum(g.T @ x for g, x in terms), dtype=float)
                 grads.extend((gv.sum(axis=0), gw.ravel()))
             if layer == 0:
                 break
@@ -246,8 +254,9 @@ class FeedForwardNetwork:
         return np.concatenate(grads, axis=-1)
 
     # ----------------------------------------------------------------- transforms and storage
-    def with_affine_io(self, input_offset: np.ndarray, input_scale: np.ndarray, output_offset: np.ndarray,
-                       output_scale: np.ndarray) -> FeedForwardNetwork:
+    def with_affine_io(self, input_offset: NDArray[np.float64], input_scale: NDArray[np.float64],
+                       output_offset: NDArray[np.float64],
+                       output_scale: NDArray[np.float64]) -> FeedForwardNetwork:
         """The network x -> output_offset + output_scale * g((x - input_offset) / input_scale), folded into
         the first and last layers (exact: the output layer is linear)."""
         net = self.copy()
@@ -257,15 +266,15 @@ class FeedForwardNetwork:
         net.biases[-1] = np.asarray(output_scale) * net.biases[-1] + np.asarray(output_offset)
         return FeedForwardNetwork(net.weights, net.biases, net.activations)
 
-    def to_arrays(self, prefix: str = "") -> dict[str, np.ndarray]:
-        arrays: dict[str, np.ndarray] = {f"{prefix}activations": np.array(self.activations, dtype=str)}
+    def to_arrays(self, prefix: str = "") -> dict[str, NDArray[np.float64]]:
+        arrays: dict[str, NDArray[np.float64]] = {f"{prefix}activations": np.array(self.activations, dtype=str)}
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             arrays[f"{prefix}W{i}"] = w
             arrays[f"{prefix}b{i}"] = b
         return arrays
 
     @classmethod
-    def from_arrays(cls, arrays, prefix: str = "") -> FeedForwardNetwork:
+    def from_arrays(cls, arrays: Mapping[str, NDArray[Any]], prefix: str = "") -> FeedForwardNetwork:
         try:
             activations = [str(a) for a in arrays[f"{prefix}activations"].reshape(-1)]
             n = len(activations) + 1
@@ -275,7 +284,7 @@ class FeedForwardNetwork:
             raise TrajectoryError("network arrays incomplete", prefix=prefix, missing=str(exc)) from exc
 
     def save(self, path: Path | str) -> None:
-        np.savez(Path(path), **self.to_arrays())
+        np.savez(Path(path), allow_pickle=True, **self.to_arrays())
 
     @classmethod
     def load(cls, path: Path | str) -> FeedForwardNetwork:

@@ -15,8 +15,10 @@ Optimisers, both deterministic:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.errors import TrajectoryError
 from nd_trajectory.ffnn import FeedForwardNetwork, Jet
@@ -32,15 +34,15 @@ class Samples:
     sqrt(weight)/ω and sqrt(weight)/ω² to compare per radian of phase with the positions.
     """
 
-    inputs: np.ndarray
-    targets: np.ndarray
-    input_rates: np.ndarray | None = None
-    input_accelerations: np.ndarray | None = None
-    target_rates: np.ndarray | None = None
-    target_accelerations: np.ndarray | None = None
+    inputs: NDArray[np.float64]
+    targets: NDArray[np.float64]
+    input_rates: NDArray[np.float64] | None = None
+    input_accelerations: NDArray[np.float64] | None = None
+    target_rates: NDArray[np.float64] | None = None
+    target_accelerations: NDArray[np.float64] | None = None
     rate_scale: float = 0.0
     acceleration_scale: float = 0.0
-    weights: np.ndarray | None = None  # per-sample weight of the squared residuals (N,)
+    weights: NDArray[np.float64] | None = None  # per-sample weight of the squared residuals (N,)
 
     @property
     def order(self) -> int:
@@ -59,13 +61,13 @@ class FitResult:
     stop_reason: str = ""
     rms: dict[str, list[float]] = field(default_factory=dict)  # per output component, physical units
 
-    def report(self) -> dict:
+    def report(self) -> dict[str, Any]:
         return {"iterations": self.iterations, "stop_reason": self.stop_reason,
                 "initial_loss": self.losses[0] if self.losses else None,
                 "final_loss": self.losses[-1] if self.losses else None, "rms": self.rms}
 
 
-def _scale(std: np.ndarray) -> np.ndarray:
+def _scale(std: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.where(std > 1e-12, std, 1.0)
 
 
@@ -97,17 +99,19 @@ class _Problem:
     def jet(self) -> Jet:
         return self.net.jet(self.x, self.v, self.w)
 
-    def residuals(self, jet: Jet) -> list[np.ndarray]:
+    def residuals(self, jet: Jet) -> list[NDArray[np.float64]]:
         res = [jet.value - self.y]
         if self.order >= 1:
+            assert jet.rate is not None and self.yd is not None  # order 1 has both
             res.append(self.scales[1] * (jet.rate - self.yd))
         if self.order >= 2:
+            assert jet.acceleration is not None and self.ydd is not None  # order 2 has both
             res.append(self.scales[2] * (jet.acceleration - self.ydd))
         if self.root_weights is not None:
             res = [r * self.root_weights for r in res]
         return res
 
-    def jacobian(self, jet: Jet) -> np.ndarray:
+    def jacobian(self, jet: Jet) -> NDArray[np.float64]:
         """d r / dθ with rows ordered as :meth:`flat`: channel, output component, sample."""
         n, m = self.x.shape[0], self.net.n_outputs
         zero = np.zeros((n, m))
@@ -116,24 +120,25 @@ class _Problem:
             for k in range(m):
                 onehot = zero.copy()
                 onehot[:, k] = self.scales[channel] * (1.0 if self.root_weights is None else self.root_weights[:, 0])
-                grads: list[np.ndarray | None] = [zero] * channel + [onehot] + [None] * (2 - channel)
-                blocks.append(self.net.backprop(jet, grads[0], grads[1], grads[2], per_sample=True))
+                grads: list[NDArray[np.float64] | None] = [zero] * channel + [onehot] + [None] * (2 - channel)
+                blocks.append(self.net.backprop(jet, onehot if channel == 0 else zero, grads[1], grads[2], per_sample=True))
         return np.concatenate(blocks, axis=0)
 
     @staticmethod
-    def flat(residuals: list[np.ndarray]) -> np.ndarray:
+    def flat(residuals: list[NDArray[np.float64]]) -> NDArray[np.float64]:
         return np.concatenate([r.T.ravel() for r in residuals])
 
-    def loss(self, residuals: list[np.ndarray]) -> float:
+    def loss(self, residuals: list[NDArray[np.float64]]) -> float:
         r = self.flat(residuals)
         return float(r @ r) / r.size
 
-    def gradient(self, jet: Jet, residuals: list[np.ndarray]) -> np.ndarray:
+    def gradient(self, jet: Jet, residuals: list[NDArray[np.float64]]) -> NDArray[np.float64]:
         """d(Σ r²/2)/dθ by one summed backprop pass."""
         w = 1.0 if self.root_weights is None else self.root_weights
-        grads: list[np.ndarray | None] = [r * s * w for r, s in zip(residuals, self.scales, strict=False)]
-        grads += [None] * (3 - len(grads))
-        return self.net.backprop(jet, grads[0], grads[1], grads[2])
+        value_grad = residuals[0] * self.scales[0] * w
+        grads: list[NDArray[np.float64] | None] = [r * s * w for r, s in zip(residuals[1:], self.scales[1:], strict=False)]
+        grads += [None] * (2 - len(grads))
+        return self.net.backprop(jet, value_grad, grads[0], grads[1])
 
     def physical_network(self) -> FeedForwardNetwork:
         return self.net.with_affine_io(self.in_offset, self.in_scale, self.out_offset, self.out_scale)
@@ -201,8 +206,10 @@ def fit_network(net: FeedForwardNetwork, samples: Samples, method: str = "lm", m
     final = problem.jet()
     channels = {"value": final.value - problem.y}
     if problem.order >= 1:
+        assert final.rate is not None and problem.yd is not None  # order 1 has both
         channels["rate"] = final.rate - problem.yd
     if problem.order >= 2:
+        assert final.acceleration is not None and problem.ydd is not None  # order 2 has both
         channels["acceleration"] = final.acceleration - problem.ydd
     for name, res in channels.items():
         result.rms[name] = np.sqrt(np.mean((res * problem.out_scale) ** 2, axis=0)).tolist()

@@ -40,6 +40,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.curves import Curve
 from nd_trajectory.errors import TrajectoryError
@@ -53,7 +54,7 @@ def other(side: str) -> str:
     return "right" if side == "left" else "left"
 
 
-def smoothstep5(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def smoothstep5(u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Quintic 10u³ - 15u⁴ + 6u⁵ on [0, 1] (clipped outside) and its first two derivatives in u."""
     u = np.clip(u, 0.0, 1.0)
     return u**3 * (10 - 15 * u + 6 * u * u), 30 * u * u * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
@@ -118,15 +119,16 @@ class GaitConfig:
         unknown = sorted(set(values) - known)
         if unknown:
             raise TrajectoryError("unknown gait parameter", unknown=unknown, known=sorted(known))
-        return cls(**{k: (int(v) if k == "steps" else v) for k, v in values.items()})
+        fields: dict[str, Any] = {k: (int(v) if k == "steps" else v) for k, v in values.items()}
+        return cls(**fields)
 
 
 @dataclass(frozen=True)
 class Footstep:
     index: int
     side: str
-    position: np.ndarray  # foot link frame (ankle), world
-    sole_centre: np.ndarray
+    position: NDArray[np.float64]  # foot link frame (ankle), world
+    sole_centre: NDArray[np.float64]
 
 
 class Gait:
@@ -167,7 +169,8 @@ class Gait:
         return self.footstep(step + 1)
 
     # -- world-frame curves ------------------------------------------------------------------------
-    def _foot_world(self, side: str, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _foot_world(self, side: str, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                    NDArray[np.float64]]:
         """(value, d/dΘ, d²/dΘ²), each (N, 3), of a foot link frame."""
         c = self.config
         n = np.floor(theta / math.pi).astype(int)
@@ -199,7 +202,7 @@ class Gait:
         d2[:, 2] = np.where(swinging, h * (a2 / up**2 - b2 / down**2), 0.0)
         return value, d1, d2
 
-    def _com_world(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _com_world(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         c = self.config
         n = np.floor(theta / math.pi).astype(int)
         phi = theta - n * math.pi
@@ -219,7 +222,8 @@ class Gait:
         value[:, 2] = c.com_height_m
         return value, d1, d2
 
-    def world(self, name: str, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def world(self, name: str, theta: float | NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64],
+              NDArray[np.float64]]:
         """World-frame curve ``name`` (left_foot, right_foot, com) at phases Θ >= 0: (value, d/dΘ, d²/dΘ²);
         (3,) each for a scalar Θ, (N, 3) for an array."""
         scalar = np.ndim(theta) == 0
@@ -233,11 +237,13 @@ class Gait:
         return tuple(o[0] for o in out) if scalar else out
 
     # -- the moving frame ---------------------------------------------------------------------------
-    def drift(self, theta) -> np.ndarray:
+    def drift(self, theta: float | NDArray[np.float64]) -> NDArray[np.float64]:
         """x advance of the moving frame at Θ: s Θ / π (m)."""
-        return self.config.step_length_m * np.asarray(theta, dtype=float) / math.pi
+        drift: NDArray[np.float64] = self.config.step_length_m * np.asarray(theta, dtype=float) / math.pi
+        return drift
 
-    def moving(self, name: str, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def moving(self, name: str, theta: float | NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64],
+               NDArray[np.float64]]:
         """The periodic curve the DNN learns (Θ taken modulo 2π): world minus the frame's advance."""
         th = np.mod(np.asarray(theta, dtype=float), TWO_PI)
         value, d1, d2 = self.world(name, th)
@@ -247,8 +253,8 @@ class Gait:
         d1[..., 0] -= self.config.step_length_m / math.pi
         return value, d1, d2
 
-    def world_from_moving(self, value: np.ndarray, rate_per_s: np.ndarray, theta_unwrapped: float
-                          ) -> tuple[np.ndarray, np.ndarray]:
+    def world_from_moving(self, value: NDArray[np.float64], rate_per_s: NDArray[np.float64], theta_unwrapped: float
+                          ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """A learned moving-frame point (and its rate d/dt) back in the world at the unwrapped phase."""
         value = np.array(value, dtype=float)
         rate = np.array(rate_per_s, dtype=float)
@@ -256,7 +262,8 @@ class Gait:
         rate[0] += self.config.speed_m_s
         return value, rate
 
-    def hands_x(self, com_x: np.ndarray, left_x: np.ndarray, right_x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def hands_x(self, com_x: NDArray[np.float64], left_x: NDArray[np.float64],
+                right_x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Gait 2: (left hand x, right hand x) from the COM and feet x (values, rates or accelerations:
         the map is linear; pass ``hand_offset_x_m`` only with values)."""
         swing = 0.5 * self.config.arm_swing_gain * (np.asarray(right_x) - np.asarray(left_x))
@@ -270,6 +277,7 @@ class GaitCurve(Curve):
     config: GaitConfig
     name: str
     phase_offset_rad: float = 0.0
+    _gait: Gait = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.name not in GAIT_CURVES:
@@ -278,13 +286,13 @@ class GaitCurve(Curve):
 
     @property
     def gait(self) -> Gait:
-        return self._gait  # type: ignore[attr-defined]
+        return self._gait
 
     @property
     def dimension(self) -> int:
         return 3
 
-    def _evaluate(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _evaluate(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         return self.gait.moving(self.name, theta)
 
 

@@ -22,8 +22,10 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.errors import TrajectoryError
 from nd_trajectory.oscillator import RelayOscillator, describing_function_state
@@ -31,7 +33,10 @@ from nd_trajectory.oscillator import RelayOscillator, describing_function_state
 SETTLE_TOLERANCE = 1e-9  # relative change of period and amplitude between successive cycles
 
 
-def _hermite(p0, p1, m0, m1, h, s):
+_Values = TypeVar("_Values", float, NDArray[np.float64])  # one scalar or one value per interval
+
+
+def _hermite(p0: _Values, p1: _Values, m0: _Values, m1: _Values, h: _Values, s: _Values) -> _Values:
     """Cubic Hermite interpolant on [0, h] at s (values p, derivatives m)."""
     u = s / h
     h00 = 2 * u**3 - 3 * u**2 + 1
@@ -41,13 +46,14 @@ def _hermite(p0, p1, m0, m1, h, s):
     return h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1
 
 
-def _hermite_slope(p0, p1, m0, m1, h, s):
+def _hermite_slope(p0: _Values, p1: _Values, m0: _Values, m1: _Values, h: _Values, s: _Values) -> _Values:
     u = s / h
     return ((6 * u**2 - 6 * u) * p0 + (3 * u**2 - 4 * u + 1) * h * m0 + (-6 * u**2 + 6 * u) * p1
             + (3 * u**2 - 2 * u) * h * m1) / h
 
 
-def _roots(times: np.ndarray, value: np.ndarray, slope: np.ndarray, rising: bool) -> np.ndarray:
+def _roots(times: NDArray[np.float64], value: NDArray[np.float64], slope: NDArray[np.float64],
+           rising: bool) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.float64]]:
     """Times where ``value`` crosses zero (upwards if ``rising``), interval indices and Hermite roots."""
     if rising:
         idx = np.nonzero((value[:-1] < 0.0) & (value[1:] >= 0.0))[0]
@@ -66,11 +72,11 @@ def _roots(times: np.ndarray, value: np.ndarray, slope: np.ndarray, rising: bool
 class CycleMeasurement:
     """Per-cycle periods and amplitudes of x3, cycle k running between upward crossings k and k+1."""
 
-    crossing_times_s: np.ndarray
-    periods_s: np.ndarray
-    amplitudes: np.ndarray
-    peak_times_s: np.ndarray
-    peak_values: np.ndarray
+    crossing_times_s: NDArray[np.float64]
+    periods_s: NDArray[np.float64]
+    amplitudes: NDArray[np.float64]
+    peak_times_s: NDArray[np.float64]
+    peak_values: NDArray[np.float64]
 
     @property
     def n_cycles(self) -> int:
@@ -99,17 +105,17 @@ class CycleMeasurement:
         first = 0 if bad.size == 0 else int(bad[-1]) + 1
         if first == 0:
             return 0.0
-        return (self.crossing_times_s[first] - start_time_s) * omega_rad_s / (2.0 * math.pi)
+        return float((self.crossing_times_s[first] - start_time_s) * omega_rad_s / (2.0 * math.pi))
 
 
-def measure_cycles(times_s: np.ndarray, states: np.ndarray) -> CycleMeasurement:
+def measure_cycles(times_s: NDArray[np.float64], states: NDArray[np.float64]) -> CycleMeasurement:
     """Periods and amplitudes of x3 from a sampled trajectory (states: (N, 3) rows x1, x2, x3)."""
     x1, x2, x3 = states[:, 0], states[:, 1], states[:, 2]
     crossings, _, _ = _roots(times_s, x3, x2, rising=True)
     peak_t, peak_i, peak_s = _roots(times_s, x2, x1, rising=False)
     trough_t, trough_i, trough_s = _roots(times_s, x2, x1, rising=True)
 
-    def value_at(i, s):
+    def value_at(i: NDArray[np.intp], s: NDArray[np.float64]) -> NDArray[np.float64]:
         h = times_s[i + 1] - times_s[i]
         return _hermite(x3[i], x3[i + 1], x2[i], x2[i + 1], h, s)
 
@@ -122,7 +128,7 @@ def measure_cycles(times_s: np.ndarray, states: np.ndarray) -> CycleMeasurement:
     return CycleMeasurement(crossings, np.diff(crossings), np.asarray(amplitudes), peak_t, peak_v)
 
 
-def _peak_state(osc: RelayOscillator, state: np.ndarray, s0: float) -> np.ndarray:
+def _peak_state(osc: RelayOscillator, state: NDArray[np.float64], s0: float) -> NDArray[np.float64]:
     """The state where x2 = 0 (x3 peak) reached from ``state`` by a partial RK4 step near s0 (Newton)."""
     s = s0
     for _ in range(6):
@@ -133,8 +139,8 @@ def _peak_state(osc: RelayOscillator, state: np.ndarray, s0: float) -> np.ndarra
     return x
 
 
-def settle(osc: RelayOscillator, state: np.ndarray, substep_s: float, max_cycles: int = 80
-           ) -> tuple[np.ndarray, CycleMeasurement, float]:
+def settle(osc: RelayOscillator, state: NDArray[np.float64], substep_s: float, max_cycles: int = 80
+           ) -> tuple[NDArray[np.float64], CycleMeasurement, float]:
     """Run the relay loop until successive cycles agree to SETTLE_TOLERANCE.
 
     Returns the state at the last x3 peak, the measurement of the last chunk, and the simulated time.
@@ -144,7 +150,7 @@ def settle(osc: RelayOscillator, state: np.ndarray, substep_s: float, max_cycles
     simulated = 0.0
     while True:
         states = osc.simulate_relay(state, chunk, substep_s)
-        times = np.arange(chunk + 1) * substep_s
+        times = np.arange(chunk + 1, dtype=float) * substep_s
         simulated += chunk * substep_s
         meas = measure_cycles(times, states)
         if meas.n_cycles >= 2:
@@ -165,8 +171,8 @@ def settle(osc: RelayOscillator, state: np.ndarray, substep_s: float, max_cycles
 class LimitCycle:
     """One settled period of the relay loop, sampled every substep from the x3 peak (θ = 0)."""
 
-    times_s: np.ndarray
-    states: np.ndarray
+    times_s: NDArray[np.float64]
+    states: NDArray[np.float64]
     period_s: float
     amplitude: float
 
@@ -175,20 +181,20 @@ class LimitCycle:
         return 2.0 * math.pi / self.period_s
 
     @property
-    def initial_state(self) -> np.ndarray:
-        return self.states[0].copy()
+    def initial_state(self) -> NDArray[np.float64]:
+        return np.array(self.states[0], dtype=float)
 
     @property
-    def phases_rad(self) -> np.ndarray:
+    def phases_rad(self) -> NDArray[np.float64]:
         return self.omega_rad_s * self.times_s
 
 
-def record_cycle(osc: RelayOscillator, peak_state: np.ndarray, substep_s: float) -> LimitCycle:
+def record_cycle(osc: RelayOscillator, peak_state: NDArray[np.float64], substep_s: float) -> LimitCycle:
     """Simulate one period from a peak state on the settled cycle; samples cover [0, T)."""
     n = math.ceil(1.05 * 2.0 * math.pi / osc.omega_plant_rad_s / substep_s) + 2
     while True:
         states = osc.simulate_relay(peak_state, n, substep_s)
-        times = np.arange(n + 1) * substep_s
+        times = np.arange(n + 1, dtype=float) * substep_s
         peak_t, _, _ = _roots(times, states[:, 1], states[:, 0], rising=False)
         if peak_t.size:
             break
@@ -216,7 +222,7 @@ class Calibration:
     evaluations: int
     history: list[dict[str, float]] = field(default_factory=list)
 
-    def report(self) -> dict[str, float | int | list]:
+    def report(self) -> dict[str, float | int | list[dict[str, float]]]:
         return {
             "omega_request_rad_s": self.omega_request_rad_s, "amplitude_request": self.amplitude_request,
             "omega_plant_rad_s": self.oscillator.omega_plant_rad_s, "gain_k": self.oscillator.gain_k,
@@ -271,7 +277,7 @@ def calibrate(omega_rad_s: float, amplitude: float, relay_d: float, sharpness: f
                        len(history), history)
 
 
-def shaping_input_matrix(amplitude: float, omega_rad_s: float) -> np.ndarray:
+def shaping_input_matrix(amplitude: float, omega_rad_s: float) -> NDArray[np.float64]:
     """N with o = N x = (x3/A, x2/(Aω)): the normalised state fed to the shaping nets (o' = N x', o'' = N x'')."""
     return np.array([[0.0, 0.0, 1.0 / amplitude], [0.0, 1.0 / (amplitude * omega_rad_s), 0.0]])
 
@@ -280,7 +286,7 @@ class PhaseMap:
     """θ(o) for the normalised state o = (x3/A, x2/(Aω)) ≈ (cos θ, -sin θ): the geometric angle
     φ = atan2(-o2, o1) corrected by a periodic table θ - φ sampled on the settled cycle."""
 
-    def __init__(self, grid_rad: np.ndarray, correction_rad: np.ndarray) -> None:
+    def __init__(self, grid_rad: NDArray[np.float64], correction_rad: NDArray[np.float64]) -> None:
         self.grid_rad = np.asarray(grid_rad, dtype=float)
         self.correction_rad = np.asarray(correction_rad, dtype=float)
         n = self.grid_rad.size
@@ -288,7 +294,7 @@ class PhaseMap:
             raise TrajectoryError("phase map needs a uniform grid over [0, 2π) and one correction per point", n_grid=n)
 
     @classmethod
-    def from_cycle(cls, cycle: LimitCycle, matrix: np.ndarray, n_grid: int = 720) -> PhaseMap:
+    def from_cycle(cls, cycle: LimitCycle, matrix: NDArray[np.float64], n_grid: int = 720) -> PhaseMap:
         o = cycle.states @ matrix.T
         phi = np.unwrap(np.arctan2(-o[:, 1], o[:, 0]))
         if np.any(np.diff(phi) <= 0.0):
@@ -302,7 +308,7 @@ class PhaseMap:
         correction = (correction + math.pi) % (2 * math.pi) - math.pi
         return cls(grid, correction)
 
-    def phase(self, o: np.ndarray) -> float:
+    def phase(self, o: NDArray[np.float64]) -> float:
         """θ in [0, 2π) of a normalised state (linear interpolation on the uniform grid)."""
         phi = math.atan2(-o[1], o[0]) % (2 * math.pi)
         n = self.grid_rad.size
@@ -310,4 +316,4 @@ class PhaseMap:
         i = int(u) % n
         f = u - int(u)
         c = self.correction_rad
-        return (phi + (1.0 - f) * c[i] + f * c[(i + 1) % n]) % (2 * math.pi)
+        return float((phi + (1.0 - f) * c[i] + f * c[(i + 1) % n]) % (2 * math.pi))

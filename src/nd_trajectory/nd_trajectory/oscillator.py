@@ -19,21 +19,29 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
+from numpy.typing import NDArray
 
 W_RN = -1.0  # relay feedback weight w_RN (ch. 4.1.1)
 
 
-def relay_activation(z: np.ndarray | float, sharpness: float) -> np.ndarray | float:
+@overload
+def relay_activation(z: float, sharpness: float) -> float: ...
+@overload
+def relay_activation(z: NDArray[np.float64], sharpness: float) -> NDArray[np.float64]: ...
+def relay_activation(z: NDArray[np.float64] | float, sharpness: float) -> NDArray[np.float64] | float:
     """f*(z) = 2/(1+exp(-r z)) - 1, written as tanh(r z / 2) (no overflow; DESIGN 7)."""
-    return np.tanh(0.5 * sharpness * z)
+    value: NDArray[np.float64] | float = np.tanh(0.5 * sharpness * z)
+    return value
 
 
-def relay_activation_derivative(z: np.ndarray | float, sharpness: float) -> np.ndarray | float:
+def relay_activation_derivative(z: NDArray[np.float64] | float, sharpness: float) -> NDArray[np.float64] | float:
     """d f*/dz = (r/2) (1 - tanh²(r z / 2))."""
     t = np.tanh(0.5 * sharpness * z)
-    return 0.5 * sharpness * (1.0 - t * t)
+    slope: NDArray[np.float64] | float = 0.5 * sharpness * (1.0 - t * t)
+    return slope
 
 
 def describing_function_gain(amplitude: float, omega_rad_s: float, relay_d: float) -> float:
@@ -41,7 +49,7 @@ def describing_function_gain(amplitude: float, omega_rad_s: float, relay_d: floa
     return amplitude * math.pi * omega_rad_s**2 * (1.0 + omega_rad_s**2) / (4.0 * relay_d)
 
 
-def describing_function_state(amplitude: float, omega_rad_s: float) -> np.ndarray:
+def describing_function_state(amplitude: float, omega_rad_s: float) -> NDArray[np.float64]:
     """State (x1, x2, x3) of the ideal cycle x3 = A cos ωt at t = 0 (its peak): (-Aω², 0, A)."""
     return np.array([-amplitude * omega_rad_s**2, 0.0, amplitude])
 
@@ -62,17 +70,18 @@ class RelayOscillator:
         """The uncalibrated design: plant ω = the request, K from eq. 4.1."""
         return cls(omega_rad_s, describing_function_gain(amplitude, omega_rad_s, relay_d), relay_d, sharpness)
 
-    def relay_input(self, state: np.ndarray) -> float:
+    def relay_input(self, state: NDArray[np.float64]) -> float:
         """e = f*(w_RN x3): what the relay feeds the RNN (and the feedback net's training target)."""
         return float(relay_activation(self.w_rn * state[2], self.sharpness))
 
-    def derivative(self, state: np.ndarray, e: float) -> np.ndarray:
+    def derivative(self, state: NDArray[np.float64], e: float) -> NDArray[np.float64]:
         """Exact state derivative for oscillator input e (u = d e); table 4.1 in eq. 2.14."""
         w2 = self.omega_plant_rad_s**2
         x1, x2, _ = state
         return np.array([-(w2 + 1.0) * x1 - w2 * x2 + self.gain_k * self.relay_d * e, x1, x2])
 
-    def rk4_step(self, state: np.ndarray, h: float, input_fn: Callable[[np.ndarray], float]) -> np.ndarray:
+    def rk4_step(self, state: NDArray[np.float64], h: float,
+                 input_fn: Callable[[NDArray[np.float64]], float]) -> NDArray[np.float64]:
         """One classical Runge-Kutta step of size h with the input e = input_fn(state) (relay or feedback net)."""
         k1 = self.derivative(state, input_fn(state))
         s = state + 0.5 * h * k1
@@ -83,11 +92,11 @@ class RelayOscillator:
         k4 = self.derivative(s, input_fn(s))
         return state + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
-    def rk4_relay_step(self, state: np.ndarray, h: float) -> np.ndarray:
+    def rk4_relay_step(self, state: NDArray[np.float64], h: float) -> NDArray[np.float64]:
         """:meth:`rk4_step` under the relay, in the scalar form of :meth:`simulate_relay` (same numbers)."""
-        return self.simulate_relay(state, 1, h)[1]
+        return np.array(self.simulate_relay(state, 1, h)[1], dtype=float)
 
-    def simulate_relay(self, state: np.ndarray, n_steps: int, h: float) -> np.ndarray:
+    def simulate_relay(self, state: NDArray[np.float64], n_steps: int, h: float) -> NDArray[np.float64]:
         """RK4 under the relay, every step recorded: (n_steps+1, 3). Same arithmetic as :meth:`rk4_step`
         with :meth:`relay_input`, in scalar form (about 1 µs per step) for calibration."""
         a = -(self.omega_plant_rad_s**2 + 1.0)

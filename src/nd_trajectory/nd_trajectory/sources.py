@@ -9,10 +9,18 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.dnn import DnnOutput, DynamicNeuralNetwork
 from nd_trajectory.spec import DnnSpec
 from nd_trajectory.training import load_or_train
+
+
+class Logger(Protocol):
+    """What ``DnnSource.trained`` reports through (a node's logger)."""
+
+    def info(self, message: str) -> object: ...
+    def warning(self, message: str) -> object: ...
 
 
 class ReferenceSource(Protocol):
@@ -30,7 +38,7 @@ class DnnSource:
         self.steps = 0
 
     @classmethod
-    def trained(cls, spec: DnnSpec, cache_dir: Path, logger=None) -> DnnSource:
+    def trained(cls, spec: DnnSpec, cache_dir: Path, logger: Logger | None = None) -> DnnSource:
         start = time.perf_counter()
         dnn = load_or_train(spec, cache_dir, warn=logger.warning if logger is not None else None)
         elapsed = time.perf_counter() - start
@@ -69,7 +77,7 @@ class AnalyticSource:
 
     def _output(self) -> DnnOutput:
         theta = self.omega * self.t_s
-        tasks: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        tasks: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
         for task in self.spec.tasks:
             value, d_theta, d2_theta = (np.asarray(a, dtype=float).reshape(-1) for a in task.curve.evaluate(theta))
             tasks[task.name] = (value, self.omega * d_theta, self.omega**2 * d2_theta)

@@ -53,7 +53,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -312,7 +312,7 @@ class DnnSpec:
         return next(t for t in self.tasks if t.name == name)
 
 
-def _task_spec(name: str, values: Mapping[str, Any], get) -> TaskSpec:
+def _task_spec(name: str, values: Mapping[str, Any], get: Callable[[str], Any]) -> TaskSpec:
     prefix = f"task.{name}."
     kind_key = prefix + "curve"
     if kind_key not in values:
@@ -335,7 +335,8 @@ def _task_spec(name: str, values: Mapping[str, Any], get) -> TaskSpec:
     return TaskSpec(name, curve, hidden, _activations(prefix + "activation", get(prefix + "activation"), len(hidden)))
 
 
-def _build_curve(kind: str, prefix: str, get, offset: float, values: Mapping[str, Any] | None = None) -> Curve:
+def _build_curve(kind: str, prefix: str, get: Callable[[str], Any], offset: float,
+                 values: Mapping[str, Any] | None = None) -> Curve:
     if kind == "gait":
         try:
             return GaitCurve(gait_config(values or {}), get(prefix + "gait_curve"), offset)

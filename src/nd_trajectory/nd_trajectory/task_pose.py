@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_common.rotations import quaternion_from_rpy
@@ -17,14 +18,14 @@ from nd_common.rotations import quaternion_from_rpy
 COORDINATES = ("x", "y", "z", "roll", "pitch", "yaw")
 
 
-def rpy_rate_matrix(rpy: np.ndarray) -> np.ndarray:
+def rpy_rate_matrix(rpy: NDArray[np.float64]) -> NDArray[np.float64]:
     """E(rpy): angular velocity (base axes) = E @ (roll', pitch', yaw') for R = Rz Ry Rx."""
     _, pitch, yaw = rpy
     cp, sp, cy, sy = np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
     return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
 
 
-def rpy_rate_matrix_derivative(rpy: np.ndarray, rpy_rate: np.ndarray) -> np.ndarray:
+def rpy_rate_matrix_derivative(rpy: NDArray[np.float64], rpy_rate: NDArray[np.float64]) -> NDArray[np.float64]:
     """dE/dt along the rpy rates."""
     _, pitch, yaw = rpy
     _, pitch_rate, yaw_rate = rpy_rate
@@ -35,8 +36,8 @@ def rpy_rate_matrix_derivative(rpy: np.ndarray, rpy_rate: np.ndarray) -> np.ndar
     return np.column_stack([first, second, np.zeros(3)])
 
 
-def pose_sample(name: str, coordinates: Sequence[str], value: np.ndarray, rate: np.ndarray,
-                acceleration: np.ndarray) -> TaskSample:
+def pose_sample(name: str, coordinates: Sequence[str], value: NDArray[np.float64], rate: NDArray[np.float64],
+                acceleration: NDArray[np.float64]) -> TaskSample:
     full = {k: np.zeros(6) for k in ("value", "rate", "acceleration")}
     for i, coordinate in enumerate(coordinates):
         j = COORDINATES.index(coordinate)

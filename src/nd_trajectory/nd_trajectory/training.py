@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_trajectory.dnn import DnnOutput, DynamicNeuralNetwork, FeedbackNetwork, ShapingTask, feedback_features
 from nd_trajectory.errors import TrajectoryError
@@ -42,7 +43,7 @@ TRAINING_CODE_VERSION = "1"  # bump when calibration, sampling or training chang
 EVALUATION_CYCLES = 3
 
 
-def cycle_samples(cal: Calibration, n_samples: int) -> dict[str, np.ndarray]:
+def cycle_samples(cal: Calibration, n_samples: int) -> dict[str, NDArray[np.float64]]:
     """Uniform-in-time samples of the settled cycle: state, its rate, phase, shaping input o, o', o''."""
     cycle, osc = cal.cycle, cal.oscillator
     idx = np.unique(np.round(np.linspace(0, len(cycle.times_s), n_samples, endpoint=False)).astype(int))
@@ -59,7 +60,7 @@ def cycle_samples(cal: Calibration, n_samples: int) -> dict[str, np.ndarray]:
     }
 
 
-def tube_states(cal: Calibration, spread: float, n_samples: int, n_scales: int = 4, n_phases: int = 4) -> np.ndarray:
+def tube_states(cal: Calibration, spread: float, n_samples: int, n_scales: int = 4, n_phases: int = 4) -> NDArray[np.float64]:
     """States near the cycle: relay-loop transients over one period from cycle states scaled by 1 ± spread
     (n_scales scales, n_phases start phases), n_samples in total. The feedback net learns the relay there too,
     so the closed loop is pulled back to the cycle like the relay loop (a net trained on the cycle alone
@@ -219,7 +220,7 @@ def train(spec: DnnSpec, out_dir: Path | str) -> Path:
 
 
 def load_or_train(spec: DnnSpec, cache_dir: Path | str,
-                  warn: Callable[[str], None] | None = None) -> DynamicNeuralNetwork:
+                  warn: Callable[[str], object] | None = None) -> DynamicNeuralNetwork:
     """The cached DNN for this spec (and code version), training and caching it if missing; a cache
     file that cannot be read or does not match its content hash is never used: ``warn`` (default
     ``warnings.warn``) says so, and the network is trained again and the file replaced."""

@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_trajectory.dnn import DnnOutput
@@ -84,7 +85,7 @@ class Walk:
         return output
 
     # -- the tasks ----------------------------------------------------------------------------------
-    def _world(self, output: DnnOutput, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _world(self, output: DnnOutput, name: str) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         value, rate, acc = output.tasks[name]
         held = not np.any(rate) and not np.any(acc)  # held still: no frame motion either
         position, velocity = self.gait.world_from_moving(value, rate, self.theta)
@@ -92,7 +93,7 @@ class Walk:
             velocity = np.zeros(3)
         return position, velocity, np.asarray(acc, dtype=float)
 
-    def support_origin(self) -> np.ndarray:
+    def support_origin(self) -> NDArray[np.float64]:
         step = min(self.machine.state.step, self.gait.config.steps)
         return self.gait.support_footstep(step).position
 
@@ -116,11 +117,12 @@ class Walk:
             values = [self.gait.hands_x(com[i][0], left[i][0], right[i][0]) for i in range(3)]
             for j, side in enumerate(("left", "right")):
                 x, xd, xdd = values[0][j] + offset - origin[0], values[1][j], values[2][j]
-                tasks[f"{side}_hand"] = TaskSample(f"{side}_hand", [float(x), 0.0, 0.0], linear_velocity=[float(xd), 0, 0],
-                                                   linear_acceleration=[float(xdd), 0, 0])
+                tasks[f"{side}_hand"] = TaskSample(f"{side}_hand", np.array([float(x), 0.0, 0.0]),
+                                                   linear_velocity=np.array([float(xd), 0.0, 0.0]),
+                                                   linear_acceleration=np.array([float(xdd), 0.0, 0.0]))
         return tasks
 
-    def desired(self) -> dict[str, np.ndarray]:
+    def desired(self) -> dict[str, NDArray[np.float64]]:
         """The designed curves at the current phase, in the support frame (for learned-vs-desired)."""
         origin = self.support_origin()
         theta = self.theta
