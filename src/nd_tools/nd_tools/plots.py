@@ -28,6 +28,7 @@ from nd_tools.analysis import RunData, match_times
 AXES = ("x", "y", "z")
 DESIRED = {"color": "tab:blue", "linestyle": "--", "label": "desired"}
 ACTUAL = {"color": "tab:green", "label": "actual"}
+LEARNED = {"color": "tab:orange", "label": "learned"}
 MAX_JOINTS_PER_FIGURE = 12
 
 
@@ -37,6 +38,21 @@ def _save(fig, out_dir: Path, name: str, figures: list[Path]) -> None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     figures.append(path)
+
+
+def _save_plane(curves: list[tuple[np.ndarray, np.ndarray, dict]], labels: tuple[str, str], title: str,
+                out_dir: Path, name: str, figures: list[Path]) -> None:
+    """One square figure of (x, y, plot style) curves on equal axes, saved as ``name``."""
+    fig, ax = plt.subplots(figsize=(6, 6))
+    for x, y, style in curves:
+        ax.plot(x, y, **style)
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    ax.set_title(title)
+    _save(fig, out_dir, name, figures)
 
 
 def _varying_axes(*arrays: np.ndarray) -> list[int]:
@@ -69,18 +85,9 @@ def plot_tasks(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         _save(fig, out_dir, f"task_{name}_time", figures)
         if len(axes) >= 2:
             i, j = axes[0], axes[1]
-            fig, ax = plt.subplots(figsize=(6, 6))
-            if d is not None:
-                ax.plot(d[:, i], d[:, j], **DESIRED)
-            if a is not None:
-                ax.plot(a[:, i], a[:, j], **ACTUAL)
-            ax.set_xlabel(f"{AXES[i]} [m]")
-            ax.set_ylabel(f"{AXES[j]} [m]")
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.grid(True, alpha=0.3)
-            ax.legend()
-            ax.set_title(f"task {name} in the {AXES[i]}-{AXES[j]} plane")
-            _save(fig, out_dir, f"task_{name}_plane", figures)
+            curves = [(p[:, i], p[:, j], style) for p, style in ((d, DESIRED), (a, ACTUAL)) if p is not None]
+            _save_plane(curves, (f"{AXES[i]} [m]", f"{AXES[j]} [m]"), f"task {name} in the {AXES[i]}-{AXES[j]} plane",
+                        out_dir, f"task_{name}_plane", figures)
 
 
 def plot_com(data: RunData, out_dir: Path, figures: list[Path]) -> None:
@@ -454,7 +461,7 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         fig, axes = plt.subplots(len(pairs), 1, figsize=(8, 2.2 * len(pairs) + 0.6), sharex=True, squeeze=False)
         for ax, (name, t, desired, learned) in zip(axes[:, 0], pairs, strict=True):
             ax.plot(t, desired, **DESIRED)
-            ax.plot(t, learned, color="tab:orange", label="learned")
+            ax.plot(t, learned, **LEARNED)
             ax.set_ylabel(name)
             ax.grid(True, alpha=0.3)
         axes[0, 0].legend(loc="upper right")
@@ -469,16 +476,10 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
             plane = [a for a in AXES if a in axes_map][:2]
             if len(plane) < 2 or len(axes_map[plane[0]][0]) != len(axes_map[plane[1]][0]):
                 continue
-            fig, ax = plt.subplots(figsize=(6, 6))
-            ax.plot(axes_map[plane[0]][0], axes_map[plane[1]][0], **DESIRED)
-            ax.plot(axes_map[plane[0]][1], axes_map[plane[1]][1], color="tab:orange", label="learned")
-            ax.set_xlabel(f"{task} {plane[0]}")
-            ax.set_ylabel(f"{task} {plane[1]}")
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.grid(True, alpha=0.3)
-            ax.legend()
-            ax.set_title(f"DNN: {task} in the {plane[0]}-{plane[1]} plane")
-            _save(fig, out_dir, f"dnn_plane_{task}", figures)
+            (x_desired, x_learned), (y_desired, y_learned) = axes_map[plane[0]], axes_map[plane[1]]
+            _save_plane([(x_desired, y_desired, DESIRED), (x_learned, y_learned, LEARNED)],
+                        (f"{task} {plane[0]}", f"{task} {plane[1]}"), f"DNN: {task} in the {plane[0]}-{plane[1]} plane",
+                        out_dir, f"dnn_plane_{task}", figures)
     # /nd_trajectory/dnn: relay_input = f*(w_RN x3), the feedback net's training target (desired);
     # feedback_input = the e the RNN received (the feedback net's output when it closes the loop)
     if "feedback_input" in dnn.labels:
@@ -486,7 +487,7 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         desired = "relay_input" if "relay_input" in dnn.labels else "feedback_input"
         ax.plot(dnn.t, dnn.column(desired), **DESIRED)
         if desired == "relay_input":
-            ax.plot(dnn.t, dnn.column("feedback_input"), color="tab:orange", label="learned", linewidth=1.0)
+            ax.plot(dnn.t, dnn.column("feedback_input"), **LEARNED, linewidth=1.0)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("feedback input")
         ax.grid(True, alpha=0.3)
@@ -528,26 +529,33 @@ def plot_comparison(runs: dict[str, str | Path | RunData], out_dir: str | Path) 
     out.mkdir(parents=True, exist_ok=True)
     loaded = {label: run if isinstance(run, RunData) else analysis.load_run(run) for label, run in runs.items()}
     figures: list[Path] = []
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    for label, data in loaded.items():
-        cond = data.scalar(analysis.CONDITION_NUMBER)
-        if cond is not None and len(cond.t):
-            ax.semilogy(cond.t, np.where(cond.value > 0, cond.value, np.nan), label=label, linewidth=1.0)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("cond(J)")
-    ax.set_title("condition number of the task Jacobian")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    _save(fig, out, "compare_condition_number", figures)
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    for label, data in loaded.items():
-        states = data.joint_states
-        if states is not None and len(states.t):
-            ax.semilogy(states.t, np.max(np.abs(states.velocity), axis=1), label=label, linewidth=1.0)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("max_j |q_j'| [rad/s]")
-    ax.set_title("largest joint speed")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    _save(fig, out, "compare_joint_speed", figures)
+    for name, ylabel, title, curve in COMPARISONS:
+        fig, ax = plt.subplots(figsize=(8, 3.8))
+        for label, data in loaded.items():
+            t_y = curve(data)
+            if t_y is not None and len(t_y[0]):
+                ax.semilogy(*t_y, label=label, linewidth=1.0)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+        _save(fig, out, name, figures)
     return figures
+
+
+def _condition_curve(data: RunData) -> tuple[np.ndarray, np.ndarray] | None:
+    cond = data.scalar(analysis.CONDITION_NUMBER)
+    return None if cond is None else (cond.t, np.where(cond.value > 0, cond.value, np.nan))
+
+
+def _joint_speed_curve(data: RunData) -> tuple[np.ndarray, np.ndarray] | None:
+    states = data.joint_states
+    return None if states is None or not len(states.t) else (states.t, np.max(np.abs(states.velocity), axis=1))
+
+
+#: plot_comparison's figures: (file name, y label, title, the (t, y) curve of a run or None), log y axis.
+COMPARISONS = (
+    ("compare_condition_number", "cond(J)", "condition number of the task Jacobian", _condition_curve),
+    ("compare_joint_speed", "max_j |q_j'| [rad/s]", "largest joint speed", _joint_speed_curve),
+)
