@@ -296,34 +296,37 @@ def _empty(value: Any) -> str:
     return "[]" if isinstance(value, list) else "~"
 
 
+def _inline(value: Any) -> str:
+    return _empty(value) if _is_empty_collection(value) else _scalar(value)
+
+
+def _emit_node(head: str, value: Any, indent: int, lines: list[str]) -> None:
+    """``head`` (a ``key:`` or a ``-`` at ``indent``), then a non-empty dict or list as a block at
+    indent + 2 below it, anything else inline after it."""
+    if isinstance(value, dict) and value:
+        lines.append(head)
+        _emit_map(value, indent + 2, lines)
+    elif isinstance(value, list) and value:
+        lines.append(head)
+        _emit_seq(value, indent + 2, lines)
+    else:
+        lines.append(f"{head} {_inline(value)}")
+
+
 def _emit_map(tree: Mapping[str, Any], indent: int, lines: list[str], first_prefix: str | None = None) -> None:
     pad = " " * indent
     for i, (key, value) in enumerate(tree.items()):
         lead = first_prefix if (i == 0 and first_prefix is not None) else pad
-        if isinstance(value, dict) and value:
-            lines.append(f"{lead}{_scalar(key)}:")
-            _emit_map(value, indent + 2, lines)
-        elif isinstance(value, list) and value:
-            lines.append(f"{lead}{_scalar(key)}:")
-            _emit_seq(value, indent + 2, lines)
-        elif _is_empty_collection(value):
-            lines.append(f"{lead}{_scalar(key)}: {_empty(value)}")
-        else:
-            lines.append(f"{lead}{_scalar(key)}: {_scalar(value)}")
+        _emit_node(f"{lead}{_scalar(key)}:", value, indent, lines)
 
 
 def _emit_seq(items: Sequence[Any], indent: int, lines: list[str]) -> None:
     pad = " " * indent
     for item in items:
-        if isinstance(item, dict) and item:
+        if isinstance(item, dict) and item:  # the map's first key on the dash's line
             _emit_map(item, indent + 2, lines, first_prefix=pad + "- ")
-        elif isinstance(item, list) and item:
-            lines.append(f"{pad}-")
-            _emit_seq(item, indent + 2, lines)
-        elif _is_empty_collection(item):
-            lines.append(f"{pad}- {_empty(item)}")
         else:
-            lines.append(f"{pad}- {_scalar(item)}")
+            _emit_node(f"{pad}-", item, indent, lines)
 
 
 def emit_yaml(tree: Any) -> str:
@@ -333,8 +336,6 @@ def emit_yaml(tree: Any) -> str:
         _emit_map(tree, 0, lines)
     elif isinstance(tree, list) and tree:
         _emit_seq(tree, 0, lines)
-    elif _is_empty_collection(tree):
-        return _empty(tree)
     else:
-        return _scalar(tree)
+        return _inline(tree)
     return "\n".join(lines)
