@@ -112,13 +112,23 @@ def _check_activation(text: str) -> str | None:
     return f"unknown activation(s) {bad}; known: {', '.join(ACTIVATIONS)}" if bad else None
 
 
-def _activations(key: str, text: str, n_hidden: int) -> tuple[str, ...]:
-    names = tuple(name.strip() for name in text.split(","))
+HiddenSizes = tuple[int, ...]
+"""A network's hidden layer sizes, input side first."""
+Activations = tuple[str, ...]
+"""A network's hidden activations, one per hidden layer."""
+
+
+def _layers(prefix: str, get) -> tuple[HiddenSizes, Activations]:
+    """``<prefix>hidden`` (at least one layer) and ``<prefix>activation`` (one name, or one per layer)."""
+    hidden = tuple(get(prefix + "hidden"))
+    if not hidden:
+        raise ConfigError(prefix + "hidden", "needs at least one hidden layer")
+    names = tuple(name.strip() for name in get(prefix + "activation").split(","))
     if len(names) == 1:
-        return names * n_hidden
-    if len(names) != n_hidden:
-        raise ConfigError(key, f"gives {len(names)} activations for {n_hidden} hidden layers")
-    return names
+        return hidden, names * len(hidden)
+    if len(names) != len(hidden):
+        raise ConfigError(prefix + "activation", f"gives {len(names)} activations for {len(hidden)} hidden layers")
+    return hidden, names
 
 
 SPEC_PARAMS: tuple[Param, ...] = (
@@ -193,8 +203,8 @@ class OscillatorSpec:
 class FeedbackSpec:
     enabled: bool
     task: str
-    hidden: tuple[int, ...]
-    activation: tuple[str, ...]  # one per hidden layer
+    hidden: HiddenSizes
+    activation: Activations
     inputs: str
     output: str
     tube: float
@@ -218,8 +228,8 @@ class TrainingSpec:
 class TaskSpec:
     name: str
     curve: Curve
-    hidden: tuple[int, ...]
-    activation: tuple[str, ...]  # one per hidden layer
+    hidden: HiddenSizes
+    activation: Activations
 
 
 @dataclass(frozen=True)
@@ -286,13 +296,9 @@ class DnnSpec:
                 raise ConfigError("feedback.task", f"{task!r} is not in 'tasks'", tasks=names)
             elif task not in moving:
                 raise ConfigError("feedback.task", f"{task!r} is a constant task; the feedback needs a moving one")
-        hidden = tuple(get("feedback.hidden"))
-        if not hidden:
-            raise ConfigError("feedback.hidden", "needs at least one hidden layer")
-        feedback = FeedbackSpec(enabled, task if enabled else "", hidden,
-                                _activations("feedback.activation", get("feedback.activation"), len(hidden)),
-                                get("feedback.inputs"), get("feedback.output"), get("feedback.tube"),
-                                get("feedback.cycle_weight"), get("feedback.switch_weight"))
+        feedback = FeedbackSpec(enabled, task if enabled else "", *_layers("feedback.", get), get("feedback.inputs"),
+                                get("feedback.output"), get("feedback.tube"), get("feedback.cycle_weight"),
+                                get("feedback.switch_weight"))
         return cls(osc, feedback, training, tasks, gait)
 
     def to_dict(self) -> dict[str, Any]:
@@ -324,15 +330,13 @@ def _task_spec(name: str, values: Mapping[str, Any], get: Callable[[str], Any]) 
         raise ConfigError(prefix + sub, f"is not used by curve {kind!r} (it uses: {', '.join(sorted(allowed))})")
     for sub in sorted(required - given):
         raise ConfigError(prefix + sub, f"is required for curve {kind!r}")
-    hidden = tuple(get(prefix + "hidden"))
-    if not hidden:
-        raise ConfigError(prefix + "hidden", "needs at least one hidden layer")
+    hidden, activation = _layers(prefix, get)
     offset = get(prefix + "phase_offset_rad")
     try:
         curve = _build_curve(kind, prefix, get, offset, values)
     except TrajectoryError as exc:
         raise ConfigError(prefix + "curve", exc.message, **exc.context) from exc
-    return TaskSpec(name, curve, hidden, _activations(prefix + "activation", get(prefix + "activation"), len(hidden)))
+    return TaskSpec(name, curve, hidden, activation)
 
 
 def _build_curve(kind: str, prefix: str, get: Callable[[str], Any], offset: float,
