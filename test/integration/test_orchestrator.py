@@ -5,7 +5,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -35,24 +34,10 @@ def alive(pid: int) -> bool:
     return stat.exists() and stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
 
 
-def wait_for_ticks(run_dir: Path, process: subprocess.Popen, ticks: int, timeout_s: float = 120.0) -> None:
-    status = run_dir / "logs" / "bridge_status.json"
-    deadline = time.monotonic() + scaled(timeout_s)
-    while time.monotonic() < deadline:
-        assert process.poll() is None, process.stdout.read()
-        try:
-            if json.loads(status.read_text())["ticks"] >= ticks:
-                return
-        except (OSError, ValueError, KeyError):
-            pass
-        time.sleep(0.1)
-    raise AssertionError("the run did not start stepping")
-
-
-def test_a_killed_node_stops_the_run_naming_it(tmp_path):
+def test_a_killed_node_stops_the_run_naming_it(tmp_path, wait_for_ticks):
     run_dir = tmp_path / "run"
     process = nd_run("three_link_linear", "--duration", "60", "--no-record", "-o", str(run_dir), "-q")
-    wait_for_ticks(run_dir, process, 200)
+    wait_for_ticks(run_dir, [process], 200)
     nodes = children(process.pid)
     ik = [pid for pid, cmd in nodes.items() if "nd_ik.node" in cmd]
     assert len(ik) == 1 and len(nodes) == 4, nodes
@@ -65,10 +50,10 @@ def test_a_killed_node_stops_the_run_naming_it(tmp_path):
     assert metrics["exit_code"] == process.returncode
 
 
-def test_ctrl_c_stops_every_node_cleanly(tmp_path):
+def test_ctrl_c_stops_every_node_cleanly(tmp_path, wait_for_ticks):
     run_dir = tmp_path / "run"
     process = nd_run("three_link_linear", "--duration", "60", "--no-record", "-o", str(run_dir), "-q")
-    wait_for_ticks(run_dir, process, 100)
+    wait_for_ticks(run_dir, [process], 100)
     nodes = children(process.pid)
     process.send_signal(signal.SIGINT)
     output, _ = process.communicate(timeout=scaled(60))

@@ -58,20 +58,6 @@ def finish(process: subprocess.Popen, out: Path, timeout_s: float = 240.0) -> tu
     return code, (out.parent / f"{out.name}.out").read_text()
 
 
-def wait_for_ticks(run_dir: Path, processes, ticks: int, timeout_s: float = 180.0) -> None:
-    status = run_dir / "logs" / "bridge_status.json"
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        assert all(p.poll() is None for p in processes), "a side stopped before stepping"
-        try:
-            if json.loads(status.read_text())["ticks"] >= ticks:
-                return
-        except (OSError, ValueError, KeyError):
-            pass
-        time.sleep(0.1)
-    raise AssertionError("the split run did not start stepping")
-
-
 def test_split_over_a_veth_link_is_bit_identical_to_one_host(tmp_path, veth):
     one_host = tmp_path / "one_host"
     result = subprocess.run(nd_run_argv("--duration", DURATION_S, "-o", str(one_host)), capture_output=True, text=True,
@@ -119,12 +105,12 @@ def test_split_over_a_veth_link_is_bit_identical_to_one_host(tmp_path, veth):
         assert veth.ip_counters(side)["OutNoRoutes"] == 0
 
 
-def test_both_sides_stop_when_the_other_dies_or_the_link_goes_down(tmp_path, veth):
+def test_both_sides_stop_when_the_other_dies_or_the_link_goes_down(tmp_path, veth, wait_for_ticks):
     # 1. a node dies on the control host: that host stops, and tells the bridge's host, which stops too
     sim, control = tmp_path / "sim_a", tmp_path / "control_a"
     common = ("--duration", "60", "--no-record")
     processes = [start_side(veth, 0, BRIDGE_SIDE, sim, *common), start_side(veth, 1, CONTROL_SIDE, control, *common)]
-    wait_for_ticks(sim, processes, 100)
+    wait_for_ticks(sim, processes, 100, 180.0)
     ik = subprocess.run(["pgrep", "-f", f"nd_ik.node --ros-args --params-file {control}/params.yaml"],
                         capture_output=True, text=True).stdout.split()
     assert len(ik) == 1, ik
@@ -140,7 +126,7 @@ def test_both_sides_stop_when_the_other_dies_or_the_link_goes_down(tmp_path, vet
     common = ("--duration", "60", "--record-on", "nd_control", "-p", "nd_sim_bridge.lockstep.timeout_s:=6.0")
     processes = [start_side(veth, 0, BRIDGE_SIDE, sim, *common, "--peer-timeout", "60"),
                  start_side(veth, 1, CONTROL_SIDE, control, *common, "--peer-timeout", "4")]
-    wait_for_ticks(sim, processes, 100)
+    wait_for_ticks(sim, processes, 100, 180.0)
     veth.set_link(1, up=False)
     (sim_code, sim_out), (control_code, control_out) = finish(processes[0], sim, 90), finish(processes[1], control, 90)
     assert control_code != 0, control_out
