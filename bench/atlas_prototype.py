@@ -429,28 +429,30 @@ def gains_yaml(args: argparse.Namespace) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: main's numeric options and their defaults (an option's type is its default's: int or float).
+NUMERIC_DEFAULTS = {
+    "--release": 2.0, "--settle": 1.0, "--stand-duration": 20.0, "--periods": 2, "--period": 12.0,  # timing (s)
+    "--com-mean-z": 0.7, "--com-amplitude-z": 0.1,  # the COM z sinusoid (m)
+    "--clearance": 0.01, "--load-ramp": 0.3, "--press": 0.003, "--friction": 1.0,  # the harness start
+    "--kp": 1000.0, "--kd": 50.0, "--kp-cap": 0.5, "--kd-cap": 0.5,  # joint PD gains and their caps
+    "--clik-gain": 20.0, "--dls-damping": 0.01, "--posture-gain": 1.0, "--log-every": 10,
+}
+NUMERIC_HELP = {
+    "--release": "harness release time (s)",
+    "--settle": "standing time after release before the motion (s)",
+    "--clearance": "sole height above the ground at start (m)",
+    "--load-ramp": "feet take the weight over this time (s)",
+    "--press": "harness lowers this far below touchdown (m)",
+    "--kp-cap": "cap omega_n dt (Kp <= (cap/dt)^2 I)",
+    "--kd-cap": "cap Kd dt / I",
+}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", choices=("atlas_stand", "atlas_com"), default="atlas_com")
-    parser.add_argument("--release", type=float, default=2.0, help="harness release time (s)")
-    parser.add_argument("--settle", type=float, default=1.0, help="standing time after release before the motion (s)")
-    parser.add_argument("--stand-duration", type=float, default=20.0)
-    parser.add_argument("--periods", type=int, default=2)
-    parser.add_argument("--period", type=float, default=12.0)
-    parser.add_argument("--com-mean-z", type=float, default=0.7)
-    parser.add_argument("--com-amplitude-z", type=float, default=0.1)
-    parser.add_argument("--clearance", type=float, default=0.01, help="sole height above the ground at start (m)")
-    parser.add_argument("--load-ramp", type=float, default=0.3, help="feet take the weight over this time (s)")
-    parser.add_argument("--press", type=float, default=0.003, help="harness lowers this far below touchdown (m)")
-    parser.add_argument("--friction", type=float, default=1.0)
-    parser.add_argument("--kp", type=float, default=1000.0)
-    parser.add_argument("--kd", type=float, default=50.0)
-    parser.add_argument("--kp-cap", type=float, default=0.5, help="cap omega_n dt (Kp <= (cap/dt)^2 I)")
-    parser.add_argument("--kd-cap", type=float, default=0.5, help="cap Kd dt / I")
-    parser.add_argument("--clik-gain", type=float, default=20.0)
-    parser.add_argument("--dls-damping", type=float, default=0.01)
-    parser.add_argument("--posture-gain", type=float, default=1.0)
-    parser.add_argument("--log-every", type=int, default=10)
+    for flag, default in NUMERIC_DEFAULTS.items():
+        parser.add_argument(flag, type=type(default), default=default, help=NUMERIC_HELP.get(flag))
     parser.add_argument("--gain", action="append", default=[], help="override PATTERN:KP:KD (repeatable)")
     parser.add_argument("--verbose", action="store_true", help="also print the gains and the start configuration")
     parser.add_argument("--series", type=int, default=0, help="print about this many time-series rows to stderr")
