@@ -19,17 +19,12 @@ import time
 import numpy as np
 from results_io import write_results
 
-from nd_control.nac import NacGains, NetworkGroup, NeuroAdaptiveController, hidden_layer, network_input, tuning_laws
+from nd_control.nac import NacGains, NeuroAdaptiveController, hidden_layer, network_input, tuning_laws
+from nd_control.network_table import ATLAS_NETWORKS, NetworkRow, numbered_networks
 
-ATLAS_NETWORKS = (("left_leg", 6, 8), ("right_leg", 6, 8), ("left_arm", 6, 10), ("right_arm", 6, 10), ("body", 4, 10))
 
-
-def make(networks: tuple[tuple[str, int, int], ...], integrator: str, kernel: str = "fused") -> NeuroAdaptiveController:
-    names, groups = [], []
-    for name, n_joints, hidden in networks:
-        joints = tuple(f"{name}_{i}" for i in range(n_joints))
-        names += joints
-        groups.append(NetworkGroup(name, joints, hidden))
+def make(networks: tuple[NetworkRow, ...], integrator: str, kernel: str = "fused") -> NeuroAdaptiveController:
+    names, groups = numbered_networks(networks)
     n = len(names)
     gains = NacGains(kv=np.full(n, 50.0), lam=np.full(n, 5.0), kz=0.01, zb=10.0, f=200.0, g=50.0, kappa=0.01)
     return NeuroAdaptiveController(names, np.full(n, 1e3), groups, gains, integrator=integrator, kernel=kernel)

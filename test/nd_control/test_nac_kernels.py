@@ -5,18 +5,12 @@ one network and Atlas's five, and through the guards (projection, reset, non-fin
 import numpy as np
 import pytest
 
-from nd_control.nac import NacGains, NetworkGroup, NeuroAdaptiveController
-
-ARM = (("arm", 3, 10),)
-ATLAS = (("left_leg", 6, 8), ("right_leg", 6, 8), ("left_arm", 6, 10), ("right_arm", 6, 10), ("body", 4, 10))
+from nd_control.nac import NacGains, NeuroAdaptiveController
+from nd_control.network_table import ARM_NETWORKS, ATLAS_NETWORKS, numbered_networks
 
 
 def controller(networks, kernel: str, integrator: str, f: float = 200.0, **kwargs) -> NeuroAdaptiveController:
-    names, groups = [], []
-    for name, n_joints, hidden in networks:
-        joints = tuple(f"{name}_{i}" for i in range(n_joints))
-        names += joints
-        groups.append(NetworkGroup(name, joints, hidden))
+    names, groups = numbered_networks(networks)
     n = len(names)
     gains = NacGains(kv=np.linspace(5.0, 50.0, n), lam=np.linspace(5.0, 20.0, n), kz=0.01, zb=10.0, f=f, g=50.0,
                      kappa=0.3)
@@ -38,7 +32,7 @@ def run_both(networks, integrator, ticks, scale=0.1, **kwargs):
 
 
 @pytest.mark.parametrize("integrator", ["euler", "heun"])
-@pytest.mark.parametrize("networks", [ARM, ATLAS], ids=["arm", "atlas"])
+@pytest.mark.parametrize("networks", [ARM_NETWORKS, ATLAS_NETWORKS], ids=["arm", "atlas"])
 def test_fused_kernels_match_the_numpy_reference(networks, integrator):
     reference, fused, worst = run_both(networks, integrator, 2000)
     assert worst < 1e-12
@@ -51,7 +45,7 @@ def test_fused_kernels_match_the_numpy_reference(networks, integrator):
 
 @pytest.mark.parametrize("guard", ["project", "reset"])
 def test_fused_kernels_take_the_same_guards(guard):
-    reference, fused, worst = run_both(ARM, "euler", 300, scale=3.0, f=5e4, weight_bound=5.0, weight_guard=guard)
+    reference, fused, worst = run_both(ARM_NETWORKS, "euler", 300, scale=3.0, f=5e4, weight_bound=5.0, weight_guard=guard)
     counts = ("weight_projections", "weight_resets", "fallback")
     assert {c: reference.diagnostics()[c] for c in counts} == {c: fused.diagnostics()[c] for c in counts}
     assert reference.weight_projections + reference.weight_resets > 0  # the guard did act
@@ -59,7 +53,7 @@ def test_fused_kernels_take_the_same_guards(guard):
 
 
 def test_fused_non_finite_weights_fall_back_to_pd():
-    fused = controller(ARM, "fused", "euler")
+    fused = controller(ARM_NETWORKS, "fused", "euler")
     signals = np.full((5, 3), 0.1)
     fused.compute(0.0, *signals)
     fused.networks[0].w_hat[2, 1] = np.nan
