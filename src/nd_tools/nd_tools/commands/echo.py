@@ -6,11 +6,13 @@ import argparse
 import signal
 import time
 
+from nd_tools.commands import graph_parser
+
 NAME = "echo"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser(NAME, help="print a topic's messages (YAML, like ros2 topic echo)")
+    parser = graph_parser(subparsers, NAME, "print a topic's messages (YAML, like ros2 topic echo)")
     parser.add_argument("topic")
     parser.add_argument("--once", action="store_true", help="print one message and exit")
     parser.add_argument("--field", metavar="A.B", help="print only this (nested) field")
@@ -18,7 +20,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--no-arr", action="store_true", help="abbreviate arrays")
     parser.add_argument("--timeout", type=float, default=10.0, metavar="S",
                         help="give up if the topic has no publisher, or (with --once) no message, within S s")
-    parser.add_argument("--domain", type=int, help="ROS domain (default: the running nd run's)")
     return parser
 
 

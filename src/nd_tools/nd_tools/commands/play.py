@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
+from nd_tools.commands import graph_parser
+
 NAME = "play"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser(NAME, help="replay a recording onto the graph (serialized bytes, recorded QoS)")
+    parser = graph_parser(subparsers, NAME, "replay a recording onto the graph (serialized bytes, recorded QoS)")
     parser.add_argument("bag", help="bag folder or .mcap file")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="replay only these topics")
     parser.add_argument("-r", "--rate", type=float, default=1.0, help="playback speed factor")
@@ -19,7 +21,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="wait after creating the publishers (discovery)")
     parser.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                         help="wait up to S seconds until every replayed topic has a subscriber")
-    parser.add_argument("--domain", type=int, help="ROS domain (default: the running nd run's)")
     return parser
 
 

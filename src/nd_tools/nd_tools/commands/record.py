@@ -6,11 +6,13 @@ import argparse
 from datetime import datetime
 from pathlib import Path
 
+from nd_tools.commands import graph_parser
+
 NAME = "record"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser(NAME, help="record topics into a rosbag2 bag (MCAP)")
+    parser = graph_parser(subparsers, NAME, "record topics into a rosbag2 bag (MCAP)")
     parser.add_argument("topics_positional", nargs="*", metavar="TOPIC", help="topics to record")
     parser.add_argument("-a", "--all", action="store_true", help="record every topic (re-discovered periodically)")
     parser.add_argument("--topics", nargs="+", default=[], metavar="TOPIC", help="topics to record")
@@ -22,7 +24,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--compression", choices=("none", "zstd"), default="none", help="MCAP chunk compression")
     parser.add_argument("--chunk-size", type=int, default=768 * 1024, metavar="BYTES")
     parser.add_argument("--include-hidden-topics", action="store_true")
-    parser.add_argument("--domain", type=int, help="ROS domain (default: the running nd run's)")
     return parser
 
 

@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import argparse
 
+from nd_tools.commands import graph_parser
+
 NAME = "topics"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser(NAME, help="list the topics of the running graph")
+    parser = graph_parser(subparsers, NAME, "list the topics of the running graph")
     parser.add_argument("-t", "--show-types", action="store_true", help="also print each topic's type")
     parser.add_argument("--include-hidden-topics", action="store_true")
     parser.add_argument("--spin-time", type=float, default=3.0, metavar="S",
                         help="how long to listen for discovery (here it takes up to about 2.5 s)")
-    parser.add_argument("--domain", type=int, help="ROS domain to inspect (default: the running nd run's)")
     return parser
 
 
