@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from nd_common.params import write_params_file
+from nd_common.private_context import close_private_node
 
 TIME_SCALE_VAR = "ND_TEST_TIME_SCALE"
 MAX_TIME_SCALE = 10.0
@@ -48,7 +49,6 @@ class RosHarness:
         from rclpy.context import Context
         from rclpy.experimental.events_executor import EventsExecutor
 
-        self.rclpy = rclpy
         self.context = Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node("nd_test_harness", context=self.context)
@@ -71,10 +71,7 @@ class RosHarness:
         """Destroy the node, its executor and its context: only a destroyed context takes the DDS
         participant, with every publisher it had, out of the graph (a shut-down one stays in it, and the
         bridge of the next test would see this harness's /joint_commands publisher as a second graph's)."""
-        self.node.destroy_node()  # type: ignore[no-untyped-call]  # rclpy leaves it unannotated
-        self.executor.shutdown()
-        self.rclpy.shutdown(context=self.context)
-        self.context.destroy()
+        close_private_node(self.context, self.node, self.executor)
 
 
 def start_node(module: str, params: dict[str, Any], tmp_path: Path, name: str) -> subprocess.Popen[bytes]:

@@ -33,6 +33,7 @@ from typing import Any
 
 from nd_common.env import DISCOVERY_RANGE_VAR, DOMAIN_ID_VAR, STATIC_PEERS_VAR
 from nd_common.fastdds import PROFILE_VARS
+from nd_common.private_context import close_private_node
 
 STATUS_TOPIC = "/_nd_run/status"
 HEARTBEAT_S = 0.5
@@ -221,11 +222,4 @@ class PeerWatch:
             pass
 
     def close(self) -> None:
-        import rclpy
-
-        try:
-            self.executor.shutdown()
-            self.node.destroy_node()
-        finally:
-            rclpy.try_shutdown(context=self.context)
-            self.context.destroy()  # only a destroyed context leaves the DDS graph
+        close_private_node(self.context, self.node, self.executor)

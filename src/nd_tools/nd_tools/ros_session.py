@@ -16,6 +16,7 @@ from typing import Any
 
 from nd_common.env import DISCOVERY_RANGE_VAR, DOMAIN_ID_VAR, DomainLease, held_domains
 from nd_common.fastdds import use_project_profile
+from nd_common.private_context import close_private_node
 from nd_tools.bag_format import BagError
 
 RUN_LABEL_PREFIX = "nd run"
@@ -83,14 +84,9 @@ class RosSession:
         return self.context.ok()
 
     def __exit__(self, *exc: object) -> None:
-        import rclpy
-
         try:
-            self.executor.shutdown()
-            self.node.destroy_node()
+            close_private_node(self.context, self.node, self.executor)
         finally:
-            rclpy.try_shutdown(context=self.context)
-            self.context.destroy()  # only a destroyed context leaves the DDS graph
             if self._lease is not None:
                 self._lease.release()
 
