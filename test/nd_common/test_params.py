@@ -42,41 +42,34 @@ def test_flatten_nested_yaml():
     assert flatten({"a": {"b": 1, "c": {"d": [1, 2]}}, "e": "x"}) == {"a.b": 1, "a.c.d": [1, 2], "e": "x"}
 
 
-def test_an_empty_yaml_list_declares_as_an_empty_list(tmp_path):
-    """rclpy reads `[]` from a parameter file as an untyped (NOT_SET) override, which it cannot declare."""
+def declared_from_file(tmp_path, node_name: str, file_text: str, params: list[Param]):
+    """The snapshot an NdNode declares for ``params`` when its parameter file holds ``file_text``."""
     import rclpy
 
     from nd_common.node import NdNode
-    from nd_common.params import Param
 
     params_file = tmp_path / "params.yaml"
-    params_file.write_text("/**:\n  ros__parameters:\n    names: []\n    gains: []\n")
+    params_file.write_text(file_text)
     context = rclpy.Context()
     rclpy.init(args=["test", "--ros-args", "--params-file", str(params_file)], context=context)
     try:
-        node = NdNode("empty_lists", [Param("names", ["a"], "names", kind="str[]"),
-                                      Param("gains", [1.0], "gains", kind="float[]")], context=context)
-        assert node.params["names"] == [] and node.params["gains"] == []
+        node = NdNode(node_name, params, context=context)
         node.destroy_node()
+        return node.params
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_an_empty_yaml_list_declares_as_an_empty_list(tmp_path):
+    """rclpy reads `[]` from a parameter file as an untyped (NOT_SET) override, which it cannot declare."""
+    params = declared_from_file(tmp_path, "empty_lists", "/**:\n  ros__parameters:\n    names: []\n    gains: []\n",
+                                [Param("names", ["a"], "names", kind="str[]"), Param("gains", [1.0], "gains", kind="float[]")])
+    assert params["names"] == [] and params["gains"] == []
 
 
 def test_an_integer_for_a_float_parameter_declares_as_a_float(tmp_path):
     """`-p node.timeout_s:=120` writes an integer into the parameter file; rclpy would refuse it for a DOUBLE."""
-    import rclpy
-
-    from nd_common.node import NdNode
-
-    params_file = tmp_path / "params.yaml"
-    params_file.write_text("/**:\n  ros__parameters:\n    timeout_s: 120\n    gains: [1, 2]\n")
-    context = rclpy.Context()
-    rclpy.init(args=["test", "--ros-args", "--params-file", str(params_file)], context=context)
-    try:
-        node = NdNode("int_floats", [Param("timeout_s", 10.0, "timeout"), Param("gains", [1.0], "gains")],
-                      context=context)
-        assert node.params["timeout_s"] == 120.0 and isinstance(node.params["timeout_s"], float)
-        assert node.params["gains"] == [1.0, 2.0]
-        node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=context)
+    params = declared_from_file(tmp_path, "int_floats", "/**:\n  ros__parameters:\n    timeout_s: 120\n    gains: [1, 2]\n",
+                                [Param("timeout_s", 10.0, "timeout"), Param("gains", [1.0], "gains")])
+    assert params["timeout_s"] == 120.0 and isinstance(params["timeout_s"], float)
+    assert params["gains"] == [1.0, 2.0]

@@ -65,6 +65,16 @@ def test_sigma_prime_is_the_jacobian_of_sigma_with_a_zero_bias_row(seed):
     assert np.allclose(analytic, numeric, atol=1e-9)
 
 
+def central_gradient(objective, at: np.ndarray, h: float) -> np.ndarray:
+    """d objective / d at, entry by entry, by central differences of step h."""
+    gradient = np.zeros_like(at)
+    for idx in np.ndindex(*at.shape):
+        step = np.zeros_like(at)
+        step[idx] = h
+        gradient[idx] = (objective(at + step) - objective(at - step)) / (2 * h)
+    return gradient
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_w_update_is_f_times_the_gradient_of_r_dot_the_linearised_output(seed):
     """kappa = 0: W' = F d/dW [r^T W^T (sigma_hat - sigma_hat' V^T x)], where sigma_hat' V^T x is
@@ -76,14 +86,7 @@ def test_w_update_is_f_times_the_gradient_of_r_dot_the_linearised_output(seed):
     scaled = [hidden_layer(c["v_hat"] * (1 + s), c["x"])[0] for s in (h, -h)]
     linearised = sigma - (scaled[0] - scaled[1]) / (2 * h)
 
-    def objective(w):
-        return c["r"] @ (w.T @ linearised)
-
-    gradient = np.zeros_like(c["w_hat"])
-    for idx in np.ndindex(*gradient.shape):
-        dw = np.zeros_like(gradient)
-        dw[idx] = h
-        gradient[idx] = (objective(c["w_hat"] + dw) - objective(c["w_hat"] - dw)) / (2 * h)
+    gradient = central_gradient(lambda w: c["r"] @ (w.T @ linearised), c["w_hat"], h)
     assert np.allclose(w_dot, 7.0 * gradient, rtol=1e-6, atol=1e-7)
 
 
@@ -94,15 +97,7 @@ def test_v_update_is_g_times_the_gradient_of_r_dot_the_network_output(seed):
     sigma, slope = hidden_layer(c["v_hat"], c["x"])
     _, v_dot = tuning_laws(c["w_hat"], c["v_hat"], c["x"], c["r"], sigma, slope, f=7.0, g=3.0, kappa=0.0)
 
-    def objective(v):
-        return c["r"] @ (c["w_hat"].T @ hidden_layer(v, c["x"])[0])
-
-    h = 1e-6
-    gradient = np.zeros_like(c["v_hat"])
-    for idx in np.ndindex(*gradient.shape):
-        dv = np.zeros_like(gradient)
-        dv[idx] = h
-        gradient[idx] = (objective(c["v_hat"] + dv) - objective(c["v_hat"] - dv)) / (2 * h)
+    gradient = central_gradient(lambda v: c["r"] @ (c["w_hat"].T @ hidden_layer(v, c["x"])[0]), c["v_hat"], 1e-6)
     assert np.allclose(v_dot, 3.0 * gradient, rtol=1e-6, atol=1e-7)
 
 

@@ -85,14 +85,20 @@ def damaged(tmp_path_factory, data: bytes) -> Path:
     return path
 
 
-@given(st.data())
-def test_a_file_truncated_anywhere_reads_or_fails_clearly(tmp_path_factory, good_mcap, data):
-    cut = data.draw(st.integers(0, len(good_mcap) - 1))
-    path = damaged(tmp_path_factory, good_mcap[:cut])
+def assert_info_and_reading_are_clear(tmp_path_factory, data: bytes) -> None:
+    """``data`` as a bag file: `nd info` prints it or fails in one line; reading every message succeeds
+    or raises BagError."""
+    path = damaged(tmp_path_factory, data)
     code, _, stderr = nd("info", str(path))
     assert_clear("info", code, stderr)
     with contextlib.suppress(BagError):
         read_everything(path)
+
+
+@given(st.data())
+def test_a_file_truncated_anywhere_reads_or_fails_clearly(tmp_path_factory, good_mcap, data):
+    cut = data.draw(st.integers(0, len(good_mcap) - 1))
+    assert_info_and_reading_are_clear(tmp_path_factory, good_mcap[:cut])
 
 
 @given(st.data())
@@ -100,20 +106,12 @@ def test_a_file_with_flipped_bytes_reads_or_fails_clearly(tmp_path_factory, good
     damage = bytearray(good_mcap)
     for _ in range(data.draw(st.integers(1, 8))):
         damage[data.draw(st.integers(0, len(damage) - 1))] ^= data.draw(st.integers(1, 255))
-    path = damaged(tmp_path_factory, bytes(damage))
-    code, _, stderr = nd("info", str(path))
-    assert_clear("info", code, stderr)
-    with contextlib.suppress(BagError):
-        read_everything(path)
+    assert_info_and_reading_are_clear(tmp_path_factory, bytes(damage))
 
 
 @given(st.one_of(st.binary(max_size=400), st.binary(max_size=200).map(lambda b: b"\x89MCAP0\r\n" + b)))
 def test_random_bytes_fail_clearly(tmp_path_factory, data):
-    path = damaged(tmp_path_factory, data)
-    code, _, stderr = nd("info", str(path))
-    assert_clear("info", code, stderr)
-    with contextlib.suppress(BagError):
-        read_everything(path)
+    assert_info_and_reading_are_clear(tmp_path_factory, data)
 
 
 @given(st.data())

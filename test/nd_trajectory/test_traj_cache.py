@@ -33,31 +33,19 @@ def test_the_file_carries_the_hash_of_its_arrays(saved):
     DynamicNeuralNetwork.load(path)
 
 
-def test_an_altered_weight_is_detected(saved, tmp_path):
+@pytest.mark.parametrize("change, error", [
+    (lambda arrays: arrays.update({"task0.W1": arrays["task0.W1"] + 1e-12}), "content hash"),  # the old hash kept
+    (lambda arrays: arrays.pop(HASH_KEY), "no content hash"),
+    (lambda arrays: arrays.update(meta_json=np.array([{"format": "x"}], dtype=object)), "cannot read DNN file"),
+], ids=["an_altered_weight_is_detected", "a_file_without_a_hash_is_refused", "pickled_objects_are_never_loaded"])
+def test_a_changed_file_is_refused(saved, tmp_path, change, error):
+    """One weight changed, the hash removed, or an object array (which needs pickle to load) added."""
     _, path = saved
     arrays = arrays_of(path)
-    arrays["task0.W1"] = arrays["task0.W1"] + 1e-12  # one weight, keeping the old hash
-    np.savez(tmp_path / "altered.npz", **arrays)
-    with pytest.raises(TrajectoryError, match="content hash"):
-        DynamicNeuralNetwork.load(tmp_path / "altered.npz")
-
-
-def test_a_file_without_a_hash_is_refused(saved, tmp_path):
-    _, path = saved
-    arrays = arrays_of(path)
-    del arrays[HASH_KEY]
-    np.savez(tmp_path / "old.npz", **arrays)
-    with pytest.raises(TrajectoryError, match="no content hash"):
-        DynamicNeuralNetwork.load(tmp_path / "old.npz")
-
-
-def test_pickled_objects_are_never_loaded(saved, tmp_path):
-    _, path = saved
-    arrays = arrays_of(path)
-    arrays["meta_json"] = np.array([{"format": "x"}], dtype=object)  # needs pickle to load
-    np.savez(tmp_path / "pickled.npz", **arrays)
-    with pytest.raises(TrajectoryError, match="cannot read DNN file"):
-        DynamicNeuralNetwork.load(tmp_path / "pickled.npz")
+    change(arrays)
+    np.savez(tmp_path / "changed.npz", **arrays)
+    with pytest.raises(TrajectoryError, match=error):
+        DynamicNeuralNetwork.load(tmp_path / "changed.npz")
 
 
 @pytest.mark.parametrize("damage", ["truncate", "garbage", "empty"])
