@@ -72,8 +72,8 @@ def test_sole_frames_sit_at_the_centre_of_the_foot_soles():
         box = next(s for s in tables.shapes if s.link == f"{side}_foot" and s.use in ("both", "collision"))
         sole = next(j for j in tables.joints if j.child == f"{side}_foot_sole")
         assert sole.parent == f"{side}_foot" and sole.type == "fixed"
-        expected = np.array(box.xyz_m) - np.array([0.0, 0.0, box.size_m[2] / 2])
-        assert np.allclose(sole.xyz_m, expected, atol=1e-12)
+        expected = np.array(box.origin.xyz_m) - np.array([0.0, 0.0, box.size_m[2] / 2])
+        assert np.allclose(sole.origin.xyz_m, expected, atol=1e-12)
 
 
 @needs_reference

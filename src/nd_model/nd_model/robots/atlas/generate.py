@@ -17,8 +17,8 @@ import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
-from typing import TypedDict
 
 from nd_common.errors import NdError
 
@@ -53,32 +53,37 @@ class LinkRow:
 
 
 @dataclass(frozen=True)
+class Origin:
+    """A URDF ``<origin>``: the translation (m) and roll-pitch-yaw (rad) in the parent's frame."""
+
+    xyz_m: tuple[float, float, float]
+    rpy_rad: tuple[float, float, float]
+
+    def xml(self) -> str:
+        return f'<origin xyz="{_vec(self.xyz_m)}" rpy="{_vec(self.rpy_rad)}"/>'
+
+
+@dataclass(frozen=True)
+class Revolute:
+    """What only a revolute joint has: its axis, ``<limit>`` and ``<dynamics>``."""
+
+    axis: tuple[float, float, float]
+    lower_rad: float
+    upper_rad: float
+    effort_nm: float
+    velocity_rad_s: float
+    damping_nms_rad: float
+    friction_nm: float
+
+
+@dataclass(frozen=True)
 class JointRow:
     name: str
     type: str
     parent: str
     child: str
-    xyz_m: tuple[float, float, float]
-    rpy_rad: tuple[float, float, float]
-    axis: tuple[float, float, float] | None = None
-    lower_rad: float | None = None
-    upper_rad: float | None = None
-    effort_nm: float | None = None
-    velocity_rad_s: float | None = None
-    damping_nms_rad: float | None = None
-    friction_nm: float | None = None
-
-
-@dataclass(frozen=True)
-class _JointCommon(TypedDict):
-    """The columns every joint row has (fixed or moving)."""
-
-    name: str
-    type: str
-    parent: str
-    child: str
-    xyz_m: tuple[float, float, float]
-    rpy_rad: tuple[float, float, float]
+    origin: Origin
+    revolute: Revolute | None = None  # None for a fixed joint
 
 
 @dataclass(frozen=True)
@@ -86,21 +91,10 @@ class ShapeRow:
     link: str
     use: str
     shape: str
-    xyz_m: tuple[float, float, float]
-    rpy_rad: tuple[float, float, float]
+    origin: Origin
     size_m: tuple[float, float, float] | None = None
     radius_m: float | None = None
     length_m: float | None = None
-
-
-class _ShapeCommon(TypedDict):
-    """The columns every shape row has (box, cylinder or sphere)."""
-
-    link: str
-    use: str
-    shape: str
-    xyz_m: tuple[float, float, float]
-    rpy_rad: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -136,6 +130,11 @@ def _triple(path: Path, line: int, row: dict[str, str], columns: Sequence[str]) 
     return (x, y, z)
 
 
+def _origin(path: Path, line: int, row: dict[str, str], columns: Sequence[str]) -> Origin:
+    """The origin in six columns: x, y, z (m), roll, pitch, yaw (rad)."""
+    return Origin(_triple(path, line, row, columns[:3]), _triple(path, line, row, columns[3:6]))
+
+
 def _blank(path: Path, line: int, row: dict[str, str], columns: Sequence[str]) -> None:
     filled = [c for c in columns if (row.get(c) or "").strip()]
     if filled:
@@ -157,37 +156,33 @@ def load_tables(directory: Path = HERE) -> AtlasTables:
         kind = row["type"]
         if kind not in JOINT_TYPES:
             raise AtlasTableError("unknown joint type", path=joints_path.name, line=line, type=kind, known=JOINT_TYPES)
-        common = _JointCommon(name=row["joint"], type=kind, parent=row["parent"], child=row["child"],
-                              xyz_m=_triple(joints_path, line, row, JOINT_COLUMNS[4:7]),
-                              rpy_rad=_triple(joints_path, line, row, JOINT_COLUMNS[7:10]))
+        origin = _origin(joints_path, line, row, JOINT_COLUMNS[4:10])
+        revolute = None
         if kind == "fixed":
             _blank(joints_path, line, row, JOINT_COLUMNS[10:])
-            joints.append(JointRow(**common))
-            continue
-        axis = _triple(joints_path, line, row, JOINT_COLUMNS[10:13])
-        limits = [_number(joints_path, line, row, c) for c in JOINT_COLUMNS[13:]]
-        lower, upper, effort, velocity, damping, friction = limits
-        if not lower <= upper or min(effort, velocity, damping, friction) < 0 or math.hypot(*axis) < 0.99:
-            raise AtlasTableError("bad limits or axis", path=joints_path.name, line=line, joint=row["joint"])
-        joints.append(JointRow(**common, axis=axis, lower_rad=lower, upper_rad=upper, effort_nm=effort,
-                               velocity_rad_s=velocity, damping_nms_rad=damping, friction_nm=friction))
+        else:
+            axis = _triple(joints_path, line, row, JOINT_COLUMNS[10:13])
+            limits = [_number(joints_path, line, row, c) for c in JOINT_COLUMNS[13:]]
+            lower, upper, effort, velocity, damping, friction = limits
+            if not lower <= upper or min(effort, velocity, damping, friction) < 0 or math.hypot(*axis) < 0.99:
+                raise AtlasTableError("bad limits or axis", path=joints_path.name, line=line, joint=row["joint"])
+            revolute = Revolute(axis, lower, upper, effort, velocity, damping, friction)
+        joints.append(JointRow(row["joint"], kind, row["parent"], row["child"], origin, revolute))
     shapes = []
     for line, row in _read_csv(shapes_path, SHAPE_COLUMNS):
         if row["use"] not in SHAPE_USES or row["shape"] not in SHAPE_KINDS:
             raise AtlasTableError("unknown use or shape", path=shapes_path.name, line=line, use=row["use"], shape=row["shape"])
-        shape_common = _ShapeCommon(link=row["link"], use=row["use"], shape=row["shape"],
-                                    xyz_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[3:6]),
-                                    rpy_rad=_triple(shapes_path, line, row, SHAPE_COLUMNS[6:9]))
+        shape = partial(ShapeRow, row["link"], row["use"], row["shape"], _origin(shapes_path, line, row, SHAPE_COLUMNS[3:9]))
         if row["shape"] == "box":
             _blank(shapes_path, line, row, ("radius_m", "length_m"))
-            shapes.append(ShapeRow(**shape_common, size_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[9:12])))
+            shapes.append(shape(size_m=_triple(shapes_path, line, row, SHAPE_COLUMNS[9:12])))
         elif row["shape"] == "cylinder":
             _blank(shapes_path, line, row, SHAPE_COLUMNS[9:12])
-            shapes.append(ShapeRow(**shape_common, radius_m=_number(shapes_path, line, row, "radius_m"),
-                                   length_m=_number(shapes_path, line, row, "length_m")))
+            shapes.append(shape(radius_m=_number(shapes_path, line, row, "radius_m"),
+                                length_m=_number(shapes_path, line, row, "length_m")))
         else:
             _blank(shapes_path, line, row, (*SHAPE_COLUMNS[9:12], "length_m"))
-            shapes.append(ShapeRow(**shape_common, radius_m=_number(shapes_path, line, row, "radius_m")))
+            shapes.append(shape(radius_m=_number(shapes_path, line, row, "radius_m")))
     tables = AtlasTables(tuple(links), tuple(joints), tuple(shapes))
     _check_tree(tables)
     return tables
@@ -240,7 +235,7 @@ def _link_xml(link: LinkRow, shapes: Sequence[ShapeRow]) -> list[str]:
             if shape.use not in ("both", tag):
                 continue
             lines += [f"    <{tag}>",
-                      f'      <origin xyz="{_vec(shape.xyz_m)}" rpy="{_vec(shape.rpy_rad)}"/>',
+                      f"      {shape.origin.xml()}",
                       f"      <geometry>{_geometry(shape)}</geometry>"]
             if tag == "visual":
                 lines.append(f'      <material name="{MATERIAL[0]}"/>')
@@ -253,12 +248,13 @@ def _joint_xml(joint: JointRow) -> list[str]:
     lines = [f'  <joint name="{joint.name}" type="{joint.type}">',
              f'    <parent link="{joint.parent}"/>',
              f'    <child link="{joint.child}"/>',
-             f'    <origin xyz="{_vec(joint.xyz_m)}" rpy="{_vec(joint.rpy_rad)}"/>']
-    if joint.type == "revolute":
-        lines += [f'    <axis xyz="{_vec(joint.axis)}"/>',  # type: ignore[arg-type]
-                  f'    <limit lower="{_fmt(joint.lower_rad)}" upper="{_fmt(joint.upper_rad)}" '  # type: ignore[arg-type]
-                  f'effort="{_fmt(joint.effort_nm)}" velocity="{_fmt(joint.velocity_rad_s)}"/>',  # type: ignore[arg-type]
-                  f'    <dynamics damping="{_fmt(joint.damping_nms_rad)}" friction="{_fmt(joint.friction_nm)}"/>']  # type: ignore[arg-type]
+             f"    {joint.origin.xml()}"]
+    revolute = joint.revolute
+    if revolute is not None:
+        lines += [f'    <axis xyz="{_vec(revolute.axis)}"/>',
+                  f'    <limit lower="{_fmt(revolute.lower_rad)}" upper="{_fmt(revolute.upper_rad)}" '
+                  f'effort="{_fmt(revolute.effort_nm)}" velocity="{_fmt(revolute.velocity_rad_s)}"/>',
+                  f'    <dynamics damping="{_fmt(revolute.damping_nms_rad)}" friction="{_fmt(revolute.friction_nm)}"/>']
     lines.append("  </joint>")
     return lines
 
