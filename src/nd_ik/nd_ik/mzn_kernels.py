@@ -29,15 +29,21 @@ def _power_sigmoid(e: float, p: float, zeta: float, scale: float) -> float:
 
 
 @njit(cache=True)
+def _row_dot(a: NDArray[np.float64], i: int, b: NDArray[np.float64], j: int) -> float:
+    """Row i of a dot row j of b, summed in column order."""
+    acc = 0.0
+    for k in range(a.shape[1]):
+        acc += a[i, k] * b[j, k]
+    return acc
+
+
+@njit(cache=True)
 def _gram(a: NDArray[np.float64], damping: float, m: NDArray[np.float64]) -> None:
-    rows, cols = a.shape
+    """M = A A^T + lambda^2 I."""
+    rows = a.shape[0]
     for i in range(rows):
         for j in range(i + 1):
-            acc = 0.0
-            for k in range(cols):
-                acc += a[i, k] * a[j, k]
-            m[i, j] = acc
-            m[j, i] = acc
+            m[i, j] = m[j, i] = _row_dot(a, i, a, j)
         m[i, i] += damping * damping
 
 
@@ -76,18 +82,14 @@ def _solve_rows(low: NDArray[np.float64], rhs: NDArray[np.float64], out: NDArray
 
 @njit(cache=True)
 def _gram_rate(a: NDArray[np.float64], a_dot: NDArray[np.float64], g: NDArray[np.float64]) -> None:
-    """G = Adot A^T + A Adot^T."""
-    rows, cols = a.shape
+    """G = Adot A^T + A Adot^T = P + P^T with P = Adot A^T."""
+    rows = a.shape[0]
+    for i in range(rows):  # P
+        for j in range(rows):
+            g[i, j] = _row_dot(a_dot, i, a, j)
     for i in range(rows):
         for j in range(i + 1):
-            acc = 0.0
-            for k in range(cols):
-                acc += a_dot[i, k] * a[j, k]
-            other = 0.0
-            for k in range(cols):
-                other += a_dot[j, k] * a[i, k]
-            g[i, j] = acc + other
-            g[j, i] = other + acc
+            g[i, j] = g[j, i] = g[i, j] + g[j, i]
 
 
 @njit(cache=True)
