@@ -9,12 +9,10 @@ from typing import Any
 
 def close_private_node(context: Any, node: Any, executor: Any) -> None:
     """Shut down ``executor`` and destroy ``node``, then (even if that fails) shut down and destroy
-    ``context``, the node's own rclpy context."""
-    import rclpy
-
+    ``context``, the node's own rclpy context (rclpy objects; this module imports no ROS)."""
     try:
         executor.shutdown()
         node.destroy_node()
     finally:
-        rclpy.try_shutdown(context=context)
+        context.try_shutdown()  # what rclpy.try_shutdown(context=context) does
         context.destroy()

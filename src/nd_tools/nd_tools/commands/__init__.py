@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 
-def graph_parser(subparsers, name: str, summary: str) -> argparse.ArgumentParser:
+def graph_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser], name: str,
+                 summary: str) -> argparse.ArgumentParser:
     """The parser of a command that joins the running graph: with ``--domain``, which the command passes
     to ``RosSession``."""
     parser = subparsers.add_parser(name, help=summary)
