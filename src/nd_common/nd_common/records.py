@@ -64,22 +64,25 @@ class TaskReference:
 
 
 @dataclass
-class JointSample:
-    """Positions (rad), velocities (rad/s), efforts (N m) of named joints at one stamp."""
+class JointMotion:
+    """Positions (rad) and velocities (rad/s) of named joints at one stamp: what a joint sample and a
+    joint reference both carry, in that order, before their own last field."""
 
     stamp_ns: int
     names: tuple[str, ...]
     position: NDArray[np.float64]
     velocity: NDArray[np.float64]
+
+
+@dataclass
+class JointSample(JointMotion):
+    """Measured joint positions, velocities and efforts (N m) at one stamp."""
+
     effort: NDArray[np.float64]
 
 
 @dataclass
-class JointReference:
-    """Desired joint positions, velocities and accelerations at one stamp."""
+class JointReference(JointMotion):
+    """Desired joint positions, velocities and accelerations (rad/s^2) at one stamp."""
 
-    stamp_ns: int
-    names: tuple[str, ...]
-    position: NDArray[np.float64]
-    velocity: NDArray[np.float64]
     acceleration: NDArray[np.float64]
