@@ -118,7 +118,7 @@ Activations = tuple[str, ...]
 """A network's hidden activations, one per hidden layer."""
 
 
-def _layers(prefix: str, get) -> tuple[HiddenSizes, Activations]:
+def _layers(prefix: str, get: Callable[[str], Any]) -> tuple[HiddenSizes, Activations]:
     """``<prefix>hidden`` (at least one layer) and ``<prefix>activation`` (one name, or one per layer)."""
     hidden = tuple(get(prefix + "hidden"))
     if not hidden:
