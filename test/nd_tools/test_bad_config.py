@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from nd_common.errors import ConfigError, NdError
 from nd_common.params import ROS_BUILTIN_PARAMS
 from nd_model.robots import resolve_urdf, urdf_names
-from nd_tools.scenario import NODE_MODULES, RUN_SECTION, ScenarioError, find_scenario, load_scenario, node_schema
+from nd_tools.scenario import NODE_MODULES, RUN_SECTION, ScenarioError, load_scenario, node_schema
 
 SCENARIOS = ("three_link_neuro", "three_link_apf", "atlas_stand", "dnn_circle")
 
@@ -132,12 +132,14 @@ def test_an_initial_position_list_pairs_with_the_initial_joint_names(length):
 def test_a_per_joint_map_names_its_missing_or_unknown_joint(tmp_path, scenario, node, key):
     """The orchestrator's preflight (load_scenario checks every section before any process starts)
     refuses a map keyed by joint name that misses a joint or names one the robot lacks: ``node.key.<joint>``."""
-    document = yaml.safe_load(find_scenario(scenario).read_text())
-    urdf = document["nd_sim_bridge"]["ros__parameters"]["robot.urdf"]
-    joints = urdf_names(resolve_urdf(urdf)).joints
+    sections = load_scenario(scenario).sections
+    document = {name: {"ros__parameters": values} for name, values in sections.items()}
+    joints = urdf_names(resolve_urdf(sections["nd_sim_bridge"]["robot.urdf"])).joints
     section = document[node]["ros__parameters"]
 
     def load(values: dict[str, float]):
+        for name in [k for k in section if k == key or k.startswith(key + ".")]:
+            del section[name]
         section[key] = values
         path = tmp_path / f"{scenario}.yaml"
         path.write_text(yaml.safe_dump(document))

@@ -39,7 +39,8 @@ RUN_SECTION = "nd_run"
 
 RUN_PARAMS = (
     Param("description", "", "what the scenario shows"),
-    Param("extends", "", "another scenario whose sections this one starts from (its keys override them)"),
+    Param("extends", "", "another scenario whose sections this one starts from: its own keys override the base's, "
+          "`key: ~` removes an inherited key (nd_tools.scenario.extend_section)"),
     Param("nodes", ["nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"], "graph nodes to start, in order"),
     Param("duration_s", 10.0, "simulated duration of the run", minimum=0.0),
     Param("duration_after_walk_s", -1.0, "walking scenarios: if >= 0, the duration is nd_trajectory's hold_until_s + "
@@ -201,6 +202,19 @@ class Scenario:
         return document
 
 
+def extend_section(base: Mapping[str, Any], own: Mapping[str, Any]) -> dict[str, Any]:
+    """One node's parameters of a scenario that extends another (``nd_run.extends``): the base's, in
+    their order, with each of its own keys replacing the base's key, the map entries under it
+    (``nac.kv: [3.0]`` replaces the map ``nac.kv.<joint>``) and a list it refines (``nac.kv.<joint>``
+    replaces the list ``nac.kv``); ``key: ~`` removes the inherited key and everything under it."""
+    def replaced(key: str) -> bool:
+        return any(key.startswith(mine + ".") or mine.startswith(key + ".") for mine in own)
+
+    merged = {key: own.get(key, value) for key, value in base.items() if key in own or not replaced(key)}
+    merged.update((key, value) for key, value in own.items() if key not in merged)
+    return {key: value for key, value in merged.items() if value is not None}
+
+
 def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> Scenario:
     path = find_scenario(name)
     try:
@@ -223,8 +237,10 @@ def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> 
     if base:
         if _depth >= 4:
             raise ConfigError(f"{RUN_SECTION}.extends", "scenarios extend each other too deeply", path=str(path))
-        parent = load_scenario(base, (), _depth + 1).sections
-        sections = {node: {**parent.get(node, {}), **sections.get(node, {})} for node in parent.keys() | sections.keys()}
+        beside = path.parent / f"{base}.yaml"
+        parent = load_scenario(str(beside) if beside.is_file() else base, (), _depth + 1).sections
+        sections = {node: extend_section(parent.get(node, {}), sections.get(node, {}))
+                    for node in [*parent, *(n for n in sections if n not in parent)]}
     for text in overrides:
         node, param, value = parse_override(text)
         spec = node_schema(node).lookup(param) if node == RUN_SECTION or node in NODE_MODULES else None
