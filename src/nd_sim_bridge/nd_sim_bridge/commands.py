@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 
 @dataclass(frozen=True)
@@ -52,7 +53,7 @@ class CommandValidator:
         self.rejected[reason] += 1
         return Rejection(reason, detail)
 
-    def _finite(self, efforts: np.ndarray) -> Rejection | None:
+    def _finite(self, efforts: NDArray[np.float64]) -> Rejection | None:
         if not np.all(np.isfinite(efforts)):
             bad = [self.joint_names[i] for i in np.flatnonzero(~np.isfinite(efforts))]
             return self._reject("non_finite", f"NaN/Inf effort for {bad}")
@@ -61,7 +62,7 @@ class CommandValidator:
             return self._reject("out_of_range", f"|effort| > {self.max_abs_effort:g} for {bad}")
         return None
 
-    def from_joint_state(self, names: Sequence[str], efforts: Sequence[float]) -> np.ndarray | Rejection:
+    def from_joint_state(self, names: Sequence[str], efforts: Sequence[float]) -> NDArray[np.float64] | Rejection:
         if len(names) != len(efforts):
             return self._reject("wrong_length", f"{len(names)} names but {len(efforts)} efforts")
         unknown = [n for n in names if n not in self._index]
@@ -80,7 +81,7 @@ class CommandValidator:
         self.accepted += 1
         return ordered
 
-    def from_array(self, efforts: Sequence[float]) -> np.ndarray | Rejection:
+    def from_array(self, efforts: Sequence[float]) -> NDArray[np.float64] | Rejection:
         values = np.asarray(efforts, dtype=float)
         if values.shape != (len(self.joint_names),):
             return self._reject("wrong_length", f"expected {len(self.joint_names)} efforts, got {values.size}")

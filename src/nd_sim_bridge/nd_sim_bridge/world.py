@@ -9,12 +9,14 @@ base's inertial frame), contact forces per link, and an optional harness that ho
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pybullet as p
+from numpy.typing import ArrayLike, NDArray
 
 from nd_common.errors import NdError
 
@@ -145,7 +147,8 @@ class SimWorld:
         self.reset(spec.initial_positions, spec.initial_velocities)
 
     # -- set-up -----------------------------------------------------------------------------
-    def _call(self, function, *args, **kwargs):
+    def _call(self, function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+        """``function`` (a pybullet call, untyped: its results are what pybullet returns) on this client."""
         return function(*args, physicsClientId=self.client, **kwargs)
 
     def _read_joints(self) -> None:
@@ -197,7 +200,7 @@ class SimWorld:
             self._set_base_link_pose(list(base_position),
                                      list(base_orientation_xyzw if base_orientation_xyzw is not None else (0, 0, 0, 1)))
 
-    def _set_base_link_pose(self, position, orientation) -> None:
+    def _set_base_link_pose(self, position: ArrayLike, orientation: ArrayLike) -> None:
         """Place the base so that its URDF link frame (not its inertial frame) is at the pose."""
         inertial_pos, inertial_orn = self._call(p.multiplyTransforms, position, orientation,
                                                 *self._base_inertial_in_link)
@@ -214,11 +217,15 @@ class SimWorld:
             parentFrameOrientation=[0, 0, 0, 1], childFrameOrientation=self._inertial_world_orientation(orientation))
         self._call(p.changeConstraint, self._harness_id, maxForce=self.spec.harness.max_force_n)
 
-    def _inertial_position(self, position, orientation):
-        return self._call(p.multiplyTransforms, position, orientation, *self._base_inertial_in_link)[0]
+    def _inertial_position(self, position: ArrayLike, orientation: ArrayLike) -> tuple[float, float, float]:
+        inertial: tuple[float, float, float] = self._call(p.multiplyTransforms, position, orientation,
+                                                          *self._base_inertial_in_link)[0]
+        return inertial
 
-    def _inertial_world_orientation(self, orientation):
-        return self._call(p.multiplyTransforms, [0, 0, 0], orientation, *self._base_inertial_in_link)[1]
+    def _inertial_world_orientation(self, orientation: ArrayLike) -> tuple[float, float, float, float]:
+        inertial: tuple[float, float, float, float] = self._call(p.multiplyTransforms, [0, 0, 0], orientation,
+                                                                 *self._base_inertial_in_link)[1]
+        return inertial
 
     @property
     def harness_engaged(self) -> bool:
@@ -244,7 +251,7 @@ class SimWorld:
                    maxForce=spec.force_limit_n(self.time_s))
 
     # -- stepping -------------------------------------------------------------------------------
-    def apply_efforts(self, efforts: np.ndarray) -> np.ndarray:
+    def apply_efforts(self, efforts: NDArray[np.float64]) -> NDArray[np.float64]:
         """Clamp to the URDF effort limits (counting saturations), add the plant's joint friction,
         and set TORQUE_CONTROL for the next step. Returns the commanded efforts after clamping."""
         efforts = np.asarray(efforts, dtype=float)
@@ -257,12 +264,14 @@ class SimWorld:
         self._call(p.setJointMotorControlArray, self.robot, self._joint_ids, p.TORQUE_CONTROL, forces=total.tolist())
         return clamped
 
-    def _friction_torques(self) -> np.ndarray:
+    def _friction_torques(self) -> NDArray[np.float64]:
         friction = self.spec.friction
         if friction.viscous_n_m_s == 0.0 and friction.coulomb_n_m == 0.0:
             return np.zeros(len(self.joints))
         _, velocity = self.joint_positions_velocities()
-        return -friction.viscous_n_m_s * velocity - friction.coulomb_n_m * np.tanh(velocity / friction.smoothing_rad_s)
+        torques: NDArray[np.float64] = (-friction.viscous_n_m_s * velocity
+                                        - friction.coulomb_n_m * np.tanh(velocity / friction.smoothing_rad_s))
+        return torques
 
     def step(self) -> None:
         self._update_harness()
@@ -271,29 +280,29 @@ class SimWorld:
         self.time_s = self.steps * self.spec.time_step_s
 
     # -- state ------------------------------------------------------------------------------------
-    def joint_positions_velocities(self) -> tuple[np.ndarray, np.ndarray]:
+    def joint_positions_velocities(self) -> tuple[NDArray[np.float64], np.ndarray]:
         states = self._call(p.getJointStates, self.robot, self._joint_ids)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
-    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+    def base_pose(self) -> tuple[NDArray[np.float64], np.ndarray]:
         """Pose of the URDF base *link* frame in the world: position (m), quaternion (x, y, z, w)."""
         inertial_pos, inertial_orn = self._call(p.getBasePositionAndOrientation, self.robot)
         inv_pos, inv_orn = self._call(p.invertTransform, *self._base_inertial_in_link)
         position, orientation = self._call(p.multiplyTransforms, inertial_pos, inertial_orn, inv_pos, inv_orn)
         return np.array(position), np.array(orientation)
 
-    def base_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+    def base_velocity(self) -> tuple[NDArray[np.float64], np.ndarray]:
         linear, angular = self._call(p.getBaseVelocity, self.robot)
         return np.array(linear), np.array(angular)
 
-    def link_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+    def link_pose(self, name: str) -> tuple[NDArray[np.float64], np.ndarray]:
         index = self.link_index(name)
         if index == -1:
             return self.base_pose()
         state = self._call(p.getLinkState, self.robot, index, computeForwardKinematics=True)
         return np.array(state[4]), np.array(state[5])
 
-    def center_of_mass(self) -> np.ndarray:
+    def center_of_mass(self) -> NDArray[np.float64]:
         """Whole-robot COM in the world, from PyBullet's link COM frames and masses."""
         total, weighted = 0.0, np.zeros(3)
         for index in range(-1, self._call(p.getNumJoints, self.robot)):
