@@ -70,7 +70,7 @@ def stamp_ns_from_cdr(data: bytes) -> int:
     header stamp of types whose first field is a std_msgs/Header (or a builtin_interfaces/Time, as
     in rosgraph_msgs/Clock). Byte 1 of the encapsulation header says the byte order."""
     sec, nanosec = _STAMP[data[1] & 1].unpack_from(data, 4)
-    return sec * 1_000_000_000 + nanosec
+    return int(sec) * 1_000_000_000 + int(nanosec)
 
 
 class BagError(NdError):
@@ -260,7 +260,8 @@ def parse_metadata_yaml(text: str) -> dict[str, Any]:
         raise BagError(f"metadata.yaml is not YAML: {error}") from error
     if not isinstance(tree, dict) or not isinstance(tree.get("rosbag2_bagfile_information"), dict):
         raise BagError("metadata.yaml has no rosbag2_bagfile_information map")
-    return tree["rosbag2_bagfile_information"]
+    info: dict[str, Any] = tree["rosbag2_bagfile_information"]
+    return info
 
 
 # ---------------------------------------------------------------------------------------------

@@ -173,7 +173,7 @@ def _parse_body(record_type: type, body: bytes, where: str) -> Any:
         stream = ReadDataStream(io.BytesIO(body))
         if record_type is Message:
             return Message.read(stream, len(body))
-        return record_type.read(stream)
+        return record_type.read(stream)  # type: ignore[attr-defined]  # every mcap record class has read(stream)
     except (McapError, struct.error, UnicodeDecodeError, ValueError) as error:
         raise BagError(f"corrupt {record_type.__name__} record: {error}", where=where) from error
 
@@ -256,7 +256,8 @@ def _decompress(chunk: Chunk, where: str) -> bytes:
         if chunk.compression == "lz4":
             import lz4.frame
 
-            return lz4.frame.decompress(chunk.data)
+            data: bytes = lz4.frame.decompress(chunk.data)
+            return data
     except Exception as error:
         raise BagError(f"corrupt chunk: cannot decompress ({error})", where=where) from error
     raise BagError("unsupported chunk compression", compression=chunk.compression, where=where)

@@ -139,7 +139,9 @@ class BagWriter:
         self.custom_data = dict(custom_data or {})
         self.ros_distro = ros_distro
         self.max_chunk_interval_s = max_chunk_interval_s
-        self._writer = Writer(self._sink, chunk_size=chunk_size_bytes, compression=COMPRESSIONS[compression],
+        # the sink has the write/tell/flush Writer uses, not all of IO
+        self._writer = Writer(self._sink, chunk_size=chunk_size_bytes,  # type: ignore[arg-type]
+                              compression=COMPRESSIONS[compression],
                               index_types=IndexType.ALL, repeat_channels=True, repeat_schemas=True,
                               use_chunking=True, use_statistics=True, use_summary_offsets=True)
         self._writer.start(profile=PROFILE, library=LIBRARY)

@@ -13,6 +13,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -28,7 +29,7 @@ FIXTURES = {"three_link_neuro": ("three_link_neuro", 0.4)}
 RUN_KEYS = ("stats_path", "run.status_path", "output_dir")
 
 
-def portable_params(document: dict) -> dict:
+def portable_params(document: dict[str, Any]) -> dict[str, Any]:
     """The run's parameter file without the recorder section and the paths into the run folder."""
     return {node: {"ros__parameters": {k: v for k, v in body["ros__parameters"].items() if k not in RUN_KEYS}}
             for node, body in document.items() if node != RECORDER}

@@ -23,7 +23,7 @@ def _type_name(value_type: Any) -> str:
     from rosidl_parser.definition import BasicType, NamespacedType
 
     if isinstance(value_type, BasicType):
-        return value_type.typename
+        return str(value_type.typename)
     if isinstance(value_type, NamespacedType):
         return "/".join(value_type.namespaced_name())
     return "unknown"
@@ -67,7 +67,7 @@ class _Dumper(yaml.SafeDumper):
     pass
 
 
-def _represent_dict(dumper: yaml.SafeDumper, data: dict) -> yaml.Node:
+def _represent_dict(dumper: yaml.SafeDumper, data: dict[Any, Any]) -> yaml.Node:
     return dumper.represent_mapping("tag:yaml.org,2002:map", data.items())
 
 

@@ -168,6 +168,7 @@ def message_class(type_name: str) -> type:
     package, kind, name = split_type_name(type_name)
     try:
         module = importlib.import_module(f"{package}.{kind}")
-        return getattr(module, name)
+        cls: type = getattr(module, name)
+        return cls
     except (ImportError, AttributeError) as error:
         raise BagError("unknown message type (its Python package is not installed)", type=type_name) from error

@@ -21,14 +21,18 @@ import time
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from nd_common.errors import NdError
 from nd_tools import analysis
 from nd_tools.analysis import RunData
 from nd_tools.run_folder import RobotDescription, robot_description, run_folder
+
+if TYPE_CHECKING:  # Pillow loads when a frame is drawn
+    from PIL import ImageFont
 
 DEFAULT_FPS = 12.0
 DEFAULT_SIZE = (480, 360)
@@ -90,15 +94,16 @@ def video_times(t_start: float, t_end: float, fps: float, speed: float = 1.0) ->
     return frame_times(t_start, t_end, speed / fps)
 
 
-def hold_indices(sample_t: np.ndarray, times: np.ndarray) -> np.ndarray:
+def hold_indices(sample_t: NDArray[np.float64], times: ArrayLike) -> NDArray[np.intp]:
     """For each time, the latest sample at or before it (zero-order hold; the first sample before
     the recording's first stamp)."""
     index = np.searchsorted(sample_t, np.asarray(times) + 1e-9, side="right") - 1
-    return np.clip(index, 0, max(len(sample_t) - 1, 0))
+    held: NDArray[np.intp] = np.clip(index, 0, max(len(sample_t) - 1, 0))
+    return held
 
 
 # -- images ---------------------------------------------------------------------------------------
-def _font(size: int):
+def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     from PIL import ImageFont
 
     try:
@@ -299,7 +304,7 @@ class Poses:
         k = int(hold_indices(self.t, np.array([t]))[0])
         joints = {n: float(v) for n, v in zip(self.names, self.positions[k], strict=True) if math.isfinite(v)}
         base = None
-        if self.base_t is not None:
+        if self.base_t is not None and self.base_position is not None and self.base_quaternion is not None:
             j = int(hold_indices(self.base_t, np.array([t]))[0])
             base = (self.base_position[j], self.base_quaternion[j])
         return joints, base
@@ -349,6 +354,7 @@ def plan_framing(scene: Scene, poses: Poses, camera: Camera, times: np.ndarray) 
     offset = None
     if follow:
         base = poses.at(float(times[0]))[1]
+        assert base is not None  # follow needs base_t, which the base pose comes with
         offset = centre - base[0]
     return Framing(centre, distance, camera.yaw_deg, pitch, offset)
 

@@ -82,7 +82,7 @@ _Yaml12FloatLoader.add_implicit_resolver(
     list("-+0123456789."))
 
 
-def read_yaml(text: str):
+def read_yaml(text: str) -> Any:
     """Like yaml.safe_load (same constructors), with the YAML 1.2 float rule."""
     loader = _Yaml12FloatLoader(text)
     try:

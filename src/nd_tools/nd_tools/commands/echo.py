@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 import signal
 import time
+from typing import Any
 
-from nd_tools.commands import graph_parser
+from nd_tools.commands import Subparsers, graph_parser
 
 NAME = "echo"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = graph_parser(subparsers, NAME, "print a topic's messages (YAML, like ros2 topic echo)")
     parser.add_argument("topic")
     parser.add_argument("--once", action="store_true", help="print one message and exit")
@@ -37,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
             type_name, publishers = wait_for_publishers(session, args.topic, args.timeout)
             msg_class = msgdefs.message_class(type_name)
             qos = request_for_offers([record_from_rclpy(p.qos_profile) for p in publishers], depth=10)
-            queue: list = []
+            queue: list[Any] = []
             session.node.create_subscription(msg_class, args.topic, queue.append, qos)
             started = time.monotonic()
             while session.ok() and not stop["requested"]:

@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import argparse
 from datetime import UTC, datetime
+from typing import TYPE_CHECKING
+
+from nd_tools.commands import Subparsers
+
+if TYPE_CHECKING:  # imported when run: mcap loads only for this command
+    from nd_tools.bag_reader import BagInfo
 
 NAME = "info"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(NAME, help="summarise a recording (like ros2 bag info)")
     parser.add_argument("bag", help="bag folder or .mcap file")
     return parser
@@ -29,7 +35,7 @@ def _stamp(t_ns: int) -> str:
     return f"{when.strftime('%b %e %Y %H:%M:%S')}.{nsec:09d} ({sec}.{nsec:09d})"
 
 
-def format_info(info) -> str:
+def format_info(info: BagInfo) -> str:
     """The ``ros2 bag info`` layout, plus the recording's state and its sim-time span."""
     label = 19
     lines = [f"{'Files:':<{label}}{info.files[0].name}"]

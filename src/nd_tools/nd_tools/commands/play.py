@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from nd_tools.commands import graph_parser
+from nd_tools.commands import Subparsers, graph_parser
 
 NAME = "play"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = graph_parser(subparsers, NAME, "replay a recording onto the graph (serialized bytes, recorded QoS)")
     parser.add_argument("bag", help="bag folder or .mcap file")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="replay only these topics")

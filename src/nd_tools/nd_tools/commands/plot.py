@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from nd_tools.commands import Subparsers
+
 NAME = "plot"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(NAME, help="plot a recording (PNG figures); several recordings: compare them")
     parser.add_argument("bag", nargs="+", help="bag folder(s) or .mcap file(s); LABEL=BAG names a run in comparisons")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="DIR", help="folder for the PNG files")

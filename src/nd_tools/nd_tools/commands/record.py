@@ -6,12 +6,12 @@ import argparse
 from datetime import datetime
 from pathlib import Path
 
-from nd_tools.commands import graph_parser
+from nd_tools.commands import Subparsers, graph_parser
 
 NAME = "record"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = graph_parser(subparsers, NAME, "record topics into a rosbag2 bag (MCAP)")
     parser.add_argument("topics_positional", nargs="*", metavar="TOPIC", help="topics to record")
     parser.add_argument("-a", "--all", action="store_true", help="record every topic (re-discovered periodically)")

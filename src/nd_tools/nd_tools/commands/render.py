@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from nd_tools.commands import Subparsers
+
 NAME = "render"
 
 
@@ -23,7 +25,7 @@ DEFAULT_FILMSTRIP_FRAMES = 12
 DEFAULT_YAW_DEG = 25.0
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         NAME, help="render the robot from a recording (PyBullet TinyRenderer): filmstrip PNG + MP4/GIF",
         description="Pose the run's robot (URDF and base from the params.yaml / scenario.yaml beside the bag) "

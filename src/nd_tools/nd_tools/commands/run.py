@@ -7,11 +7,12 @@ import sys
 from pathlib import Path
 
 from nd_common.errors import NdError
+from nd_tools.commands import Subparsers
 
 NAME = "run"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(NAME, help="run a scenario: start the graph, record, write metrics and plots")
     parser.add_argument("scenario", help="scenario name (config/<name>.yaml) or a path to a scenario YAML")
     parser.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default: the scenario's)")

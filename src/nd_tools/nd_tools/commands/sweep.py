@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from nd_tools.commands import Subparsers
+
 NAME = "sweep"
 
 
@@ -15,7 +17,7 @@ def _positive(text: str) -> int:
     return value
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         NAME, help="run a grid of parameter values as nd runs on a Dask cluster (resumable; table and plot)",
         description="Every combination of the -p lists (times --repeat) is one `nd run` in DIR/runs/<values>/, "

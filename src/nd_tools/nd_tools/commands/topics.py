@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from nd_tools.commands import graph_parser
+from nd_tools.commands import Subparsers, graph_parser
 
 NAME = "topics"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = graph_parser(subparsers, NAME, "list the topics of the running graph")
     parser.add_argument("-t", "--show-types", action="store_true", help="also print each topic's type")
     parser.add_argument("--include-hidden-topics", action="store_true")

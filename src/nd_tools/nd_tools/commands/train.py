@@ -9,11 +9,12 @@ import time
 from pathlib import Path
 
 from nd_common.errors import NdError
+from nd_tools.commands import Subparsers
 
 NAME = "train"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(NAME, help="train a scenario's dynamic neural network (weights .npz + report)")
     parser.add_argument("scenario", help="scenario name or path")
     parser.add_argument("-o", "--output", type=Path, metavar="DIR",
