@@ -339,8 +339,8 @@ def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
             first = dedup.first(message.topic, hash((key, message.data)))
         if first:
             rows[message.topic].append((key * 1e-9, decode(message)))
-    for topic in rows:
-        rows[topic].sort(key=lambda row: row[0])
+    for series in rows.values():
+        series.sort(key=lambda row: row[0])
     data = RunData(path=Path(bag), topics={n: t.type for n, t in info.topics.items()},
                    counts={n: t.message_count for n, t in info.topics.items()}, duplicates=dedup.duplicates,
                    finished_cleanly=info.finished_cleanly)
@@ -362,9 +362,9 @@ def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
         data.footsteps = _footsteps(rows[FOOTSTEPS])
     if DNN in rows and info.topics[DNN].type == "std_msgs/msg/Float64MultiArray":
         data.dnn = _labelled_series(rows[DNN])
-    for topic in sorted(float_topics & set(rows)):
-        data.scalars[topic] = ScalarSeries(np.array([t for t, _ in rows[topic]]),
-                                           np.array([m.data for _, m in rows[topic]], dtype=float))
+    for name in sorted(float_topics & set(rows)):
+        data.scalars[name] = ScalarSeries(np.array([t for t, _ in rows[name]]),
+                                          np.array([m.data for _, m in rows[name]], dtype=float))
     return data
 
 

@@ -44,7 +44,8 @@ def quaternion_angle_deg(q_desired: np.ndarray, q_actual: np.ndarray) -> np.ndar
     qd = q_desired / np.linalg.norm(q_desired, axis=-1, keepdims=True)
     qa = q_actual / np.linalg.norm(q_actual, axis=-1, keepdims=True)
     dot = np.clip(np.abs(np.sum(qd * qa, axis=-1)), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(dot))
+    angle_deg: np.ndarray = np.degrees(2.0 * np.arccos(dot))
+    return angle_deg
 
 
 AXES = ("x", "y", "z")
@@ -224,8 +225,8 @@ def frame_poses_in_world(data: RunData, urdf: str | Path, frames: Sequence[str],
     order = [states.names.index(name) for name in robot.joint_names]
     i_state, i_pose = analysis.match_times(states.t, data.base_pose.t)
     pose_of = dict(zip(i_state.tolist(), i_pose.tolist(), strict=True))
-    positions = {frame: [] for frame in frames}
-    rotations = {frame: [] for frame in frames}
+    positions: dict[str, list[np.ndarray]] = {frame: [] for frame in frames}
+    rotations: dict[str, list[np.ndarray]] = {frame: [] for frame in frames}
     data_buffer = robot.model.createData()
     for k in state_indices:
         if int(k) not in pose_of:
@@ -265,6 +266,8 @@ def foot_displacement(data: RunData, urdf: str | Path, links: Sequence[str], fro
     if len(keep) < 2:
         return None
     poses = frame_poses_in_world(data, urdf, links, keep)
+    if poses is None:
+        return None
     result = {}
     for link, (track, _) in poses.items():
         result[link] = {"max_horizontal_m": _f(np.max(np.linalg.norm(track[:, :2] - track[0, :2], axis=1))),
@@ -332,7 +335,10 @@ def footprints(data: RunData, urdf: str | Path, links: Sequence[str],
         if not kept:
             continue
         frame = sole_frame(robot, link)
-        positions, rotations = frame_poses_in_world(data, urdf, [frame], [k for _, k in kept])[frame]
+        poses = frame_poses_in_world(data, urdf, [frame], [k for _, k in kept])
+        if poses is None:
+            continue
+        positions, rotations = poses[frame]
         result += [Footprint(t, link, position, float(np.arctan2(rotation[1, 0], rotation[0, 0])))
                    for (t, _), position, rotation in zip(kept, positions, rotations, strict=True)]
     result.sort(key=lambda footprint: (footprint.t, footprint.link))
@@ -471,23 +477,26 @@ def dnn_accuracy(data: RunData) -> dict[str, dict[str, Any]] | None:
     return result or None
 
 
-def _world_tracks(data: RunData, urdf: str | Path, frames: Sequence[str], stride: int):
-    """Times and world poses (translation, rotation) of ``frames`` from the base pose and joint states."""
+def _world_tracks(data: RunData, urdf: str | Path, frames: Sequence[str],
+                  stride: int) -> tuple[np.ndarray, dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray]:
+    """Times and world poses (translation, rotation) of ``frames`` from the base pose and joint states,
+    and the whole-robot COM (world) at those times."""
     import pinocchio as pin
 
     from nd_model.robot_model import RobotModel
 
     robot = RobotModel(urdf, floating_base=True)
-    states = data.joint_states
+    states, base_pose = data.joint_states, data.base_pose
+    assert states is not None and base_pose is not None  # walk_metrics checked both
     order = [states.names.index(name) for name in robot.joint_names]
-    i_state, i_pose = analysis.match_times(states.t, data.base_pose.t)
+    i_state, i_pose = analysis.match_times(states.t, base_pose.t)
     keep = np.arange(0, len(i_state), stride)
     buffer = robot.model.createData()
     times = states.t[i_state[keep]]
     tracks = {f: (np.zeros((len(keep), 3)), np.zeros((len(keep), 3, 3))) for f in frames}
     com = np.zeros((len(keep), 3))
     for n, k in enumerate(keep):
-        pose = pin.XYZQUATToSE3(np.r_[data.base_pose.position[i_pose[k]], data.base_pose.quaternion[i_pose[k]]])
+        pose = pin.XYZQUATToSE3(np.r_[base_pose.position[i_pose[k]], base_pose.quaternion[i_pose[k]]])
         configuration = robot.configuration(states.position[i_state[k]][order], base_pose=pose, data=buffer)
         for f in frames:
             placement = configuration.frame_pose(f)
@@ -501,7 +510,7 @@ def _intervals(t: np.ndarray, flag: np.ndarray) -> list[tuple[float, float]]:
     """[start, end) times of the runs where ``flag`` is true."""
     edges = np.diff(np.r_[0, flag.astype(int), 0])
     starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
-    return [(float(t[s]), float(t[min(e, len(t) - 1)])) for s, e in zip(starts, ends, strict=True)]
+    return [(float(t[s]), float(t[min(int(e), len(t) - 1)])) for s, e in zip(starts, ends, strict=True)]
 
 
 def _summary(values: np.ndarray) -> dict[str, float | None]:
@@ -530,7 +539,7 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     other = contacts.position[ic, contacts.names.index("other")] > 0.5 if "other" in contacts.names else \
         np.zeros(len(times), dtype=bool)
     base = data.base_pose
-    start = np.searchsorted(base.t, walk_start_s)
+    start = int(np.searchsorted(base.t, walk_start_s))
     result["distance_m"] = _f(base.position[-1, 0] - base.position[min(start, len(base.t) - 1), 0])
     result["com_distance_m"] = _f(com_world[-1, 0] - com_world[np.argmax(walking), 0]) if walking.any() else None
     threshold = fall_height_m if fall_height_m is not None else 0.6 * float(base.position[0, 2])
@@ -545,15 +554,16 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     if fall_s is not None:
         walking &= times < fall_s  # steps, slip and errors up to the fall
     # steps
-    touchdowns, per_foot = [], {}
+    touchdowns: list[dict[str, Any]] = []
+    per_foot: dict[str, dict[str, Any]] = {}
     for foot in feet:
         position = tracks[foot][0]
         flag = in_contact[foot]
         last = position[np.argmax(walking)] if walking.any() else position[0]
         count = 0
-        for start, _ in _intervals(times, ~flag & walking):
-            after = np.nonzero((times > start) & flag)[0]
-            air = (times[after[0]] - start) if len(after) else 0.0
+        for lift_s, _ in _intervals(times, ~flag & walking):
+            after = np.nonzero((times > lift_s) & flag)[0]
+            air = (times[after[0]] - lift_s) if len(after) else 0.0
             if not len(after) or air < 0.2:
                 continue
             land = position[min(after[0] + int(0.1 / max(times[1] - times[0], 1e-9)), len(times) - 1)]
@@ -570,7 +580,7 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     result["touchdowns"] = touchdowns
     result["feet"] = per_foot
     # stance slip: each contact interval, the foot's horizontal drift from where it was 50 ms after touchdown
-    slips = []
+    slips: list[dict[str, Any]] = []
     for foot in feet:
         position = tracks[foot][0]
         for start_s, end_s in _intervals(times, in_contact[foot] & walking):

@@ -29,7 +29,8 @@ import time
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from types import FrameType
+from typing import TYPE_CHECKING, Any
 
 from nd_common.env import (
     DISCOVERY_RANGE_VAR,
@@ -48,6 +49,11 @@ from nd_common.interfaces import wait_for_running_interface
 from nd_common.liveness import describe_process_state, heartbeat_age_s, is_stopping
 from nd_tools.child_process import ManagedProcess, describe_exit
 from nd_tools.scenario import NODE_MODULES, Scenario, ScenarioError, load_scenario, node_schema, write_params
+
+if TYPE_CHECKING:  # imported where used: a run loads what it needs
+    from nd_tools.analysis import RunData
+    from nd_tools.peers import PeerWatch
+    from nd_tools.run_folder import RobotDescription
 
 EXIT_OK = 0
 EXIT_NODE_FAILED = 1
@@ -101,7 +107,7 @@ class Orchestrator:
         self.local_nodes = self._local_nodes()
         self.split = self.local_nodes != self.scenario.nodes
         self.record_here = self.record and (not self.split or options.record_on in self.local_nodes)
-        self.peer_watch = None
+        self.peer_watch: PeerWatch | None = None
         self._peers_seen: list[dict[str, Any]] = []
         self._domain_id: int | None = None
         if self.split and options.domain_id is None and DOMAIN_ID_VAR not in os.environ:
@@ -128,10 +134,10 @@ class Orchestrator:
         run = self.scenario.run
         after = run["duration_after_walk_s"]
         if after < 0 or "nd_trajectory" not in self.scenario.nodes:
-            return run["duration_s"]
+            return float(run["duration_s"])
         params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
         if not params["walk.enabled"]:
-            return run["duration_s"]
+            return float(run["duration_s"])
         from nd_trajectory.spec import gait_config
 
         gait = gait_config({k: v for k, v in params.items() if k.startswith("gait.")})
@@ -236,7 +242,8 @@ class Orchestrator:
 
     def _bridge_status(self) -> dict[str, Any] | None:
         try:
-            return json.loads((self.logs_dir / "bridge_status.json").read_text())
+            status: dict[str, Any] = json.loads((self.logs_dir / "bridge_status.json").read_text())
+            return status
         except (OSError, ValueError):
             return None
 
@@ -345,7 +352,7 @@ class Orchestrator:
             codes[process.name] = process.stop(grace)
         return codes
 
-    def _on_signal(self, signum, frame) -> None:
+    def _on_signal(self, signum: int, frame: FrameType | None) -> None:
         self._interrupted = True
 
     # -- the run --------------------------------------------------------------------------------
@@ -370,6 +377,7 @@ class Orchestrator:
         try:
             env = self._environment()
             if DOMAIN_ID_VAR not in env:
+                assert lease is not None  # no domain was given, so _lease leased one
                 env[DOMAIN_ID_VAR] = str(lease.domain_id)
             self._domain_id = int(env[DOMAIN_ID_VAR])
             if not self.options.quiet:
@@ -422,7 +430,7 @@ class Orchestrator:
             env[PROFILE_VARS[0]] = str(write_split_profile(self.run_dir / "fastdds_split.xml"))
         return env
 
-    def _peer_watch(self, env: dict[str, str]):
+    def _peer_watch(self, env: dict[str, str]) -> PeerWatch:
         from nd_tools.peers import PeerWatch, config_digest
 
         bridge = node_schema(BRIDGE).validate(self.scenario.sections.get(BRIDGE, {}))
@@ -450,7 +458,7 @@ class Orchestrator:
         params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
         if params["walk.enabled"]:
             return None  # a walk is not periodic in the joints
-        return 2 * math.pi / params["oscillator.omega_rad_s"]
+        return 2 * math.pi / float(params["oscillator.omega_rad_s"])
 
     def _stance_from_s(self) -> float:
         """Stance metrics start when a floating-base robot's harness lets go (0 without a harness)."""
@@ -459,7 +467,7 @@ class Orchestrator:
         params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
         return float(params["harness.release_time_s"]) if params["harness.enabled"] else 0.0
 
-    def _robot(self):
+    def _robot(self) -> RobotDescription | None:
         """The simulated robot (run_folder.RobotDescription), or None without a robot."""
         if "nd_sim_bridge" not in self.scenario.nodes:
             return None
@@ -473,7 +481,7 @@ class Orchestrator:
         robot = self._robot()
         return robot.foot_model if robot is not None else None
 
-    def _render(self, run_data) -> dict[str, Any] | None:
+    def _render(self, run_data: RunData) -> dict[str, Any] | None:
         """Filmstrip and video of the robot into DIR/render (``nd render``), when the scenario's
         ``nd_run.render`` asks for it (auto: floating-base robots). Never raises: a failure is reported
         in the summary and on stderr, and the bag, metrics and plots stay."""

@@ -13,7 +13,9 @@ every other column over time).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -23,16 +25,23 @@ import numpy as np
 
 from nd_common.rotations import rpy_from_quaternion
 from nd_tools import analysis
-from nd_tools.analysis import RunData, match_times
+from nd_tools.analysis import Footstep, JointSeries, RunData, TaskSeries, match_times
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    from nd_tools.metrics import Footprint
 
 AXES = ("x", "y", "z")
-DESIRED = {"color": "tab:blue", "linestyle": "--", "label": "desired"}
-ACTUAL = {"color": "tab:green", "label": "actual"}
-LEARNED = {"color": "tab:orange", "label": "learned"}
+DESIRED: dict[str, Any] = {"color": "tab:blue", "linestyle": "--", "label": "desired"}
+ACTUAL: dict[str, Any] = {"color": "tab:green", "label": "actual"}
+LEARNED: dict[str, Any] = {"color": "tab:orange", "label": "learned"}
 MAX_JOINTS_PER_FIGURE = 12
 
 
-def _save(fig, out_dir: Path, name: str, figures: list[Path]) -> None:
+def _save(fig: Figure, out_dir: Path, name: str, figures: list[Path]) -> None:
     path = out_dir / f"{name}.png"
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -73,9 +82,9 @@ def plot_tasks(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         axes = _varying_axes(*[x for x in (d, a) if x is not None])
         fig, rows = plt.subplots(len(axes), 1, figsize=(8, 2.2 * len(axes) + 0.6), sharex=True, squeeze=False)
         for row, i in zip(rows[:, 0], axes, strict=True):
-            if d is not None:
+            if desired is not None and d is not None:
                 row.plot(desired.t, d[:, i], **DESIRED)
-            if a is not None:
+            if actual is not None and a is not None:
                 row.plot(actual.t, a[:, i], **ACTUAL)
             row.set_ylabel(f"{name} {AXES[i]} [m]")
             row.grid(True, alpha=0.3)
@@ -128,14 +137,14 @@ def plot_torso(data: RunData, out_dir: Path, figures: list[Path]) -> None:
     _save(fig, out_dir, "torso_rpy", figures)
 
 
-def _joint_grid(names: list[str]):
+def _joint_grid(names: list[str]) -> tuple[Figure, list[Axes]]:
     cols = 1 if len(names) <= 4 else 3
     rows = math.ceil(len(names) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(5 * cols if cols > 1 else 8, 2.0 * rows + 0.6), sharex=True,
                              squeeze=False)
     for extra in axes.flat[len(names):]:
         extra.set_visible(False)
-    return fig, axes.flat
+    return fig, list(axes.flat)
 
 
 def _chunks(names: list[str]) -> list[list[str]]:
@@ -144,10 +153,13 @@ def _chunks(names: list[str]) -> list[list[str]]:
 
 def plot_joints(data: RunData, out_dir: Path, figures: list[Path]) -> None:
     states, reference = data.joint_states, data.joint_reference
-    names = (states or reference).names if (states or reference) is not None else []
+    source = states if states is not None else reference
+    names = source.names if source is not None else []
+    picks: tuple[tuple[str, str, Callable[[JointSeries], np.ndarray]], ...] = (
+        ("positions", "rad", lambda s: s.position), ("velocities", "rad/s", lambda s: s.velocity))
     for part, chunk in enumerate(_chunks(names)):
         suffix = f"_{part + 1}" if len(names) > MAX_JOINTS_PER_FIGURE else ""
-        for kind, unit, pick in (("positions", "rad", lambda s: s.position), ("velocities", "rad/s", lambda s: s.velocity)):
+        for kind, unit, pick in picks:
             fig, axes = _joint_grid(chunk)
             for ax, name in zip(axes, chunk, strict=False):
                 if reference is not None and name in reference.names:
@@ -160,19 +172,21 @@ def plot_joints(data: RunData, out_dir: Path, figures: list[Path]) -> None:
             axes[0].set_title(f"joint {kind}: desired vs measured")
             _save(fig, out_dir, f"joint_{kind}{suffix}", figures)
     commands = data.joint_commands
-    has_commands = commands is not None and np.isfinite(commands.effort).any()
-    has_applied = states is not None and np.isfinite(states.effort).any()
-    if not (has_commands or has_applied):
+    if commands is not None and not np.isfinite(commands.effort).any():
+        commands = None
+    applied = states if states is not None and np.isfinite(states.effort).any() else None
+    efforts = commands if commands is not None else applied
+    if efforts is None:
         return
-    names = commands.names if has_commands else states.names
+    names = efforts.names
     for part, chunk in enumerate(_chunks(names)):
         suffix = f"_{part + 1}" if len(names) > MAX_JOINTS_PER_FIGURE else ""
         fig, axes = _joint_grid(chunk)
         for ax, name in zip(axes, chunk, strict=False):
-            if has_commands and name in commands.names:
+            if commands is not None and name in commands.names:
                 ax.plot(commands.t, commands.effort[:, commands.names.index(name)], color="tab:red", label="commanded")
-            if has_applied and name in states.names:
-                ax.plot(states.t, states.effort[:, states.names.index(name)], color="tab:gray", alpha=0.7,
+            if applied is not None and name in applied.names:
+                ax.plot(applied.t, applied.effort[:, applied.names.index(name)], color="tab:gray", alpha=0.7,
                         label="applied")
             ax.set_ylabel(f"{name} [N m]", fontsize=8)
             ax.grid(True, alpha=0.3)
@@ -191,15 +205,14 @@ def plot_diagnostics(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         ax.set_title("condition number of the task Jacobian")
         ax.grid(True, which="both", alpha=0.3)
         _save(fig, out_dir, "condition_number", figures)
-    panels = [(topic, label) for topic, label in ((analysis.FILTERED_ERROR, "filtered error ‖r‖"),
+    panels = [(topic, label, series) for topic, label in ((analysis.FILTERED_ERROR, "filtered error ‖r‖"),
                                                   (analysis.WEIGHT_NORM, "weight norm ‖Ẑ‖_F"),
                                                   (analysis.TASK_ERROR, "IK task error ‖x_d − f(q_d)‖"),
                                                   (analysis.MZN_RESIDUAL, "M-ZNN residual"))
-              if data.scalar(topic) is not None and len(data.scalar(topic).t)]
+              if (series := data.scalar(topic)) is not None and len(series.t)]
     if panels:
         fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.3 * len(panels) + 0.6), sharex=True, squeeze=False)
-        for ax, (topic, label) in zip(axes[:, 0], panels, strict=True):
-            series = data.scalar(topic)
+        for ax, (topic, label, series) in zip(axes[:, 0], panels, strict=True):
             ax.plot(series.t, series.value)
             ax.set_ylabel(label, fontsize=8)
             if topic == analysis.MZN_RESIDUAL and np.nanmin(series.value) > 0:
@@ -210,7 +223,7 @@ def plot_diagnostics(data: RunData, out_dir: Path, figures: list[Path]) -> None:
         _save(fig, out_dir, "diagnostics", figures)
 
 
-SWITCH = {"color": "0.35", "linestyle": "--", "linewidth": 0.9, "alpha": 0.8}
+SWITCH: dict[str, Any] = {"color": "0.35", "linestyle": "--", "linewidth": 0.9, "alpha": 0.8}
 SIDE_COLOURS = {"left": "tab:blue", "right": "tab:red"}
 
 
@@ -246,10 +259,11 @@ def rpy_deg(quaternions: np.ndarray) -> np.ndarray:
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.degrees(np.stack([roll, pitch, yaw], axis=-1))
+    angles_deg: np.ndarray = np.degrees(np.stack([roll, pitch, yaw], axis=-1))
+    return angles_deg
 
 
-def _draw_switches(axes, switches: list[tuple[float, str]]) -> None:
+def _draw_switches(axes: list[Axes], switches: list[tuple[float, str]]) -> None:
     """A dashed vertical line at each support switch in every row; the new support foot named on top."""
     for k, (t, foot) in enumerate(switches):
         for ax in axes:
@@ -258,7 +272,11 @@ def _draw_switches(axes, switches: list[tuple[float, str]]) -> None:
                          textcoords="offset points", fontsize=6, rotation=90, va="top", color="0.35")
 
 
-def _walking_figure(data: RunData, task: str, rows: list[tuple[str, str, object]], title: str, name: str,
+#: One row of a walking figure: label, unit, pick(TaskSeries, task index) -> (N,) values.
+Row = tuple[str, str, Callable[[TaskSeries, int], np.ndarray]]
+
+
+def _walking_figure(data: RunData, task: str, rows: list[Row], title: str, name: str,
                     switches: list[tuple[float, str]], out_dir: Path, figures: list[Path]) -> None:
     """Desired vs actual of one task's components over time (one row each), switch lines dashed.
     ``rows``: (label, unit, pick) with pick(TaskSeries, task index) -> (N,) values."""
@@ -266,8 +284,8 @@ def _walking_figure(data: RunData, task: str, rows: list[tuple[str, str, object]
               if s is not None and task in s.names and len(s.t)]
     if not series:
         return
-    fig, axes = plt.subplots(len(rows), 1, figsize=(8, 2.1 * len(rows) + 0.8), sharex=True, squeeze=False)
-    axes = list(axes[:, 0])
+    fig, grid = plt.subplots(len(rows), 1, figsize=(8, 2.1 * len(rows) + 0.8), sharex=True, squeeze=False)
+    axes: list[Axes] = list(grid[:, 0])
     for ax, (label, unit, pick) in zip(axes, rows, strict=True):
         for s, style in series:
             ax.plot(s.t, pick(s, s.task(task)), **style)
@@ -281,13 +299,18 @@ def _walking_figure(data: RunData, task: str, rows: list[tuple[str, str, object]
     _save(fig, out_dir, name, figures)
 
 
-def _position_rows(task: str, axes: tuple[int, ...] = (0, 1, 2)) -> list[tuple[str, str, object]]:
-    return [(f"{task} {AXES[i]}", "m", lambda s, k, i=i: s.position[:, k, i]) for i in axes]
+def _position_rows(task: str, axes: tuple[int, ...] = (0, 1, 2)) -> list[Row]:
+    def position(i: int) -> Callable[[TaskSeries, int], np.ndarray]:
+        return lambda s, k: s.position[:, k, i]
+
+    return [(f"{task} {AXES[i]}", "m", position(i)) for i in axes]
 
 
-def _orientation_rows(task: str) -> list[tuple[str, str, object]]:
-    return [(f"{task} {angle}", "deg", lambda s, k, i=i: rpy_deg(s.quaternion[:, k])[:, i])
-            for i, angle in enumerate(("roll", "pitch", "yaw"))]
+def _orientation_rows(task: str) -> list[Row]:
+    def angle_deg(i: int) -> Callable[[TaskSeries, int], np.ndarray]:
+        return lambda s, k: rpy_deg(s.quaternion[:, k])[:, i]
+
+    return [(f"{task} {angle}", "deg", angle_deg(i)) for i, angle in enumerate(("roll", "pitch", "yaw"))]
 
 
 def _hand_rows(data: RunData) -> list[tuple[str, str, str]]:
@@ -296,7 +319,7 @@ def _hand_rows(data: RunData) -> list[tuple[str, str, str]]:
             if task in names]
 
 
-def _footprint_box(ax, position, yaw: float, size: tuple[float, float], colour: str, filled: bool,
+def _footprint_box(ax: Axes, position: ArrayLike, yaw: float, size: tuple[float, float], colour: str, filled: bool,
                    label: str | None = None) -> None:
     from matplotlib.patches import Polygon
 
@@ -313,7 +336,7 @@ def _yaw_of(quaternion: np.ndarray) -> float:
     return float(np.radians(rpy_deg(np.asarray(quaternion, dtype=float)[None])[0, 2]))
 
 
-def placement_errors(footsteps, prints) -> list[float]:
+def placement_errors(footsteps: Sequence[Footstep], prints: Sequence[Footprint]) -> list[float]:
     """For each planned footstep, the distance (m, horizontal) to the nearest achieved footprint of
     the same side (NaN when that side has none)."""
     errors = []
@@ -484,9 +507,9 @@ def plot_dnn(data: RunData, out_dir: Path, figures: list[Path]) -> None:
     # feedback_input = the e the RNN received (the feedback net's output when it closes the loop)
     if "feedback_input" in dnn.labels:
         fig, ax = plt.subplots(figsize=(8, 3.5))
-        desired = "relay_input" if "relay_input" in dnn.labels else "feedback_input"
-        ax.plot(dnn.t, dnn.column(desired), **DESIRED)
-        if desired == "relay_input":
+        target = "relay_input" if "relay_input" in dnn.labels else "feedback_input"
+        ax.plot(dnn.t, dnn.column(target), **DESIRED)
+        if target == "relay_input":
             ax.plot(dnn.t, dnn.column("feedback_input"), **LEARNED, linewidth=1.0)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("feedback input")

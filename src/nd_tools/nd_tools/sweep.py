@@ -38,11 +38,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from nd_common.env import DOMAIN_ID_VAR
 from nd_common.errors import ConfigError, NdError
 from nd_tools.scenario import load_scenario, parse_override
+
+if TYPE_CHECKING:  # Dask loads when a sweep starts
+    from distributed import Client, LocalCluster
 
 MARKER = "sweep_point.json"
 RESULT = "sweep_result.json"
@@ -120,7 +123,7 @@ class SweepPoint:
 def grid_points(grid: Sequence[tuple[str, Sequence[str]]], repeats: int = 1) -> list[SweepPoint]:
     keys = [key for key, _ in grid]
     combos = itertools.product(*(values for _, values in grid))
-    points = []
+    points: list[SweepPoint] = []
     for combo in combos:
         for repeat in range(repeats):
             points.append(SweepPoint(len(points), tuple(zip(keys, combo, strict=True)), repeat, repeats))
@@ -165,7 +168,7 @@ def _stop_requested(event_name: str | None) -> bool:
     from distributed import Event
 
     try:
-        return Event(event_name).is_set()
+        return bool(Event(event_name).is_set())
     except Exception:  # the scheduler is going away: stop too
         return True
 
@@ -422,7 +425,7 @@ class Progress:
             print(file=sys.stderr)
 
 
-def _cluster(options: SweepOptions):
+def _cluster(options: SweepOptions) -> tuple[Client, LocalCluster | None]:
     """(client, cluster or None): the user's scheduler, or a LocalCluster of --jobs workers."""
     from distributed import Client, LocalCluster
 
@@ -450,7 +453,7 @@ def run_sweep(options: SweepOptions) -> int:
     definition = {"scenario": options.scenario, "grid": grid, "repeat": options.repeat, "run_args": options.run_args,
                   "metrics": options.metrics}
     (out / "sweep.json").write_text(json.dumps(definition, indent=1))
-    tasks = {p.index: {"index": p.index, "folder": str((out / "runs" / p.name).resolve()),
+    tasks: dict[int, dict[str, Any]] = {p.index: {"index": p.index, "folder": str((out / "runs" / p.name).resolve()),
                        "marker": marker(options.scenario, p, options.run_args)} for p in points}
     results: dict[int, dict[str, Any]] = {}
     for point in points:
