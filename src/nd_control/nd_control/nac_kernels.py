@@ -17,13 +17,18 @@ results differ from numpy's (BLAS) in the last bits only.
 from __future__ import annotations
 
 import math
+from typing import TypeAlias
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
+
+Floats: TypeAlias = NDArray[np.float64]
 
 
 @njit(cache=True)
-def _gather_input(index, e, edot, q_d, qdot_d, qddot_d, x):
+def _gather_input(index: NDArray[np.intp], e: Floats, edot: Floats, q_d: Floats, qdot_d: Floats, qddot_d: Floats,
+                  x: Floats) -> None:
     k = index.size
     x[0] = 1.0
     for j in range(k):
@@ -36,7 +41,7 @@ def _gather_input(index, e, edot, q_d, qdot_d, qddot_d, x):
 
 
 @njit(cache=True)
-def _hidden(v, x, sigma, slope, vx):
+def _hidden(v: Floats, x: Floats, sigma: Floats, slope: Floats, vx: Floats) -> None:
     """sigma = [1, s(V^T x)], slope = s (1 - s), vx = V^T x (eq. 7.10)."""
     n_in, hidden = v.shape
     sigma[0] = 1.0
@@ -51,7 +56,8 @@ def _hidden(v, x, sigma, slope, vx):
 
 
 @njit(cache=True)
-def _tune(w, v, x, r, sigma, slope, vx, f, g, kappa, w_dot, v_dot):
+def _tune(w: Floats, v: Floats, x: Floats, r: Floats, sigma: Floats, slope: Floats, vx: Floats, f: float, g: float,
+          kappa: float, w_dot: Floats, v_dot: Floats) -> None:
     """(W', V') of eq. 7.25-7.26 into w_dot, v_dot."""
     n_in, hidden = v.shape
     k = r.size
@@ -73,7 +79,9 @@ def _tune(w, v, x, r, sigma, slope, vx, f, g, kappa, w_dot, v_dot):
 
 
 @njit(cache=True)
-def advance(w, v, w_dot, v_dot, dt, heun, index, e, edot, q_d, qdot_d, qddot_d, r_all, f, g, kappa, x, scratch):
+def advance(w: Floats, v: Floats, w_dot: Floats, v_dot: Floats, dt: float, heun: bool, index: NDArray[np.intp],
+            e: Floats, edot: Floats, q_d: Floats, qdot_d: Floats, qddot_d: Floats, r_all: Floats, f: float, g: float,
+            kappa: float, x: Floats, scratch: tuple[Floats, ...]) -> float:
     """Gather x into ``x``; if dt > 0, integrate (W, V) in place from the stored (W', V'); return ||Z||_F.
 
     ``scratch``: (sigma (L+1), slope (L), vx (L), r (k), W~ (L+1, k), V~ (n_in, L), W'2, V'2) buffers."""
@@ -102,7 +110,9 @@ def advance(w, v, w_dot, v_dot, dt, heun, index, e, edot, q_d, qdot_d, qddot_d, 
 
 
 @njit(cache=True)
-def output_and_tune(w, v, x, index, r_all, kv_all, kz, zb, z_norm, f, g, kappa, tau, w_dot, v_dot, scratch):
+def output_and_tune(w: Floats, v: Floats, x: Floats, index: NDArray[np.intp], r_all: Floats, kv_all: Floats, kz: float,
+                    zb: float, z_norm: float, f: float, g: float, kappa: float, tau: Floats, w_dot: Floats,
+                    v_dot: Floats, scratch: tuple[Floats, ...]) -> bool:
     """tau (k) of eq. 7.11; if it is finite, (W', V') into w_dot, v_dot. Returns whether it is finite."""
     sigma, slope, vx, r = scratch[0], scratch[1], scratch[2], scratch[3]
     k = index.size
@@ -123,7 +133,7 @@ def output_and_tune(w, v, x, index, r_all, kv_all, kz, zb, z_norm, f, g, kappa, 
     return True
 
 
-def scratch_buffers(n_inputs: int, hidden: int, n_joints: int) -> tuple[np.ndarray, ...]:
+def scratch_buffers(n_inputs: int, hidden: int, n_joints: int) -> tuple[Floats, ...]:
     """The work arrays ``advance`` and ``output_and_tune`` use for one network (allocated once)."""
     return (np.empty(hidden + 1), np.empty(hidden), np.empty(hidden), np.empty(n_joints),
             np.empty((hidden + 1, n_joints)), np.empty((n_inputs, hidden)), np.empty((hidden + 1, n_joints)),
@@ -139,7 +149,8 @@ def warm_up() -> None:
     signals = np.zeros((6, 2))
     scratch = scratch_buffers(11, 2, 2)
     for heun in (False, True):
-        z = advance(w, v, np.zeros_like(w), np.zeros_like(v), 1e-3, heun, index, *signals[:5], signals[5], 1.0, 1.0,
+        z = advance(w, v, np.zeros_like(w), np.zeros_like(v), 1e-3, heun, index, signals[0], signals[1], signals[2],
+                    signals[3], signals[4], signals[5], 1.0, 1.0,
                     0.1, np.empty(11), scratch)
     output_and_tune(w, v, np.ones(11), index, signals[0], signals[1], 0.01, 10.0, z, 1.0, 1.0, 0.1, np.empty(2),
                     np.empty_like(w), np.empty_like(v), scratch)
