@@ -73,6 +73,7 @@ class PeerWatch:
                  record_here: bool, needs_recorder: bool, digest: str, peer_timeout_s: float,
                  startup_timeout_s: float) -> None:
         import rclpy
+        from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rclpy.signals import SignalHandlerOptions
@@ -99,7 +100,7 @@ class PeerWatch:
         self.peers: dict[tuple[str, int], Peer] = {}
         self.started = time.monotonic()
         self._last_sent = 0.0
-        self.context = rclpy.Context()
+        self.context = Context()
         rclpy.init(args=[], context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         name = "nd_run_" + re.sub(r"[^A-Za-z0-9_]", "_", f"{self.host}_{self.pid}")
         self.node = rclpy.create_node(name, context=self.context, start_parameter_services=False)

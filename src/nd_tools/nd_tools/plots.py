@@ -49,7 +49,7 @@ def _save(fig: Figure, out_dir: Path, name: str, figures: list[Path]) -> None:
     figures.append(path)
 
 
-def _save_plane(curves: list[tuple[np.ndarray, np.ndarray, dict]], labels: tuple[str, str], title: str,
+def _save_plane(curves: list[tuple[np.ndarray, np.ndarray, dict[str, Any]]], labels: tuple[str, str], title: str,
                 out_dir: Path, name: str, figures: list[Path]) -> None:
     """One square figure of (x, y, plot style) curves on equal axes, saved as ``name``."""
     fig, ax = plt.subplots(figsize=(6, 6))

@@ -55,7 +55,8 @@ class RosSession:
 
     def __enter__(self) -> RosSession:
         import rclpy
-        from rclpy.experimental import EventsExecutor
+        from rclpy.context import Context
+        from rclpy.experimental.events_executor import EventsExecutor
         from rclpy.signals import SignalHandlerOptions
 
         os.environ.setdefault(DISCOVERY_RANGE_VAR, "LOCALHOST")
@@ -65,7 +66,7 @@ class RosSession:
         if self.verbose:
             print(f"ROS_DOMAIN_ID={domain} ({how})", file=sys.stderr)
         self.domain_id = domain
-        self.context = rclpy.Context()
+        self.context = Context()
         rclpy.init(args=[], context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(self.node_name, context=self.context, start_parameter_services=False)
         self.executor = EventsExecutor(context=self.context)
