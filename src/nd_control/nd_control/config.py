@@ -157,6 +157,41 @@ class NacParams(ConfigRecord):
                              f=group.f, g=group.g) for name, group in self.groups.items()]
 
 
+def _unique_names(values: list[str]) -> str | None:
+    if any(not v for v in values):
+        return "has an empty joint name"
+    return "lists a joint twice" if len(set(values)) != len(values) else None
+
+
+@dataclass(frozen=True)
+class StanceDampingParams(ConfigRecord):
+    """``stance_damping.*``: extra damping on a foot's joints while it is on the ground
+    (nd_control.stance_damping); no joints listed: off."""
+
+    left_joints: tuple[str, ...] = setting([], "joints damped while the left foot touches (e.g. its ankle)",
+                                           kind="str[]", check=_unique_names)
+    right_joints: tuple[str, ...] = setting([], "joints damped while the right foot touches", kind="str[]",
+                                            check=_unique_names)
+    left_link: str = setting("l_foot", "the left foot's contact link (/nd_sim/contacts)")
+    right_link: str = setting("r_foot", "the right foot's contact link (/nd_sim/contacts)")
+    kd: tuple[float, ...] = setting([100.0], "K_s (N m s/rad): one value, or one per listed joint (left, then right)",
+                                    kind="float[]", check=_non_negative_items)
+    ramp_s: float = setting(0.1, "a foot's damping ramps in (touchdown) and out (lift-off) over this time",
+                            minimum=0.0)
+
+    def build(self, joint_names: Sequence[str]) -> Any:
+        """The StanceDamping term, or None when no joints are listed."""
+        if not self.left_joints and not self.right_joints:
+            return None
+        from nd_control.stance_damping import StanceDamping
+
+        try:
+            return StanceDamping(joint_names, {self.left_link: self.left_joints, self.right_link: self.right_joints},
+                                 self.kd, self.ramp_s)
+        except ControlError as error:
+            raise ConfigError("stance_damping", str(error)) from error
+
+
 @dataclass(frozen=True)
 class ControlParams(ConfigRecord):
     """The controller's parameters (every key of the node but the model's)."""
@@ -169,6 +204,7 @@ class ControlParams(ConfigRecord):
     pd: PdParams = nested(PdParams)
     computed_torque: ComputedTorqueParams = nested(ComputedTorqueParams)
     nac: NacParams = nested(NacParams)
+    stance_damping: StanceDampingParams = nested(StanceDampingParams)
 
 
 @dataclass(frozen=True)
@@ -236,6 +272,15 @@ def _nac(config: ControlParams, robot_model: RobotModel, joint_names: tuple[str,
 
 
 def make_controller(config: ControlParams, robot_model: RobotModel, joint_names: Sequence[str]) -> Controller:
+    """Build the configured control law (below) plus the optional stance damping."""
+    controller = _control_law(config, robot_model, joint_names)
+    damping = config.stance_damping.build(tuple(joint_names))
+    if damping is not None:
+        controller.attach_stance_damping(damping)
+    return controller
+
+
+def _control_law(config: ControlParams, robot_model: RobotModel, joint_names: Sequence[str]) -> Controller:
     """Build the configured controller for ``joint_names`` (the node's order).
 
     ``robot_model``: URDF torque limits; gravity for PD; the model of computed torque unless

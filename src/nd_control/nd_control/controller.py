@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Protocol
 
 import numpy as np
@@ -86,9 +86,19 @@ class Controller(ABC):
         self._filtered_error_norm = 0.0
 
     uses_contacts = False
+    #: optional extra damping on the joints of the feet on the ground (nd_control.stance_damping)
+    stance_damping: StanceDampingTerm | None = None
 
-    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:  # noqa: B027 - optional hook
-        """Which contact links touch the ground (from the simulator); most controllers ignore it."""
+    def attach_stance_damping(self, damping: StanceDampingTerm) -> None:
+        """Add ``damping.torques(q', q_d')`` to the control law, its contact ramps fed by update_contacts."""
+        self.stance_damping = damping
+        self.uses_contacts = True
+
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
+        """Which contact links touch the ground (from the simulator); subclasses with a contact-aware
+        model extend this (and call it)."""
+        if self.stance_damping is not None:
+            self.stance_damping.update_contacts(t_s, in_contact)
 
     @property
     def n_joints(self) -> int:
@@ -103,7 +113,10 @@ class Controller(ABC):
         if not math.isfinite(t_s + float(np.concatenate(vectors).sum())):  # any nan / inf (or overflow)
             self.invalid_inputs += 1
             return np.zeros(self.n_joints)
-        return self.limiter.clamp(self._efforts(float(t_s), *vectors))
+        effort = self._efforts(float(t_s), *vectors)
+        if self.stance_damping is not None:
+            effort = effort + self.stance_damping.torques(vectors[1], vectors[3])
+        return self.limiter.clamp(effort)
 
     @abstractmethod
     def _efforts(self, t_s: float, q: np.ndarray, qdot: np.ndarray, q_d: np.ndarray, qdot_d: np.ndarray,
@@ -133,6 +146,14 @@ class Controller(ABC):
         self.limiter.reset()
         self.invalid_inputs = 0
         self._error_norm = self._filtered_error_norm = 0.0
+
+
+class StanceDampingTerm(Protocol):
+    """An extra damping term that follows the contacts (nd_control.stance_damping.StanceDamping)."""
+
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None: ...
+
+    def torques(self, qdot: np.ndarray, qdot_d: np.ndarray) -> np.ndarray: ...
 
 
 class GravityModel(Protocol):

@@ -198,7 +198,8 @@ class NeuroAdaptiveController(Controller):
         self._reset_state()
 
     def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        if self.uses_contacts:
+        super().update_contacts(t_s, in_contact)
+        if hasattr(self.prior, "update_contacts"):
             self.prior.update_contacts(t_s, in_contact)
 
     def _build_networks(self, groups: Sequence[NetworkGroup], rng: np.random.Generator,

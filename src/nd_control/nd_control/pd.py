@@ -29,7 +29,8 @@ class PDController(Controller):
         self.uses_contacts = hasattr(gravity_model, "update_contacts")
 
     def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        if self.uses_contacts:
+        super().update_contacts(t_s, in_contact)
+        if hasattr(self.gravity_model, "update_contacts"):
             self.gravity_model.update_contacts(t_s, in_contact)
 
     @classmethod
