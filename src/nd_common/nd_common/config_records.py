@@ -11,7 +11,9 @@ parameter's metadata (:func:`setting`: description, bounds, choices, check). Fro
 Field kinds: :func:`setting` (one parameter ``prefix.name``), :func:`nested` (a record under a
 prefix, ``pd.*``; ``name=""`` merges its keys into the parent's), :func:`named_groups` (records
 whose names come from the configuration, ``nac.groups.<name>.<field>``) and :func:`joint_values`
-(a per-joint gain: the list ``key`` or the map ``key.<joint>``). List values are tuples in a record.
+(a per-joint gain: the list ``key`` or the map ``key.<joint>``); :func:`param_block` takes a module's own
+Param tuple as it is (a parser that owns its keys, e.g. the DNN spec) and holds their values. List
+values are tuples in a record.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from typing import Any, ClassVar, Self, TypeVar
 import numpy as np
 
 from nd_common.errors import ConfigError
-from nd_common.params import Param, ParamSnapshot, Schema
+from nd_common.params import Param, Schema
 
 _META = "nd_param"
 R = TypeVar("R", bound="ConfigRecord")
@@ -35,13 +37,14 @@ R = TypeVar("R", bound="ConfigRecord")
 class _Field:
     """How one record field maps to parameters."""
 
-    role: str  # "value", "record", "groups" or "joints"
+    role: str  # "value", "record", "groups", "joints" or "block"
     name: str | None  # the key segment; None: the field name
     description: str = ""
     default: Any = None  # the Param default (lists as lists)
     options: Mapping[str, Any] = field(default_factory=dict)  # further Param arguments
     record: type[ConfigRecord] | None = None
     item_options: Mapping[str, Any] = field(default_factory=dict)  # joint_values: one joint's entry
+    block: tuple[Param, ...] = ()  # param_block: the parameters as their owner declares them
 
 
 def _plain(value: Any) -> Any:
@@ -143,6 +146,13 @@ def joint_values(default: Sequence[float], description: str, *, name: str | None
     return field(default=JointValues("", values, default=values), metadata={_META: meta})
 
 
+def param_block(params: Sequence[Param]) -> Any:
+    """Parameters a module declares and parses itself (keys as declared, at the record's root): the
+    field holds their validated values by key, for that module's parser."""
+    return field(default_factory=lambda: MappingProxyType({}),
+                 metadata={_META: _Field("block", "", block=tuple(params))})
+
+
 def _key(prefix: str, segment: str) -> str:
     return f"{prefix}.{segment}" if prefix and segment else prefix or segment
 
@@ -174,6 +184,8 @@ class ConfigRecord:
                 result.extend(joint_value_params(key, meta.default, meta.description, check=meta.options["check"],
                                                  item_minimum=meta.item_options["minimum"],
                                                  item_check=meta.item_options["check"]))
+            elif meta.role == "block":
+                result.extend(meta.block)
             else:
                 assert meta.record is not None
                 result.extend(meta.record.params(_key(key, "*") if meta.role == "groups" else key))
@@ -206,6 +218,10 @@ class ConfigRecord:
             elif meta.role == "record":
                 assert meta.record is not None
                 kwargs[item.name] = meta.record.from_snapshot(snapshot, key)
+            elif meta.role == "block":
+                own = Schema("", meta.block)
+                kwargs[item.name] = MappingProxyType({k: _plain(v) for k, v in snapshot.items()
+                                                      if own.lookup(k) is not None})
             else:
                 assert meta.record is not None
                 head = key + "."
@@ -216,6 +232,3 @@ class ConfigRecord:
         return cls(**kwargs)
 
 
-def as_snapshot(values: Mapping[str, Any]) -> ParamSnapshot:
-    """``values`` as a ParamSnapshot (already one: unchanged)."""
-    return values if isinstance(values, ParamSnapshot) else ParamSnapshot(dict(values))

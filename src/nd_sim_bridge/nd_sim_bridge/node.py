@@ -39,7 +39,7 @@ from nd_common.stamps import from_ns, seconds, to_ns
 from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
 from nd_model.robots import resolve_urdf, urdf_names
 from nd_sim_bridge.commands import CommandValidator, Rejection
-from nd_sim_bridge.config import ANSWER_TYPE_NAMES, PARAMS, initial_state
+from nd_sim_bridge.config import ANSWER_TYPE_NAMES, BridgeConfig, initial_state
 from nd_sim_bridge.config import names as _names
 from nd_sim_bridge.graph_check import (
     describe_foreign,
@@ -64,32 +64,32 @@ class SimBridge(NdNode):
 
 
     def __init__(self, **kwargs) -> None:
-        super().__init__("nd_sim_bridge", PARAMS, **kwargs)
-        params = self.params
-        self.dt_s = params["physics.time_step_s"]
-        self.period_steps = params["control.period_steps"]
+        super().__init__("nd_sim_bridge", BridgeConfig, **kwargs)
+        config: BridgeConfig = self.config
+        self.dt_s = config.physics.time_step_s
+        self.period_steps = config.control.period_steps
         self.tick_ns = round(self.dt_s * 1e9) * self.period_steps
         self.world: SimWorld | None = None
         joint_names: tuple[str, ...] = ()
         self._temporary_urdf: Path | None = None
-        if params["robot.urdf"]:
+        if config.robot.urdf:
             self.world = SimWorld(self._world_spec())
             joint_names = self.world.joint_names
             if self._temporary_urdf is not None:
                 self._temporary_urdf.unlink(missing_ok=True)  # PyBullet has read it
-        self.validator = CommandValidator(joint_names, params["commands.max_abs_effort_n_m"])
+        self.validator = CommandValidator(joint_names, config.commands.max_abs_effort_n_m)
         self.protocol: LockstepProtocol[np.ndarray] = LockstepProtocol(LockstepTiming(
-            tick_ns=self.tick_ns, resend_period_s=params["lockstep.resend_period_s"],
-            timeout_s=params["lockstep.timeout_s"], startup_timeout_s=params["lockstep.startup_timeout_s"],
-            wait_for_recorder=params["lockstep.wait_for_recorder"],
-            recorder_window_steps=params["lockstep.recorder_window_steps"]), time.monotonic())
+            tick_ns=self.tick_ns, resend_period_s=config.lockstep.resend_period_s,
+            timeout_s=config.lockstep.timeout_s, startup_timeout_s=config.lockstep.startup_timeout_s,
+            wait_for_recorder=config.lockstep.wait_for_recorder,
+            recorder_window_steps=config.lockstep.recorder_window_steps), time.monotonic())
         self.last_command = np.zeros(len(joint_names))
         self.last_command_wall = -np.inf
         self.safe_state_ticks = 0
         self.deadline_misses = 0  # realtime: ticks without a new command since the previous one
         self._command_since_tick = False
         self._commanded_once = False
-        self.stale_after_ns = round(params["realtime.max_command_age_s"] * 1e9)
+        self.stale_after_ns = round(config.realtime.max_command_age_s * 1e9)
         self.wall_start = time.monotonic()
         self.physics_wall_s = 0.0
         self.first_step_wall: float | None = None
@@ -99,36 +99,36 @@ class SimBridge(NdNode):
         self.state_pub = self.counted_publisher(JointState, "/joint_states")
         self._state_buffer: JointStateBuffer | None = None  # the /joint_states message, re-filled every tick
         self.base_pub = None
-        if self.world is not None and not params["robot.fixed_base"]:
+        if self.world is not None and not config.robot.fixed_base:
             self.base_pub = self.counted_publisher(PoseStamped, "/nd_sim/base_pose")
         self.contacts_pub = None
         if self.world is not None and self.world.spec.contact_links:
             self.contacts_pub = self.counted_publisher(JointState, "/nd_sim/contacts")
 
-        answer_type = ANSWER_TYPES[params["lockstep.answer_type"]]
-        self.answer_topic = params["lockstep.answer_topic"]
+        answer_type = ANSWER_TYPES[config.lockstep.answer_type]
+        self.answer_topic = config.lockstep.answer_topic
         self.subscribe(answer_type, self.answer_topic, self._on_answer, DATA_QOS)
         self.command_topics = [self.answer_topic]
         if self.world is not None:
             self.subscribe(Float64MultiArray, ARRAY_COMMAND_TOPIC, self._on_array_command, DATA_QOS)
             self.command_topics.append(ARRAY_COMMAND_TOPIC)
         # this graph's nodes: only they may publish the command topics ([] = only a second one of a name is foreign)
-        others = _names(params["lockstep.graph_nodes"])
+        others = _names(config.lockstep.graph_nodes)
         self.graph_nodes = [self.get_name(), *others] if others else []
         self._refusal: tuple[float, str] | None = None  # (since, message): a foreign publisher was seen
-        if params["graph.check_period_s"] > 0:
-            self.create_timer(params["graph.check_period_s"], self._check_graph)
-        if params["lockstep.wait_for_recorder"]:
+        if config.graph.check_period_s > 0:
+            self.create_timer(config.graph.check_period_s, self._check_graph)
+        if config.lockstep.wait_for_recorder:
             self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
-        if params["lockstep.recorder_window_steps"] > 0:
+        if config.lockstep.recorder_window_steps > 0:
             # latched: a progress report sent before this subscription matched is not lost
             self.subscribe(Clock, RECORDER_PROGRESS_TOPIC, self._on_recorder_progress, LATCHED_QOS)
 
         if self.lockstep:
-            self.create_timer(min(0.05, params["lockstep.resend_period_s"] / 2), self._watchdog)
+            self.create_timer(min(0.05, config.lockstep.resend_period_s / 2), self._watchdog)
             self._publish_state_if_allowed()
         else:
-            period = self.tick_ns * 1e-9 / params["realtime.rate_factor"]
+            period = self.tick_ns * 1e-9 / config.realtime.rate_factor
             self.create_timer(period, self._realtime_tick)
         self.get_logger().info(
             f"{'lock-step' if self.lockstep else 'realtime'} bridge: {len(joint_names)} joints, "
@@ -136,39 +136,39 @@ class SimBridge(NdNode):
 
     # -- configuration ----------------------------------------------------------------------
     def _world_spec(self) -> WorldSpec:
-        params = self.params
-        urdf = resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")
-        initial, initial_velocities = initial_state(params, _names(params["robot.joints"]) or
+        config: BridgeConfig = self.config
+        urdf = resolve_urdf(config.robot.urdf, "nd_sim_bridge.robot.urdf")
+        initial, initial_velocities = initial_state(config, _names(config.robot.joints) or
                                                     urdf_names(urdf, "nd_sim_bridge.robot.urdf").joints)
-        if params["plant.mass_scale"] != 1.0 or params["plant.payload_kg"] > 0.0:
+        if config.plant.mass_scale != 1.0 or config.plant.payload_kg > 0.0:
             # the simulated plant differs from the URDF the other nodes model (friction: see FrictionSpec)
-            perturbation = PlantPerturbation(mass_scale=params["plant.mass_scale"], payload_kg=params["plant.payload_kg"],
-                                             payload_link=params["plant.payload_link"], damping_n_m_s=0.0,
+            perturbation = PlantPerturbation(mass_scale=config.plant.mass_scale, payload_kg=config.plant.payload_kg,
+                                             payload_link=config.plant.payload_link, damping_n_m_s=0.0,
                                              friction_n_m=0.0)
             urdf = self._temporary_urdf = write_perturbed_urdf(urdf, perturbation)
             self.get_logger().info(f"plant differs from the model: {perturbation}")
         return WorldSpec(
             urdf_path=str(urdf),
-            fixed_base=params["robot.fixed_base"],
+            fixed_base=config.robot.fixed_base,
             time_step_s=self.dt_s,
-            gravity_m_s2=tuple(params["physics.gravity_m_s2"]),
-            base_position_m=tuple(params["robot.base_position_m"]),
-            base_orientation_xyzw=tuple(params["robot.base_orientation_xyzw"]),
-            joint_names=_names(params["robot.joints"]),
+            gravity_m_s2=tuple(config.physics.gravity_m_s2),
+            base_position_m=tuple(config.robot.base_position_m),
+            base_orientation_xyzw=tuple(config.robot.base_orientation_xyzw),
+            joint_names=_names(config.robot.joints),
             initial_positions=initial,
             initial_velocities=initial_velocities,
-            ground_plane=params["world.ground_plane"],
-            ground_friction=params["world.ground_friction"],
-            solver_iterations=params["physics.solver_iterations"],
-            contact_links=_names(params["contacts.links"]),
-            contact_threshold_n=params["contacts.threshold_n"],
-            report_other_contacts=params["contacts.report_other"],
-            harness=HarnessSpec(params["harness.enabled"], params["harness.lower_start_s"],
-                                params["harness.lower_duration_s"], params["harness.lower_by_m"],
-                                params["harness.release_time_s"], params["harness.max_force_n"],
-                                params["harness.unload_duration_s"]),
-            friction=FrictionSpec(params["plant.viscous_friction_n_m_s"], params["plant.coulomb_friction_n_m"]),
-            gui=params["run.gui"],
+            ground_plane=config.world.ground_plane,
+            ground_friction=config.world.ground_friction,
+            solver_iterations=config.physics.solver_iterations,
+            contact_links=_names(config.contacts.links),
+            contact_threshold_n=config.contacts.threshold_n,
+            report_other_contacts=config.contacts.report_other,
+            harness=HarnessSpec(config.harness.enabled, config.harness.lower_start_s,
+                                config.harness.lower_duration_s, config.harness.lower_by_m,
+                                config.harness.release_time_s, config.harness.max_force_n,
+                                config.harness.unload_duration_s),
+            friction=FrictionSpec(config.plant.viscous_friction_n_m_s, config.plant.coulomb_friction_n_m),
+            gui=config.run.gui,
         )
 
     @property
@@ -217,9 +217,9 @@ class SimBridge(NdNode):
         super().finish(exit_code, reason)
 
     def _write_status(self, force: bool = False) -> None:
-        path = self.params["run.status_path"]
+        path = self.config.run.status_path
         now = time.monotonic()
-        if not path or (not force and now - self._last_status < self.params["run.status_period_s"]):
+        if not path or (not force and now - self._last_status < self.config.run.status_period_s):
             return
         self._last_status = now
         wall = now - self.wall_start
@@ -248,7 +248,7 @@ class SimBridge(NdNode):
         self.physics_wall_s += time.monotonic() - start
         self.protocol.stepped()
         self._write_status()
-        duration = self.params["run.duration_s"]
+        duration = self.config.run.duration_s
         if duration > 0 and seconds(self.stamp_ns) >= duration - 1e-12:
             self._write_status(force=True)
             self.finish(reason=f"simulated {seconds(self.stamp_ns):.3f} s: done")
@@ -259,7 +259,7 @@ class SimBridge(NdNode):
     def _accept(self, efforts: np.ndarray | Rejection) -> np.ndarray | None:
         if isinstance(efforts, Rejection):
             self.get_logger().warning(f"rejected command ({efforts.reason}): {efforts.detail}", throttle_duration_sec=1.0)
-            limit = self.params["lockstep.max_rejected_commands"]
+            limit = self.config.lockstep.max_rejected_commands
             if limit and self.validator.rejected_total >= limit and not self.finished:
                 self.finish(EXIT_FAILURE, f"{self.validator.rejected_total} rejected commands "
                                           f"({self.validator.summary()}) on {', '.join(self.command_topics)}; "
@@ -325,7 +325,7 @@ class SimBridge(NdNode):
             return
         if self._refusal is not None:
             since, message = self._refusal
-            if time.monotonic() - since >= GRAPH_LINGER_CHECKS * self.params["graph.check_period_s"]:
+            if time.monotonic() - since >= GRAPH_LINGER_CHECKS * self.config.graph.check_period_s:
                 self.finish(EXIT_FOREIGN_PUBLISHER, message)
             return
         state_topics = [p.topic for p in (self.clock_pub, self.state_pub, self.base_pub, self.contacts_pub) if p]
@@ -363,7 +363,7 @@ class SimBridge(NdNode):
         """Which nodes a lock-step timeout is waiting for: those of the graph that are not in the ROS graph
         (a node that died or whose host is unreachable leaves it when its DDS participant's lease runs out)
         and the publishers of the answer topic."""
-        expected = _names(self.params["lockstep.graph_nodes"])
+        expected = _names(self.config.lockstep.graph_nodes)
         present = {name for name, _namespace in self.get_node_names_and_namespaces()}
         missing = [name for name in expected if name not in present]
         answering = sorted({info.node_name for info in self.get_publishers_info_by_topic(self.answer_topic)})
@@ -379,14 +379,14 @@ class SimBridge(NdNode):
     def _realtime_tick(self) -> None:
         if not self.protocol.may_publish:
             return
-        fresh = time.monotonic() - self.last_command_wall <= self.params["realtime.command_timeout_s"]
+        fresh = time.monotonic() - self.last_command_wall <= self.config.realtime.command_timeout_s
         if self._commanded_once and not self._command_since_tick:
             self.deadline_misses += 1
         self._command_since_tick = False
         if self.world is not None and not fresh:
             # safe state: no effort, joint damping
             _, velocity = self.world.joint_positions_velocities()
-            command = -self.params["realtime.safe_damping_n_m_s"] * velocity
+            command = -self.config.realtime.safe_damping_n_m_s * velocity
             self.safe_state_ticks += 1
         else:
             command = self.last_command

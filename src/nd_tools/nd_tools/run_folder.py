@@ -8,13 +8,12 @@ needs nothing but its run folder.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from nd_common.errors import NdError
 from nd_common.params import flatten
+from nd_sim_bridge.config import BridgeConfig, initial_state
 
 BRIDGE = "nd_sim_bridge"
 PARAMS_FILES = ("params.yaml", "scenario.yaml")
@@ -32,9 +31,9 @@ def run_folder(bag: str | Path) -> Path:
     return folder.parent
 
 
-def bridge_params(bag: str | Path) -> tuple[Mapping[str, Any], Path] | None:
-    """The simulator's validated parameters from the run folder (params.yaml first, then
-    scenario.yaml), with the file they came from; None when neither file is there or names the bridge."""
+def bridge_config(bag: str | Path) -> tuple[BridgeConfig, Path] | None:
+    """The simulator's configuration from the run folder (params.yaml first, then scenario.yaml),
+    with the file it came from; None when neither file is there or names the bridge."""
     from nd_tools.scenario import node_schema, read_yaml
 
     folder = run_folder(bag)
@@ -47,7 +46,7 @@ def bridge_params(bag: str | Path) -> tuple[Mapping[str, Any], Path] | None:
         if not isinstance(section, dict) or not isinstance(section.get("ros__parameters"), dict):
             continue
         values = flatten(section["ros__parameters"])
-        return node_schema(BRIDGE).validate(values), path
+        return BridgeConfig.from_snapshot(node_schema(BRIDGE).validate(values)), path
     return None
 
 
@@ -65,23 +64,19 @@ class RobotDescription:
     contact_links: tuple[str, ...] = ()
 
     @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> RobotDescription:
-        from nd_model.robots import resolve_urdf
+    def from_config(cls, config: BridgeConfig) -> RobotDescription:
+        from nd_model.robots import resolve_urdf, urdf_names
 
-        if not params["robot.urdf"]:
+        robot = config.robot
+        if not robot.urdf:
             raise RunFolderError("the run simulated no robot (nd_sim_bridge.robot.urdf is empty)")
-        from nd_model.robots import urdf_names
-        from nd_sim_bridge.config import initial_state
-
-        urdf = resolve_urdf(params["robot.urdf"], "nd_sim_bridge.robot.urdf")
-        joints = tuple(n for n in params["robot.joints"] if n) or urdf_names(urdf, "nd_sim_bridge.robot.urdf").joints
-        return cls(urdf=urdf,
-                   fixed_base=bool(params["robot.fixed_base"]),
-                   base_position_m=tuple(params["robot.base_position_m"]),
-                   base_orientation_xyzw=tuple(params["robot.base_orientation_xyzw"]),
-                   initial_positions=initial_state(params, joints)[0],
-                   ground_plane=bool(params["world.ground_plane"]),
-                   contact_links=tuple(link for link in params["contacts.links"] if link))
+        urdf = resolve_urdf(robot.urdf, "nd_sim_bridge.robot.urdf")
+        joints = tuple(n for n in robot.joints if n) or urdf_names(urdf, "nd_sim_bridge.robot.urdf").joints
+        position, orientation = robot.base_position_m, robot.base_orientation_xyzw  # lengths: the schema's
+        return cls(urdf=urdf, fixed_base=robot.fixed_base, base_position_m=(position[0], position[1], position[2]),
+                   base_orientation_xyzw=(orientation[0], orientation[1], orientation[2], orientation[3]),
+                   initial_positions=initial_state(config, joints)[0], ground_plane=config.world.ground_plane,
+                   contact_links=tuple(link for link in config.contacts.links if link))
 
     @property
     def foot_model(self) -> tuple[Path, tuple[str, ...]] | None:
@@ -93,5 +88,5 @@ class RobotDescription:
 
 def robot_description(bag: str | Path) -> RobotDescription | None:
     """The robot of the bag's run folder, or None when the folder has no simulator parameters."""
-    found = bridge_params(bag)
-    return RobotDescription.from_params(found[0]) if found is not None else None
+    found = bridge_config(bag)
+    return RobotDescription.from_config(found[0]) if found is not None else None

@@ -29,11 +29,10 @@ from nd_common.node import NdNode, main_for
 from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.records import TaskReference, ViaPoint
 from nd_common.stamps import from_ns, seconds, to_ns
-from nd_trajectory.config import PARAMS, dnn_params
+from nd_trajectory.config import TrajectoryConfig, output_coordinates
 from nd_trajectory.dnn import DnnOutput
 from nd_trajectory.sources import AnalyticSource, DnnSource, ReferenceSource
-from nd_trajectory.spec import DnnSpec
-from nd_trajectory.task_pose import COORDINATES, pose_sample
+from nd_trajectory.task_pose import pose_sample
 from nd_trajectory.walk import Walk
 
 
@@ -48,32 +47,21 @@ class TrajectoryNode(NdNode):
     node_name = "nd_trajectory"
 
     def __init__(self, **kwargs) -> None:
-        super().__init__("nd_trajectory", PARAMS, **kwargs)
-        params = self.params
-        self.spec = DnnSpec.from_mapping(dnn_params(params))
+        super().__init__("nd_trajectory", TrajectoryConfig, **kwargs)
+        config: TrajectoryConfig = self.config
+        self.spec = config.spec()
         self.task_names = tuple(t.name for t in self.spec.tasks)
-        outputs = params.group("output")
-        self.coordinates: dict[str, tuple[str, ...]] = {}
-        for task in self.task_names:
-            coords = tuple(outputs.get(task, {}).get("coordinates", ()))
-            dimension = self.spec.task(task).curve.dimension
-            if len(coords) != dimension:
-                raise ConfigError(f"nd_trajectory.output.{task}.coordinates",
-                                  f"needs {dimension} names (the curve's components), got {list(coords)}")
-            unknown = [c for c in coords if c not in COORDINATES]
-            if unknown:
-                raise ConfigError(f"nd_trajectory.output.{task}.coordinates", f"unknown {unknown}; known {COORDINATES}")
-            self.coordinates[task] = coords
+        self.coordinates = output_coordinates(config, self.spec)
         self.source: ReferenceSource
-        if params["source"] == "dnn":
-            cache = Path(params["cache_dir"]).expanduser()
+        if config.source == "dnn":
+            cache = Path(config.cache_dir).expanduser()
             self.source = DnnSource.trained(self.spec, cache, self.get_logger())
-            if params["weights_path"]:
-                self.source.dnn.save(params["weights_path"])
+            if config.weights_path:
+                self.source.dnn.save(config.weights_path)
         else:
             self.source = AnalyticSource(self.spec)
         self.period_s = 2 * math.pi / self.spec.oscillator.omega_rad_s
-        self.via_per_cycle = params["via.per_cycle"]
+        self.via_per_cycle = config.via.per_cycle
         self.last_stamp: int | None = None
         self.reference_msg: MultiDOFJointTrajectory | None = None
         self.diagnostics_msg: Float64MultiArray | None = None
@@ -82,31 +70,31 @@ class TrajectoryNode(NdNode):
         self.reference_pub = self.counted_publisher(MultiDOFJointTrajectory, "/nd_trajectory/reference")
         self.dnn_pub = self.counted_publisher(Float64MultiArray, "/nd_trajectory/dnn")
         self.walk: Walk | None = None
-        if params["walk.enabled"]:
+        if config.walk.enabled:
             if self.spec.gait is None:
                 raise ConfigError("nd_trajectory.walk.enabled", "needs gait tasks (task.<name>.curve: gait)")
-            frames = {"left": params["walk.left_foot_frame"], "right": params["walk.right_foot_frame"]}
-            self.walk = Walk(self.spec.gait, frames, arm_swing=params["walk.arm_swing"],
-                             confirm_contacts=params["walk.confirm_contacts"],
-                             touchdown_timeout_s=params["walk.touchdown_timeout_s"],
-                             reach_down_m_s=params["walk.reach_down_m_s"], reach_down_max_m=params["walk.reach_down_max_m"])
+            frames = {"left": config.walk.left_foot_frame, "right": config.walk.right_foot_frame}
+            self.walk = Walk(self.spec.gait, frames, arm_swing=config.walk.arm_swing,
+                             confirm_contacts=config.walk.confirm_contacts,
+                             touchdown_timeout_s=config.walk.touchdown_timeout_s,
+                             reach_down_m_s=config.walk.reach_down_m_s, reach_down_max_m=config.walk.reach_down_max_m)
             self._contacts: list[tuple[int, dict[str, bool]]] = []
             self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
             self.footsteps_pub = self.counted_publisher(MarkerArray, "/nd_trajectory/footsteps", LATCHED_QOS)
             self.footsteps_pub.publish(self._footstep_markers())
         self.support_pub = None
-        if params["support_foot"] or self.walk is not None:
+        if config.support_foot or self.walk is not None:
             self.support_pub = self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS)
-            self.support_pub.publish(String(data=self.walk.support_frame if self.walk else params["support_foot"]))
-        self.hold_s = params["hold_until_s"]
-        self.approach_known = not params["approach.wait"]
+            self.support_pub.publish(String(data=self.walk.support_frame if self.walk else config.support_foot))
+        self.hold_s = config.hold_until_s
+        self.approach_known = not config.approach.wait
         self._pending_clock: Clock | None = None
         self._held_until_s = 0.0  # the last stamp published as held
         self._effective_hold_s = self.hold_s
-        if params["approach.wait"]:
+        if config.approach.wait:
             self.subscribe(Float64, "/nd_ik/approach", self._on_approach, LATCHED_QOS)
         self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
-        self.get_logger().info(f"{params['source']} source, tasks {list(self.task_names)}, "
+        self.get_logger().info(f"{config.source} source, tasks {list(self.task_names)}, "
                                f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}")
 
     # -- the step ---------------------------------------------------------------------------------
@@ -115,7 +103,7 @@ class TrajectoryNode(NdNode):
         if self.approach_known:
             return
         self.approach_known = True
-        self.hold_s = max(self.params["hold_until_s"], float(msg.data), self._held_until_s)
+        self.hold_s = max(self.config.hold_until_s, float(msg.data), self._held_until_s)
         self.get_logger().info(f"holding the start until t = {self.hold_s:.3f} s")
         pending, self._pending_clock = self._pending_clock, None
         if pending is not None:
@@ -163,7 +151,7 @@ class TrajectoryNode(NdNode):
                 self._last_output = output
                 reference = TaskReference(stamp, walk.support_frame, walk.samples(output))
             else:
-                reference = TaskReference(stamp, self.params["frame_id"], self._samples(output), self._via_point(stamp))
+                reference = TaskReference(stamp, self.config.frame_id, self._samples(output), self._via_point(stamp))
             self.reference_msg = task_reference_to_msg(reference)
             self.diagnostics_msg = self._diagnostics(output)
         self.dnn_pub.publish(self.diagnostics_msg)  # first: the reference moves the graph to the next tick
@@ -187,7 +175,7 @@ class TrajectoryNode(NdNode):
         markers = MarkerArray()
         for step in self.walk.gait.footsteps():
             marker = Marker()
-            marker.header.frame_id = self.params["walk.world_frame"]
+            marker.header.frame_id = self.config.walk.world_frame
             marker.header.stamp = from_ns(0)
             marker.ns = "footsteps"
             marker.id = step.index
@@ -246,7 +234,7 @@ class TrajectoryNode(NdNode):
         return msg
 
     def statistics(self) -> dict:
-        stats = {"source": self.params["source"], "period_s": self.period_s, **self.source.statistics()}
+        stats = {"source": self.config.source, "period_s": self.period_s, **self.source.statistics()}
         if self.walk is not None:
             stats["walk"] = self.walk.statistics()
         return stats

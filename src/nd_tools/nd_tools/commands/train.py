@@ -25,9 +25,8 @@ def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nd_tools.scenario import load_scenario, node_schema
-    from nd_trajectory.config import dnn_params
-    from nd_trajectory.spec import DnnSpec
+    from nd_tools.scenario import load_scenario
+    from nd_trajectory.config import TrajectoryConfig
     from nd_trajectory.training import train
 
     try:
@@ -35,13 +34,13 @@ def run(args: argparse.Namespace) -> int:
         if "nd_trajectory" not in scenario.nodes:
             print(f"nd train: scenario {scenario.name} has no trajectory node", file=sys.stderr)
             return 2
-        params = node_schema("nd_trajectory").validate(scenario.sections.get("nd_trajectory", {}))
-        if params["source"] != "dnn":
-            print(f"nd train: {scenario.name}'s trajectory source is {params['source']!r}, not a DNN "
+        config: TrajectoryConfig = scenario.config("nd_trajectory")
+        if config.source != "dnn":
+            print(f"nd train: {scenario.name}'s trajectory source is {config.source!r}, not a DNN "
                   "(train it anyway with -p nd_trajectory.source:=dnn)", file=sys.stderr)
             return 2
-        spec = DnnSpec.from_mapping(dnn_params(params))
-        out_dir = args.output or Path(params["cache_dir"]).expanduser()
+        spec = config.spec()
+        out_dir = args.output or Path(config.cache_dir).expanduser()
         start = time.perf_counter()
         weights = train(spec, out_dir)
     except NdError as error:
