@@ -158,6 +158,8 @@ def _key(prefix: str, segment: str) -> str:
 
 
 def _fields(record: type[ConfigRecord]) -> Iterator[tuple[dataclasses.Field[Any], _Field, str]]:
+    if not dataclasses.is_dataclass(record):
+        raise TypeError(f"{record.__name__} is not a dataclass: decorate it with @dataclass(frozen=True)")
     for item in dataclasses.fields(record):
         meta = item.metadata.get(_META)
         if not isinstance(meta, _Field):
