@@ -257,20 +257,19 @@ def atlas_solver():
     """The IK of atlas_com (its nd_ik parameters, as the node builds it) and its start configuration."""
     import yaml
 
-    from nd_common.params import Schema
-    from nd_ik.config import PARAMS, humanoid_config, joint_weights
+    from nd_ik.config import IkConfig, joint_weights
     from nd_ik.humanoid import HumanoidTasks
     from nd_ik.inverses import WeightedInverse
     from nd_model.robots import resolve_urdf
 
     scenario = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "atlas_com.yaml").read_text())
-    params = Schema("nd_ik", PARAMS).validate(scenario["nd_ik"]["ros__parameters"])
-    robot = RobotModel(resolve_urdf(params["robot.urdf"], "nd_ik.robot.urdf"), floating_base=True)
-    stack = HumanoidTasks(robot, humanoid_config(params)).stack
+    config = IkConfig.from_params(scenario["nd_ik"]["ros__parameters"])
+    robot = RobotModel(resolve_urdf(config.model.robot.urdf, "nd_ik.robot.urdf"), floating_base=True)
+    stack = HumanoidTasks(robot, config.humanoid_tasks()).stack
     start = scenario["nd_sim_bridge"]["ros__parameters"]["robot.initial_positions"]  # a map keyed by joint name
     q0 = np.array([float(start[name]) for name in robot.joint_names])  # PyYAML reads -1e-05 as a string
-    inverse = WeightedInverse(make_inverse(params), joint_weights(params, robot.joint_names))  # as nd_ik.node
-    return robot, stack, ClikSolver.from_params(robot, stack, inverse, params), q0
+    inverse = WeightedInverse(make_inverse(config.solvers), joint_weights(config, robot.joint_names))  # as nd_ik.node
+    return robot, stack, ClikSolver.from_params(robot, stack, inverse, config.solvers), q0
 
 
 def bench_atlas(quick: bool) -> list[tuple]:

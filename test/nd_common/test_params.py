@@ -1,5 +1,8 @@
+from dataclasses import dataclass
+
 import pytest
 
+from nd_common.config_records import ConfigRecord, setting
 from nd_common.errors import ConfigError
 from nd_common.params import Param, Schema, flatten
 
@@ -42,8 +45,21 @@ def test_flatten_nested_yaml():
     assert flatten({"a": {"b": 1, "c": {"d": [1, 2]}}, "e": "x"}) == {"a.b": 1, "a.c.d": [1, 2], "e": "x"}
 
 
-def declared_from_file(tmp_path, node_name: str, file_text: str, params: list[Param]):
-    """The snapshot an NdNode declares for ``params`` when its parameter file holds ``file_text``."""
+@dataclass(frozen=True)
+class Lists(ConfigRecord):
+    names: tuple[str, ...] = setting(["a"], "names", kind="str[]")
+    gains: tuple[float, ...] = setting([1.0], "gains", kind="float[]")
+
+
+@dataclass(frozen=True)
+class Floats(ConfigRecord):
+    timeout_s: float = setting(10.0, "timeout")
+    gains: tuple[float, ...] = setting([1.0], "gains")
+
+
+def declared_from_file(tmp_path, node_name: str, file_text: str, config: type[ConfigRecord]):
+    """The record an NdNode reads for ``config`` when its parameter file holds ``file_text``, and whether
+    every parameter was declared read-only."""
     import rclpy
 
     from nd_common.node import NdNode
@@ -53,23 +69,24 @@ def declared_from_file(tmp_path, node_name: str, file_text: str, params: list[Pa
     context = rclpy.Context()
     rclpy.init(args=["test", "--ros-args", "--params-file", str(params_file)], context=context)
     try:
-        node = NdNode(node_name, params, context=context)
+        node = NdNode(node_name, config, context=context)
+        read_only = all(node.describe_parameter(p.name).read_only for p in config.params())
         node.destroy_node()
-        return node.params
+        return node.config, read_only
     finally:
         rclpy.try_shutdown(context=context)
 
 
 def test_an_empty_yaml_list_declares_as_an_empty_list(tmp_path):
     """rclpy reads `[]` from a parameter file as an untyped (NOT_SET) override, which it cannot declare."""
-    params = declared_from_file(tmp_path, "empty_lists", "/**:\n  ros__parameters:\n    names: []\n    gains: []\n",
-                                [Param("names", ["a"], "names", kind="str[]"), Param("gains", [1.0], "gains", kind="float[]")])
-    assert params["names"] == [] and params["gains"] == []
+    config, read_only = declared_from_file(tmp_path, "empty_lists",
+                                           "/**:\n  ros__parameters:\n    names: []\n    gains: []\n", Lists)
+    assert config == Lists(names=(), gains=()) and read_only
 
 
 def test_an_integer_for_a_float_parameter_declares_as_a_float(tmp_path):
     """`-p node.timeout_s:=120` writes an integer into the parameter file; rclpy would refuse it for a DOUBLE."""
-    params = declared_from_file(tmp_path, "int_floats", "/**:\n  ros__parameters:\n    timeout_s: 120\n    gains: [1, 2]\n",
-                                [Param("timeout_s", 10.0, "timeout"), Param("gains", [1.0], "gains")])
-    assert params["timeout_s"] == 120.0 and isinstance(params["timeout_s"], float)
-    assert params["gains"] == [1.0, 2.0]
+    config, read_only = declared_from_file(tmp_path, "int_floats",
+                                           "/**:\n  ros__parameters:\n    timeout_s: 120\n    gains: [1, 2]\n", Floats)
+    assert config.timeout_s == 120.0 and isinstance(config.timeout_s, float)
+    assert config.gains == (1.0, 2.0) and read_only

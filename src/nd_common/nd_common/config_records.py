@@ -136,12 +136,13 @@ def joint_value_params(key: str, default: Sequence[float], description: str, *,
 
 
 def joint_values(default: Sequence[float], description: str, *, name: str | None = None,
-                 check: Callable[[Any], str | None] | None = None, item_minimum: float | None = None,
-                 item_check: Callable[[Any], str | None] | None = None) -> Any:
-    """A per-joint gain: the list parameter (``check``: of the whole list) and its map form
-    ``<key>.*`` (``item_minimum`` / ``item_check``: of one joint's entry)."""
+                 check: Callable[[Any], str | None] | None = None, minimum: float | None = None,
+                 item_minimum: float | None = None, item_check: Callable[[Any], str | None] | None = None) -> Any:
+    """A per-joint value: the list parameter (``check``: of the whole list, ``minimum``: of its items)
+    and its map form ``<key>.*`` (``item_minimum`` / ``item_check``: of one joint's entry)."""
     meta = _Field("joints", name, description, [float(v) for v in default],
-                  {"kind": "float[]", "check": check}, item_options={"minimum": item_minimum, "check": item_check})
+                  {"kind": "float[]", "check": check, "minimum": minimum},
+                  item_options={"minimum": item_minimum, "check": item_check})
     values = tuple(float(v) for v in default)
     return field(default=JointValues("", values, default=values), metadata={_META: meta})
 
@@ -184,7 +185,7 @@ class ConfigRecord:
                 result.append(Param(key, meta.default, meta.description, **meta.options))
             elif meta.role == "joints":
                 result.extend(joint_value_params(key, meta.default, meta.description, check=meta.options["check"],
-                                                 item_minimum=meta.item_options["minimum"],
+                                                 minimum=meta.options["minimum"], item_minimum=meta.item_options["minimum"],
                                                  item_check=meta.item_options["check"]))
             elif meta.role == "block":
                 result.extend(meta.block)

@@ -29,7 +29,7 @@ from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.liveness import Heartbeat, die_with_parent
 from nd_common.node_config import COMMON_PARAMS, NodeParams
-from nd_common.params import Param, ParamSnapshot, Schema
+from nd_common.params import Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
 from nd_common.stop_signal import StopFlag, stop_on_signals
 from nd_common.tick_times import TickTimes
@@ -71,14 +71,14 @@ class CountedPublisher:
 class NdNode(Node):
     """An rclpy node with a validated parameter snapshot, counted publishers and an exit code."""
 
-    def __init__(self, node_name: str, config: type[ConfigRecord] | Sequence[Param], **kwargs: Any) -> None:
-        """``config``: the node's configuration record (``self.config``, read once here) or its schema."""
+    def __init__(self, node_name: str, config: type[ConfigRecord], **kwargs: Any) -> None:
+        """``config``: the node's configuration record type; its parameters and the common ones are
+        declared and validated once, here, and read as records (``self.config``, ``self.node_config``)."""
         super().__init__(node_name, **kwargs)
-        own = config.params() if isinstance(config, type) else tuple(config)
-        self.schema = Schema(node_name, [*COMMON_PARAMS, *own])
-        self.params: ParamSnapshot = self.schema.declare(self)
-        self.node_config = NodeParams.from_snapshot(self.params)
-        self.config: Any = config.from_snapshot(self.params) if isinstance(config, type) else None
+        self.schema = Schema(node_name, [*COMMON_PARAMS, *config.params()])
+        snapshot = self.schema.declare(self)
+        self.node_config = NodeParams.from_snapshot(snapshot)
+        self.config: Any = config.from_snapshot(snapshot)
         self.lockstep = self.node_config.mode == "lockstep"
         self.published: Counter[str] = Counter()
         self.finished = False

@@ -1,125 +1,178 @@
-"""The IK node's configuration: its parameter schema (``PARAMS``), the factories that read a validated
-snapshot (task stack, task rows, humanoid tasks, joint weights) and ``preflight``, the orchestrator's
-check before any process starts. ROS-free: nd_tools reads it without importing the node."""
+"""The IK node's configuration, declared once as a frozen record (``IkConfig``; the parameter schema
+``PARAMS`` derives from it), the factories that read it (task stack, joint weights) and ``preflight``,
+the orchestrator's check before any process starts. ROS-free: nd_tools reads it without importing the node."""
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
 import numpy as np
 
-from nd_common.config_records import JointValues, joint_value_params
+from nd_common.config_records import ConfigRecord, JointValues, joint_values, named_groups, nested, param_block, setting
 from nd_common.errors import ConfigError, NdError
-from nd_common.params import Param
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import IK_PARAMS
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
 from nd_ik.tasks.base import POSE_ROWS
 from nd_model.config import ModelParams
 
-PARAMS = (
-    Param("robot.urdf", "three_link/three_link.urdf", "URDF of the kinematic model"),
-    Param("robot.floating_base", False, "the model's root is a free flyer (humanoids)"),
-    Param("joints", [""], "joints of the joint reference, in order; [''] = every actuated joint"),
-    Param("base_frame", "base_link", "frame the tasks are expressed in (the support foot for humanoids)"),
-    Param("task_set", "tasks", "tasks: the task.* definitions below; humanoid: the thesis's humanoid task vector "
-          "(COM, torso, swing foot [, hands]) in the support foot's frame (nd_ik.humanoid)",
-          choices=("tasks", "humanoid")),
-    Param("humanoid.support_foot", "left", "support (base) foot", choices=("left", "right")),
-    Param("humanoid.torso_frame", "utorso", "frame whose orientation is the torso task"),
-    Param("humanoid.hands", [""], "sides whose hand x is a task (gait 2: [left, right]); [''] = none"),
-    Param("humanoid.hand_rows", ["x"], "rows of the hand tasks"),
-    Param("joint_weights.patterns", [""], "weighted IK: joint name patterns (first match wins); [''] = unweighted, "
-          "or the humanoid defaults (legs 1, back 4, arms 100, neck 100) for task_set humanoid"),
-    Param("joint_weights.values", [1.0], "weights of joint_weights.patterns", minimum=1e-9),
-    Param("tasks", ["ee"], "task names, in the order of the task vector"),
-    Param("task.*.kind", "frame", "frame: pose of a frame; com: centre of mass", choices=("frame", "com")),
-    Param("task.*.frame", "", "the task's frame (kind frame)"),
-    Param("task.*.rows", ["x", "y", "rz"], "rows of the task: a subset of x, y, z, rx, ry, rz"),
-    Param("solver", "clik", "clik: closed-loop IK; via_points: chapter-5 via-point planner",
-          choices=("clik", "via_points")),
-    Param("rate_divisor", 1, "solve every n-th tick; in between the joint reference is extrapolated at constant "
-          "acceleration and diagnostics are not published", minimum=1),
-    Param("markers.period_ticks", 20, "publish /nd/markers every this many solved ticks; 0 = never", minimum=0),
-    Param("approach.enabled", True, "approach the first reference point from the measured start within the limits "
-          "before the solver starts (nd_ik.approach)"),
-    Param("approach.start_tolerance_m", 1e-3, "no approach when the first task reference is this close to the robot's "
-          "pose (norm of the task error)", minimum=0.0),
-    Param("approach.velocity_fraction", 0.5, "approach: fraction of the URDF joint velocity limits", minimum=1e-3,
-          maximum=1.0),
-    *joint_value_params("approach.acceleration_rad_s2", [5.0], "approach: joint acceleration limit (rad/s^2), one "
-                        "value or one per joint, or a map keyed by joint name", minimum=1e-6,
-                        item_minimum=1e-6),
-    Param("limits.enforce", True, "limit the published joint reference to limits.velocity_fraction x the URDF velocity "
-          "limits and limits.acceleration_rad_s2 (counted); false = count the samples over the limits only"),
-    Param("limits.velocity_fraction", 1.0, "limiter: fraction of the URDF joint velocity limits", minimum=1e-3,
-          maximum=1.0),
-    *joint_value_params("limits.acceleration_rad_s2", [1000.0], "limiter: joint acceleration limit (rad/s^2), one "
-                        "value or one per joint, or a map keyed by joint name", minimum=1e-6,
-                        item_minimum=1e-6),
-    *IK_PARAMS,
-)
-DEFAULTS = {p.name: p.default for p in PARAMS}
+T = TypeVar("T")
 
 
-def build_tasks(params, base_frame: str) -> TaskStack:
-    groups = params.group("task")
+@dataclass(frozen=True)
+class HumanoidParams(ConfigRecord):
+    """``humanoid.*``"""
+
+    support_foot: str = setting("left", "support (base) foot", choices=("left", "right"))
+    torso_frame: str = setting("utorso", "frame whose orientation is the torso task")
+    hands: tuple[str, ...] = setting([""], "sides whose hand x is a task (gait 2: [left, right]); [''] = none")
+    hand_rows: tuple[str, ...] = setting(["x"], "rows of the hand tasks")
+
+
+@dataclass(frozen=True)
+class JointWeightsParams(ConfigRecord):
+    """``joint_weights.*``"""
+
+    patterns: tuple[str, ...] = setting([""], "weighted IK: joint name patterns (first match wins); [''] = "
+                                        "unweighted, or the humanoid defaults (legs 1, back 4, arms 100, neck 100) "
+                                        "for task_set humanoid")
+    values: tuple[float, ...] = setting([1.0], "weights of joint_weights.patterns", minimum=1e-9)
+
+
+@dataclass(frozen=True)
+class TaskParams(ConfigRecord):
+    """``task.<name>.*``: one task of the ``tasks`` set."""
+
+    kind: str = setting("frame", "frame: pose of a frame; com: centre of mass", choices=("frame", "com"))
+    frame: str = setting("", "the task's frame (kind frame)")
+    rows: tuple[str, ...] = setting(["x", "y", "z"], "rows of the task: a subset of x, y, z, rx, ry, rz")
+
+
+@dataclass(frozen=True)
+class MarkersParams(ConfigRecord):
+    """``markers.*``"""
+
+    period_ticks: int = setting(20, "publish /nd/markers every this many solved ticks; 0 = never", minimum=0)
+
+
+@dataclass(frozen=True)
+class ApproachParams(ConfigRecord):
+    """``approach.*``"""
+
+    enabled: bool = setting(True, "approach the first reference point from the measured start within the limits "
+                            "before the solver starts (nd_ik.approach)")
+    start_tolerance_m: float = setting(1e-3, "no approach when the first task reference is this close to the "
+                                       "robot's pose (norm of the task error)", minimum=0.0)
+    velocity_fraction: float = setting(0.5, "approach: fraction of the URDF joint velocity limits",
+                                       minimum=1e-3, maximum=1.0)
+    acceleration_rad_s2: JointValues = joint_values([5.0], "approach: joint acceleration limit (rad/s^2), one value "
+                                                    "or one per joint, or a map keyed by joint name", minimum=1e-6,
+                                                    item_minimum=1e-6)
+
+
+@dataclass(frozen=True)
+class LimitsParams(ConfigRecord):
+    """``limits.*``"""
+
+    enforce: bool = setting(True, "limit the published joint reference to limits.velocity_fraction x the URDF "
+                            "velocity limits and limits.acceleration_rad_s2 (counted); false = count the samples "
+                            "over the limits only")
+    velocity_fraction: float = setting(1.0, "limiter: fraction of the URDF joint velocity limits",
+                                       minimum=1e-3, maximum=1.0)
+    acceleration_rad_s2: JointValues = joint_values([1000.0], "limiter: joint acceleration limit (rad/s^2), one "
+                                                    "value or one per joint, or a map keyed by joint name",
+                                                    minimum=1e-6, item_minimum=1e-6)
+
+
+@dataclass(frozen=True)
+class IkConfig(ConfigRecord):
+    """The IK node's configuration; ``solvers``: the solver keys of ``nd_ik.ik_params`` (``inverse.*``,
+    ``clik.*``, ``via.*``), parsed by the solver factories."""
+
+    NODE = "nd_ik"
+
+    model: ModelParams = nested(ModelParams, name="")
+    base_frame: str = setting("base_link", "frame the tasks are expressed in (the support foot for humanoids)")
+    task_set: str = setting("tasks", "tasks: the task.* definitions below; humanoid: the thesis's humanoid task "
+                            "vector (COM, torso, swing foot [, hands]) in the support foot's frame (nd_ik.humanoid)",
+                            choices=("tasks", "humanoid"))
+    humanoid: HumanoidParams = nested(HumanoidParams)
+    joint_weights: JointWeightsParams = nested(JointWeightsParams)
+    tasks: tuple[str, ...] = setting(["ee"], "task names, in the order of the task vector")
+    task: Mapping[str, TaskParams] = named_groups(TaskParams)
+    solver: str = setting("clik", "clik: closed-loop IK; via_points: chapter-5 via-point planner",
+                          choices=("clik", "via_points"))
+    rate_divisor: int = setting(1, "solve every n-th tick; in between the joint reference is extrapolated at "
+                                "constant acceleration and diagnostics are not published", minimum=1)
+    markers: MarkersParams = nested(MarkersParams)
+    approach: ApproachParams = nested(ApproachParams)
+    limits: LimitsParams = nested(LimitsParams)
+    solvers: Mapping[str, Any] = param_block(IK_PARAMS)
+
+    def humanoid_tasks(self) -> HumanoidTaskConfig:
+        """The humanoid task vector's configuration (``humanoid.*``)."""
+        h = self.humanoid
+        return HumanoidTaskConfig.from_params({"support_foot": h.support_foot, "torso_frame": h.torso_frame,
+                                               "hands": tuple(s for s in h.hands if s), "hand_rows": h.hand_rows})
+
+    def task_rows(self) -> dict[str, tuple[str, ...]]:
+        """Rows of every task (for the run's metrics)."""
+        if self.task_set == "humanoid":
+            config = self.humanoid_tasks()
+            rows = {"com": ("x", "y", "z"), "torso": ("rx", "ry", "rz"), "swing_foot": ("x", "y", "z", "rx", "ry", "rz")}
+            rows.update({f"{side}_hand": tuple(config.hand_rows) for side in config.hands})
+            return rows
+        return {name: self.task[name].rows if name in self.task else () for name in self.tasks}
+
+
+#: The node's configuration record and its parameter schema (derived from it).
+CONFIG = IkConfig
+PARAMS = IkConfig.params()
+
+
+def build_tasks(config: IkConfig, base_frame: str) -> TaskStack:
     tasks: list[Task] = []
-    for name in params["tasks"]:
-        spec = groups.get(name)
+    for name in config.tasks:
+        spec = config.task.get(name)
         if spec is None:
             raise ConfigError(f"nd_ik.task.{name}", "task listed in `tasks` has no task.<name>.* parameters")
-        kind = spec.get("kind", "frame")
-        rows = tuple(spec.get("rows", ("x", "y", "z")))
-        if kind == "com":
-            tasks.append(ComTask(name, base_frame, rows))
+        if spec.kind == "com":
+            tasks.append(ComTask(name, base_frame, spec.rows))
         else:
-            if not spec.get("frame"):
+            if not spec.frame:
                 raise ConfigError(f"nd_ik.task.{name}.frame", "a frame task needs a frame")
-            tasks.append(FrameTask(name, spec["frame"], base_frame, rows))
+            tasks.append(FrameTask(name, spec.frame, base_frame, spec.rows))
     return TaskStack(tasks)
 
 
-def task_rows(params) -> dict[str, tuple[str, ...]]:
-    """Rows of every task of a validated nd_ik parameter snapshot (for the run's metrics)."""
-    if params["task_set"] == "humanoid":
-        config = humanoid_config(params)
-        rows = {"com": ("x", "y", "z"), "torso": ("rx", "ry", "rz"), "swing_foot": ("x", "y", "z", "rx", "ry", "rz")}
-        rows.update({f"{side}_hand": tuple(config.hand_rows) for side in config.hands})
-        return rows
-    groups = params.group("task")
-    return {name: tuple(groups.get(name, {}).get("rows", ())) for name in params["tasks"]}
-
-
-def humanoid_config(params) -> HumanoidTaskConfig:
-    values = {"support_foot": params["humanoid.support_foot"], "torso_frame": params["humanoid.torso_frame"],
-              "hands": tuple(h for h in params["humanoid.hands"] if h), "hand_rows": tuple(params["humanoid.hand_rows"])}
-    return HumanoidTaskConfig.from_params(values)
-
-
-def joint_weights(params, joint_names: tuple[str, ...]) -> np.ndarray | None:
+def joint_weights(config: IkConfig, joint_names: tuple[str, ...]) -> np.ndarray | None:
     """Weights of a weighted IK from name patterns, the humanoid defaults, or None (unweighted)."""
-    patterns = [p for p in params["joint_weights.patterns"] if p]
+    patterns = [p for p in config.joint_weights.patterns if p]
     if patterns:
-        values = params["joint_weights.values"]
+        values = config.joint_weights.values
         if len(values) != len(patterns):
             raise ConfigError("nd_ik.joint_weights.values", "needs one value per pattern",
                               patterns=len(patterns), values=len(values))
-        return JointWeights.from_patterns(joint_names, dict(zip(patterns, values, strict=True))).weights
-    if params["task_set"] == "humanoid":
-        return JointWeights.from_patterns(joint_names).weights
+        weights: np.ndarray = JointWeights.from_patterns(joint_names, dict(zip(patterns, values, strict=True))).weights
+        return weights
+    if config.task_set == "humanoid":
+        defaults: np.ndarray = JointWeights.from_patterns(joint_names).weights
+        return defaults
     return None
 
 
-#: The per-joint acceleration limits (rad/s^2): a list (one value, or one per joint) or a map by joint name.
-ACCELERATION_LIMITS = ("approach.acceleration_rad_s2", "limits.acceleration_rad_s2")
+def acceleration_limit(values: JointValues, joint_names: tuple[str, ...]) -> np.ndarray:
+    """An acceleration limit (rad/s^2) per joint, in ``joint_names`` order (a list, or a map keyed by joint name)."""
+    limit: np.ndarray = dataclasses.replace(values, key=f"nd_ik.{values.key}").for_joints(joint_names,
+                                                                                          noun="joint of the IK")
+    return limit
 
 
-def acceleration_limit(params, key: str, joint_names: tuple[str, ...]) -> np.ndarray:
-    """The acceleration limit ``key`` per joint, in ``joint_names`` order (a list, or a map keyed by joint name)."""
-    values = JointValues.from_snapshot(params, key, DEFAULTS[key], error_key=f"nd_ik.{key}")
-    return values.for_joints(joint_names, noun="joint of the IK")
-
-
-def _as_config_error(key: str, step):
+def _as_config_error(key: str, step: Callable[[], T]) -> T:
     """Run ``step``; an IK or model error it raises becomes a ConfigError naming ``key``."""
     try:
         return step()
@@ -129,28 +182,27 @@ def _as_config_error(key: str, step):
         raise ConfigError(key, str(error)) from error
 
 
-def preflight(params) -> None:
+def preflight(config: IkConfig) -> None:
     """The orchestrator's check before any process starts: the model, its frames and tasks, and every
     list that must have one entry per joint or per task row."""
-    robot = ModelParams.from_snapshot(params).load("nd_ik")
-    if params["task_set"] == "humanoid":
-        stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, humanoid_config(params)).stack)
+    robot = config.model.load("nd_ik")
+    if config.task_set == "humanoid":
+        stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, config.humanoid_tasks()).stack)
     else:
-        _as_config_error("nd_ik.base_frame", lambda: robot.frame_id(params["base_frame"]))
-        for name in params["tasks"]:
-            rows = params.group("task").get(name, {}).get("rows", ("x", "y", "z"))  # as build_tasks
+        _as_config_error("nd_ik.base_frame", lambda: robot.frame_id(config.base_frame))
+        for name in config.tasks:
+            rows = config.task[name].rows if name in config.task else TaskParams().rows  # as build_tasks
             unknown = [r for r in rows if r not in POSE_ROWS]
             if unknown or not rows:
                 raise ConfigError(f"nd_ik.task.{name}.rows", f"rows must be a non-empty subset of {list(POSE_ROWS)}, "
                                   f"got {list(rows)}")
-        stack = build_tasks(params, params["base_frame"])
+        stack = build_tasks(config, config.base_frame)
         for task in stack.tasks:
             if isinstance(task, FrameTask):
-                _as_config_error(f"nd_ik.task.{task.name}.frame", lambda t=task: robot.frame_id(t.frame))
-    gains = params["clik.gain_per_s"]
+                _as_config_error(f"nd_ik.task.{task.name}.frame", functools.partial(robot.frame_id, task.frame))
+    gains = config.solvers["clik.gain_per_s"]
     if len(gains) not in (1, stack.dim):
         raise ConfigError("nd_ik.clik.gain_per_s", f"needs 1 or {stack.dim} values (one per task row), got {len(gains)}")
-    joint_weights(params, robot.joint_names)
-    for key in ACCELERATION_LIMITS:
-        acceleration_limit(params, key, robot.joint_names)
-
+    joint_weights(config, robot.joint_names)
+    for values in (config.approach.acceleration_rad_s2, config.limits.acceleration_rad_s2):
+        acceleration_limit(values, robot.joint_names)

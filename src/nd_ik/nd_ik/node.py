@@ -33,55 +33,54 @@ from nd_common.records import JointReference, JointSample, TaskReference
 from nd_common.stamps import from_ns, ns_from_seconds, seconds
 from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
 from nd_ik.clik import ClikResult, ClikSolver, make_inverse
-from nd_ik.config import PARAMS, acceleration_limit, build_tasks, humanoid_config, joint_weights
+from nd_ik.config import IkConfig, acceleration_limit, build_tasks, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
 from nd_ik.via_points import ViaPointPlanner
-from nd_model.config import ModelParams
 
 
 class IkNode(NdNode):
     node_name = "nd_ik"
 
     def __init__(self, **kwargs) -> None:
-        super().__init__("nd_ik", PARAMS, **kwargs)
-        params = self.params
-        self.robot = ModelParams.from_snapshot(params).load("nd_ik")
+        super().__init__("nd_ik", IkConfig, **kwargs)
+        config: IkConfig = self.config
+        self.robot = config.model.load("nd_ik")
         self.humanoid: HumanoidTasks | None = None
         self.switches: list[dict] = []
-        if params["task_set"] == "humanoid":
-            self.humanoid = HumanoidTasks(self.robot, humanoid_config(params))
+        if config.task_set == "humanoid":
+            self.humanoid = HumanoidTasks(self.robot, config.humanoid_tasks())
             self.stack = self.humanoid.stack
             self.base_frame = self.humanoid.base_frame
         else:
-            self.base_frame = params["base_frame"]
+            self.base_frame = config.base_frame
             self.robot.frame_id(self.base_frame)
-            self.stack = build_tasks(params, self.base_frame)
+            self.stack = build_tasks(config, self.base_frame)
         self.index = JointIndex(self.robot.joint_names)
-        if params["solver"] == "clik":
-            inverse = make_inverse(params)
-            weights = joint_weights(params, self.robot.joint_names)
+        if config.solver == "clik":
+            inverse = make_inverse(config.solvers)
+            weights = joint_weights(config, self.robot.joint_names)
             if weights is not None:
                 inverse = WeightedInverse(inverse, weights)
-            self.solver = ClikSolver.from_params(self.robot, self.stack, inverse, params)
+            self.solver = ClikSolver.from_params(self.robot, self.stack, inverse, config.solvers)
         else:
-            self.solver = ViaPointPlanner.from_params(self.robot, self.stack, params)
+            self.solver = ViaPointPlanner.from_params(self.robot, self.stack, config.solvers)
         self.inputs = LockstepInputs(["reference", "state"], lambda i: self._answer(i["reference"], i["state"]))
         self.cache = self.inputs.cache
         self.previous: TaskReference | None = None
         self.latest_reference: TaskReference | None = None
         self.last_result: JointReference | None = None
-        self.rate_divisor = params["rate_divisor"]
+        self.rate_divisor = config.rate_divisor
         self.ticks = 0
         self.solved_ticks = 0
         n = self.robot.n_joints
         self.velocity_limit = joint_velocity_limits(self.robot)
         names = self.robot.joint_names
-        self.limiter = JointLimiter(self.velocity_limit * params["limits.velocity_fraction"],
-                                    per_joint(acceleration_limit(params, "limits.acceleration_rad_s2", names), n,
+        self.limiter = JointLimiter(self.velocity_limit * config.limits.velocity_fraction,
+                                    per_joint(acceleration_limit(config.limits.acceleration_rad_s2, names), n,
                                               "nd_ik.limits.acceleration_rad_s2"),
-                                    enforce=params["limits.enforce"])
-        self.approach_acceleration = per_joint(acceleration_limit(params, "approach.acceleration_rad_s2", names), n,
+                                    enforce=config.limits.enforce)
+        self.approach_acceleration = per_joint(acceleration_limit(config.approach.acceleration_rad_s2, names), n,
                                                "nd_ik.approach.acceleration_rad_s2")
         self.approach: Approach | None = None
         self.approach_end_ns: int | None = None  # set on the first tick
@@ -97,7 +96,7 @@ class IkNode(NdNode):
         self.markers_pub = self.counted_publisher(MarkerArray, "/nd/markers")
         self.subscribe(MultiDOFJointTrajectory, "/nd_trajectory/reference", self._on_reference, DATA_QOS)
         self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS)
-        self.get_logger().info(f"{params['solver']} on {self.stack.dim} task rows x {self.robot.n_joints} joints "
+        self.get_logger().info(f"{config.solver} on {self.stack.dim} task rows x {self.robot.n_joints} joints "
                                f"in {self.base_frame}")
 
     # -- inputs -------------------------------------------------------------------------------
@@ -154,14 +153,14 @@ class IkNode(NdNode):
     # -- the safe start (nd_ik.approach) ------------------------------------------------------------
     def _decide_approach(self, q_measured: np.ndarray, reference: TaskReference, t_s: float) -> None:
         """On the first tick: approach the first reference point if the robot is not already on it."""
-        params = self.params
+        config: IkConfig = self.config
         start_error = float(np.linalg.norm(self.stack.error(self.robot.configuration(q_measured), reference.tasks)))
-        self.approach_report = {"enabled": params["approach.enabled"], "start_task_error_m": start_error,
-                                "needed": start_error > params["approach.start_tolerance_m"]}
+        self.approach_report = {"enabled": config.approach.enabled, "start_task_error_m": start_error,
+                                "needed": start_error > config.approach.start_tolerance_m}
         self.approach_end_ns = reference.stamp_ns
-        if params["approach.enabled"] and self.approach_report["needed"]:
+        if config.approach.enabled and self.approach_report["needed"]:
             target = solve_start(self.robot, self.stack, q_measured, reference.tasks)
-            velocity = self.velocity_limit * params["approach.velocity_fraction"]
+            velocity = self.velocity_limit * config.approach.velocity_fraction
             self.approach = plan_approach(q_measured, target.q, t_s, velocity, self.approach_acceleration)
             self.approach_end_ns = reference.stamp_ns + ns_from_seconds(self.approach.duration_s)
             self.approach_report.update({
@@ -208,7 +207,7 @@ class IkNode(NdNode):
         self.cache.send(self.condition_pub.publish, Float64(data=float(diagnostics["condition_number"])))
         self.cache.send(self.residual_pub.publish, Float64(data=float(diagnostics.get("mzn_residual", 0.0))))
         self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics["task_error"])))
-        period = self.params["markers.period_ticks"]
+        period = self.config.markers.period_ticks
         if period and (self.solved_ticks + self.approach_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
         self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))
@@ -270,7 +269,7 @@ class IkNode(NdNode):
         return markers
 
     def statistics(self) -> dict:
-        return {"solver": self.params["solver"], "ticks": self.ticks, "solved_ticks": self.solved_ticks,
+        return {"solver": self.config.solver, "ticks": self.ticks, "solved_ticks": self.solved_ticks,
                 "support_switches": self.switches, **self.solver.statistics(),
                 "approach": {**self.approach_report, "ticks": self.approach_ticks},
                 "limits": {**self.limiter.statistics(), "joints": list(self.robot.joint_names),

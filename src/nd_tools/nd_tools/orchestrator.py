@@ -48,7 +48,7 @@ from nd_common.fastdds import PROFILE_VARS, user_profile, write_split_profile
 from nd_common.interfaces import wait_for_running_interface
 from nd_common.liveness import describe_process_state, heartbeat_age_s, is_stopping
 from nd_tools.child_process import ManagedProcess, describe_exit
-from nd_tools.scenario import NODE_MODULES, Scenario, ScenarioError, load_scenario, node_schema, write_params
+from nd_tools.scenario import NODE_MODULES, Scenario, ScenarioError, load_scenario, write_params
 
 if TYPE_CHECKING:  # imported where used: a run loads what it needs
     from nd_tools.analysis import RunData
@@ -135,13 +135,10 @@ class Orchestrator:
         after = run["duration_after_walk_s"]
         if after < 0 or "nd_trajectory" not in self.scenario.nodes:
             return float(run["duration_s"])
-        params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
-        if not params["walk.enabled"]:
+        trajectory = self.scenario.config("nd_trajectory")
+        if not trajectory.walk.enabled:
             return float(run["duration_s"])
-        from nd_trajectory.spec import gait_config
-
-        gait = gait_config({k: v for k, v in params.items() if k.startswith("gait.")})
-        return float(params["hold_until_s"] + gait.duration_s + after)
+        return float(trajectory.hold_until_s + trajectory.gait().duration_s + after)
 
     # -- set-up -------------------------------------------------------------------------------
     def _node_extras(self) -> dict[str, dict[str, Any]]:
@@ -165,10 +162,9 @@ class Orchestrator:
                 extra["approach.wait"] = True  # the IK says on /nd_ik/approach when its approach ends
             extras[node] = extra
         if self.record:
-            bridge = self.scenario.sections.get("nd_sim_bridge", {})
             extras[RECORDER] = {
                 # progress = the stamp of the bridge's lock-step answer (the last message of a tick)
-                "progress_stamp_topic": bridge.get("lockstep.answer_topic", "/joint_commands"),
+                "progress_stamp_topic": self.scenario.config(BRIDGE).lockstep.answer_topic,
                 "output_dir": str(self.bag_dir), "exclude_regex": run["record_exclude_regex"],
                 "compression": run["compression"], "expected_nodes": list(self.scenario.nodes),
                 "stats_path": str(self.logs_dir / f"{RECORDER}.stats.json"), "mode": self.mode,
@@ -433,8 +429,7 @@ class Orchestrator:
     def _peer_watch(self, env: dict[str, str]) -> PeerWatch:
         from nd_tools.peers import PeerWatch, config_digest
 
-        bridge = node_schema(BRIDGE).validate(self.scenario.sections.get(BRIDGE, {}))
-        startup_timeout_s = float(bridge["lockstep.startup_timeout_s"])
+        startup_timeout_s = self.scenario.config(BRIDGE).lockstep.startup_timeout_s
         if env.get(STATIC_PEERS_VAR) or env.get(DISCOVERY_RANGE_VAR, "LOCALHOST") != "LOCALHOST":
             # before any participant: Fast DDS lists the interfaces once, at its creation
             wait_for_running_interface(startup_timeout_s)
@@ -447,25 +442,24 @@ class Orchestrator:
     def _task_rows(self) -> dict[str, tuple[str, ...]] | None:
         if "nd_ik" not in self.scenario.nodes:
             return None
-        from nd_ik.config import task_rows
-
-        return task_rows(node_schema("nd_ik").validate(self.scenario.sections.get("nd_ik", {})))
+        rows: dict[str, tuple[str, ...]] = self.scenario.config("nd_ik").task_rows()
+        return rows
 
     def _period_s(self) -> float | None:
         """The reference's period (the oscillator's), for the periodicity metric."""
         if "nd_trajectory" not in self.scenario.nodes:
             return None
-        params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
-        if params["walk.enabled"]:
+        trajectory = self.scenario.config("nd_trajectory")
+        if trajectory.walk.enabled:
             return None  # a walk is not periodic in the joints
-        return 2 * math.pi / float(params["oscillator.omega_rad_s"])
+        return 2 * math.pi / float(trajectory.spec().oscillator.omega_rad_s)
 
     def _stance_from_s(self) -> float:
         """Stance metrics start when a floating-base robot's harness lets go (0 without a harness)."""
         if "nd_sim_bridge" not in self.scenario.nodes:
             return 0.0
-        params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
-        return float(params["harness.release_time_s"]) if params["harness.enabled"] else 0.0
+        harness = self.scenario.config(BRIDGE).harness
+        return float(harness.release_time_s) if harness.enabled else 0.0
 
     def _robot(self) -> RobotDescription | None:
         """The simulated robot (run_folder.RobotDescription), or None without a robot."""
@@ -473,8 +467,8 @@ class Orchestrator:
             return None
         from nd_tools.run_folder import RobotDescription
 
-        params = node_schema("nd_sim_bridge").validate(self.scenario.sections.get("nd_sim_bridge", {}))
-        return RobotDescription.from_params(params) if params["robot.urdf"] else None
+        bridge = self.scenario.config(BRIDGE)
+        return RobotDescription.from_config(bridge) if bridge.robot.urdf else None
 
     def _foot_model(self) -> tuple[Path, tuple[str, ...]] | None:
         """(URDF, contact links) of a floating-base robot, for the feet's displacement in the world."""
@@ -517,11 +511,11 @@ class Orchestrator:
         model = self._foot_model()
         if model is None or "nd_trajectory" not in self.scenario.nodes:
             return None
-        params = node_schema("nd_trajectory").validate(self.scenario.sections.get("nd_trajectory", {}))
-        if not params["walk.enabled"]:
+        trajectory = self.scenario.config("nd_trajectory")
+        if not trajectory.walk.enabled:
             return None
-        return {"urdf": model[0], "walk_start_s": float(params["hold_until_s"]), "feet": model[1],
-                "step_length_m": float(params["gait.step_length_m"])}
+        return {"urdf": model[0], "walk_start_s": float(trajectory.hold_until_s), "feet": model[1],
+                "step_length_m": float(trajectory.gait().step_length_m)}
 
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files; then the render

@@ -75,12 +75,12 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool, String
 
+from nd_common.config_records import ConfigRecord, setting
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.fastdds import use_project_profile
 from nd_common.liveness import die_with_parent
 from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NODE_READY_TOPIC, NdNode, finish_node
-from nd_common.params import Param
 from nd_common.qos import LATCHED_QOS
 from nd_common.stop_signal import StopFlag, stop_on_signals
 from nd_tools import msgdefs
@@ -94,44 +94,53 @@ CLOCK_TOPIC = "/clock"
 _GRAPH_TOPICS = frozenset({"/rosout", "/parameter_events"})
 NODE_NAME = "nd_recorder"
 
-RECORDER_PARAMS = (
-    Param("output_dir", "", "the bag folder to create (must not exist, or be empty)", required=True,
-          check=lambda v: None if v else "must name the bag folder to create"),
-    Param("topics", [], "topics to record; empty together with an empty regex = every discovered topic", kind="str[]"),
-    Param("regex", "", "also record topics matching this regular expression (re.search)"),
-    Param("exclude_regex", "", "do not record topics matching this regular expression (re.search)"),
-    Param("expected_topics", [], "topics that must have a matched publisher before ready is published; "
-          "always recorded", kind="str[]"),
-    Param("expected_nodes", [], "nodes whose every recorded publication must have a matched publisher before "
-          "ready is published (node name, or /namespace/name)", kind="str[]"),
-    Param("compression", "none", "MCAP chunk compression", choices=("none", "zstd")),
-    Param("chunk_size_bytes", DEFAULT_CHUNK_SIZE_BYTES, "close an MCAP chunk when it reaches this size", minimum=1),
-    Param("max_chunk_interval_s", 1.0, "close an MCAP chunk at least this often (wall time): what a SIGKILL "
-          "can lose", minimum=0.01),
-    Param("ready_topic", "/nd_record/ready", "std_msgs/Bool latched: the recorder matched every expected topic"),
-    Param("progress_topic", "/nd_record/progress", "rosgraph_msgs/Clock: stamp of the latest progress_stamp_topic "
-          "message recorded"),
-    Param("progress_stamp_topic", "/joint_commands", "the topic whose header stamps the progress reports"),
-    Param("progress_period_s", 0.02, "publish progress at most this often (wall time)", minimum=0.0),
-    Param("progress_every_n", 1, "... or after this many progress_stamp_topic messages (keep it below the "
-          "bridge's recorder window)", minimum=1),
-    Param("progress_resend_s", 0.25, "publish the latest progress again after this long without a new one (wall "
-          "time)", minimum=0.01),
-    Param("ready_settle_s", 0.3, "wait after matching the expected topics before publishing ready", minimum=0.0),
-    Param("discovery_period_s", 0.5, "re-discover topics this often once ready (wall time)", minimum=0.01),
-    Param("queue_depth", 0, "reader history depth of every subscription; 0 = keep all (never overwrite a "
-          "message not yet recorded: a recorder that falls behind shows as DDS lost messages, never silently)",
-          minimum=0),
-    Param("include_hidden_topics", False, "also record hidden topics (a segment starting with '_')"),
-    Param("duration_s", 0.0, "stop by itself after this many wall seconds once ready (0: run until stopped)",
-          minimum=0.0),
-    Param("drain_quiet_s", 0.2, "at shutdown, keep taking messages until none arrived for this long", minimum=0.0),
-    Param("drain_max_s", 2.0, "... but no longer than this", minimum=0.0),
-    Param("batch_s", 0.001, "after a wake-up, wait this long for more messages before taking them (fewer "
-          "wake-ups; keep it well below the bridge's recorder window)", minimum=0.0),
-    Param("pending_timeout_s", 1.0, "an unstamped message waits at most this long (wall time) for the /clock "
-          "that tells its sim time", minimum=0.0),
-)
+def _names_a_folder(value: str) -> str | None:
+    return None if value else "must name the bag folder to create"
+
+
+@dataclass(frozen=True)
+class RecorderConfig(ConfigRecord):
+    """The recorder node's configuration (``nd record``; ``nd run`` sets it)."""
+
+    output_dir: str = setting("", "the bag folder to create (must not exist, or be empty)", check=_names_a_folder,
+                              required=True)
+    topics: tuple[str, ...] = setting([], "topics to record; empty together with an empty regex = every discovered "
+                                      "topic", kind="str[]")
+    regex: str = setting("", "also record topics matching this regular expression (re.search)")
+    exclude_regex: str = setting("", "do not record topics matching this regular expression (re.search)")
+    expected_topics: tuple[str, ...] = setting([], "topics that must have a matched publisher before ready is "
+                                               "published; always recorded", kind="str[]")
+    expected_nodes: tuple[str, ...] = setting([], "nodes whose every recorded publication must have a matched "
+                                              "publisher before ready is published (node name, or /namespace/name)",
+                                              kind="str[]")
+    compression: str = setting("none", "MCAP chunk compression", choices=("none", "zstd"))
+    chunk_size_bytes: int = setting(DEFAULT_CHUNK_SIZE_BYTES, "close an MCAP chunk when it reaches this size", minimum=1)
+    max_chunk_interval_s: float = setting(1.0, "close an MCAP chunk at least this often (wall time): what a SIGKILL "
+                                          "can lose", minimum=0.01)
+    ready_topic: str = setting("/nd_record/ready", "std_msgs/Bool latched: the recorder matched every expected topic")
+    progress_topic: str = setting("/nd_record/progress", "rosgraph_msgs/Clock: stamp of the latest "
+                                  "progress_stamp_topic message recorded")
+    progress_stamp_topic: str = setting("/joint_commands", "the topic whose header stamps the progress reports")
+    progress_period_s: float = setting(0.02, "publish progress at most this often (wall time)", minimum=0.0)
+    progress_every_n: int = setting(1, "... or after this many progress_stamp_topic messages (keep it below the "
+                                    "bridge's recorder window)", minimum=1)
+    progress_resend_s: float = setting(0.25, "publish the latest progress again after this long without a new one "
+                                       "(wall time)", minimum=0.01)
+    ready_settle_s: float = setting(0.3, "wait after matching the expected topics before publishing ready", minimum=0.0)
+    discovery_period_s: float = setting(0.5, "re-discover topics this often once ready (wall time)", minimum=0.01)
+    queue_depth: int = setting(0, "reader history depth of every subscription; 0 = keep all (never overwrite a "
+                               "message not yet recorded: a recorder that falls behind shows as DDS lost messages, "
+                               "never silently)", minimum=0)
+    include_hidden_topics: bool = setting(False, "also record hidden topics (a segment starting with '_')")
+    duration_s: float = setting(0.0, "stop by itself after this many wall seconds once ready (0: run until stopped)",
+                                minimum=0.0)
+    drain_quiet_s: float = setting(0.2, "at shutdown, keep taking messages until none arrived for this long", minimum=0.0)
+    drain_max_s: float = setting(2.0, "... but no longer than this", minimum=0.0)
+    batch_s: float = setting(0.001, "after a wake-up, wait this long for more messages before taking them (fewer "
+                             "wake-ups; keep it well below the bridge's recorder window)", minimum=0.0)
+    pending_timeout_s: float = setting(1.0, "an unstamped message waits at most this long (wall time) for the /clock "
+                                       "that tells its sim time", minimum=0.0)
+
 
 _CLOCK_CDR = struct.Struct("<BBBBiI")
 #: A header stamp at or above this (about 3 years) is a wall-clock time, not a simulation time.
@@ -158,22 +167,22 @@ class RecorderNode(NdNode):
     """Subscribes raw to the selected topics and writes every message to a BagWriter."""
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__(NODE_NAME, RECORDER_PARAMS, **kwargs)
-        p = self.params
+        super().__init__(NODE_NAME, RecorderConfig, **kwargs)
+        p: RecorderConfig = self.config
         try:
-            self._regex = re.compile(p["regex"]) if p["regex"] else None
-            self._exclude = re.compile(p["exclude_regex"]) if p["exclude_regex"] else None
+            self._regex = re.compile(p.regex) if p.regex else None
+            self._exclude = re.compile(p.exclude_regex) if p.exclude_regex else None
         except re.error as error:
             raise ConfigError(f"{NODE_NAME}.regex", f"not a regular expression: {error}") from error
-        self._explicit = set(p["topics"])
-        self._expected = list(dict.fromkeys(p["expected_topics"]))
+        self._explicit = set(p.topics)
+        self._expected = list(dict.fromkeys(p.expected_topics))
         for topic in self._expected:
             if self._exclude is not None and self._exclude.search(topic):
                 raise ConfigError(f"{NODE_NAME}.expected_topics", f"{topic} is excluded by exclude_regex")
-        self._own_topics = {p["ready_topic"], p["progress_topic"]}
+        self._own_topics = {p.ready_topic, p.progress_topic}
         self.log_time_offset_ns = time.time_ns()
-        self.writer = BagWriter(Path(p["output_dir"]), compression=p["compression"],
-                                chunk_size_bytes=p["chunk_size_bytes"], max_chunk_interval_s=p["max_chunk_interval_s"],
+        self.writer = BagWriter(Path(p.output_dir), compression=p.compression,
+                                chunk_size_bytes=p.chunk_size_bytes, max_chunk_interval_s=p.max_chunk_interval_s,
                                 custom_data={"nd.log_time_offset_ns": str(self.log_time_offset_ns),
                                              "nd.recorder": "nd_tools.recorder_node"})
         self._sim_clock = False
@@ -191,15 +200,15 @@ class RecorderNode(NdNode):
                                enable_rosout=False)
         self._skipped: set[str] = set()
         self._last_message_wall = time.monotonic()
-        self.progress = ProgressReporter(p["progress_period_s"], p["progress_every_n"], p["progress_resend_s"])
+        self.progress = ProgressReporter(p.progress_period_s, p.progress_every_n, p.progress_resend_s)
         self.summary: BagSummary | None = None
-        self.ready_gate = ReadyGate(p["ready_settle_s"])
+        self.ready_gate = ReadyGate(p.ready_settle_s)
         self._last_waiting_log = time.monotonic()
         self._started_wall = time.monotonic()
         self._ready_wall: float | None = None
         self._ready_cpu: float | None = None
-        self._ready_pub = self.create_publisher(Bool, p["ready_topic"], LATCHED_QOS)
-        self._progress_pub = self.create_publisher(Clock, p["progress_topic"], LATCHED_QOS)
+        self._ready_pub = self.create_publisher(Bool, p.ready_topic, LATCHED_QOS)
+        self._progress_pub = self.create_publisher(Clock, p.progress_topic, LATCHED_QOS)
         self.announced_nodes: set[str] = set()
         # one sample per node, all on one (keyless) instance: a depth-1 reader would keep only the last
         self.create_subscription(String, NODE_READY_TOPIC, self._on_node_ready,
@@ -218,7 +227,7 @@ class RecorderNode(NdNode):
             return True
         if self._exclude is not None and self._exclude.search(topic):
             return False
-        if _hidden(topic) and not self.params["include_hidden_topics"] and topic not in self._explicit:
+        if _hidden(topic) and not self.config.include_hidden_topics and topic not in self._explicit:
             return False
         if not self._explicit and self._regex is None:
             return True
@@ -248,7 +257,7 @@ class RecorderNode(NdNode):
             self.get_logger().warning(f"not recording {topic}: {error}")
             self._skipped.add(topic)
             return
-        qos = request_for_offers(offers, self.params["queue_depth"], keep_all=self.params["queue_depth"] == 0)
+        qos = request_for_offers(offers, self.config.queue_depth, keep_all=self.config.queue_depth == 0)
         if topic == CLOCK_TOPIC:
             self._sim_clock = True
         # The data node is in no executor: only take_all() takes its messages (with their info).
@@ -271,7 +280,7 @@ class RecorderNode(NdNode):
         pending = self._pending
         offset = self.log_time_offset_ns
         is_clock = topic == CLOCK_TOPIC
-        is_progress = topic == self.params["progress_stamp_topic"]
+        is_progress = topic == self.config.progress_stamp_topic
 
         def on_message(data: bytes, info: dict) -> None:
             count = received[topic] + 1
@@ -340,7 +349,7 @@ class RecorderNode(NdNode):
         clocks = self._clock_source_ns
         latest = clocks[-1] if clocks else None
         now = time.monotonic()
-        timeout = self.params["pending_timeout_s"]
+        timeout = self.config.pending_timeout_s
         keep = []
         for item in self._pending:
             source_ns, taken_at, channel_id, data, sequence, publish_ns = item
@@ -385,11 +394,11 @@ class RecorderNode(NdNode):
         """The matched topics and, with ``expected_nodes``, the nodes present and announced and the
         recorded publications of the expected ones, as the ready check needs them."""
         matched = frozenset(t for t in self._recorded_subs if self._matched(t))
-        if not self.params["expected_nodes"]:
+        if not self.config.expected_nodes:
             return GraphView(matched, frozenset(), frozenset())
         present = frozenset(f"{ns.rstrip('/')}/{name}" for name, ns in self.get_node_names_and_namespaces())
         publications: dict[str, list[str]] = {}
-        for entry in self.params["expected_nodes"]:
+        for entry in self.config.expected_nodes:
             name = qualified(entry)
             if name in present and name in self.announced_nodes:
                 namespace, _, bare = name.rpartition("/")
@@ -400,7 +409,7 @@ class RecorderNode(NdNode):
     def unmatched_expected(self) -> list[str]:
         """Expected topics (and topics of expected nodes) not matched yet, and expected nodes not
         in the graph or not announced yet."""
-        return missing_for_ready(self._expected, self.params["expected_nodes"], self.graph_view(), NODE_READY_TOPIC)
+        return missing_for_ready(self._expected, self.config.expected_nodes, self.graph_view(), NODE_READY_TOPIC)
 
     @property
     def ready(self) -> bool:
@@ -417,7 +426,7 @@ class RecorderNode(NdNode):
             self._ready_cpu = time.process_time()
             self._ready_pub.publish(Bool(data=True))
             self._discovery_timer.cancel()
-            self._discovery_timer = self.create_timer(self.params["discovery_period_s"], self._discover_and_check)
+            self._discovery_timer = self.create_timer(self.config.discovery_period_s, self._discover_and_check)
             self.get_logger().info(f"ready: recording {len(self._recorded_subs)} topics into {self.writer.bag_dir}")
 
     def _send_progress(self, stamp_ns: int | None) -> None:
@@ -434,7 +443,7 @@ class RecorderNode(NdNode):
         self.resolve_pending()
         self.writer.flush_if_due()
         self._send_progress(self.progress.housekeeping(time.monotonic()))
-        duration = self.params["duration_s"]
+        duration = self.config.duration_s
         if duration > 0 and self._ready_wall is not None and time.monotonic() - self._ready_wall >= duration:
             self.finish(EXIT_OK, f"recorded for {duration:g} s")
 
@@ -553,7 +562,7 @@ def _step(executor: Any, node: RecorderNode) -> None:
     on time): no CPU while the graph is idle, an immediate wake-up when a message arrives."""
     if not node.take_all():
         node.wait_for_data(0.01)
-        time.sleep(node.params["batch_s"])  # let the rest of the tick arrive: one wake-up per tick, not per message
+        time.sleep(node.config.batch_s)  # let the rest of the tick arrive: one wake-up per tick, not per message
     now = time.monotonic()
     if now - node.last_spin >= 0.005:  # the node's timers run every 50 ms or slower
         node.last_spin = now
@@ -562,8 +571,8 @@ def _step(executor: Any, node: RecorderNode) -> None:
 
 def _drain(executor: Any, node: RecorderNode, context: rclpy.Context) -> None:
     """Take what is still queued after a stop request, until quiet (bounded)."""
-    quiet_s = node.params["drain_quiet_s"]
-    deadline = time.monotonic() + node.params["drain_max_s"]
+    quiet_s = node.config.drain_quiet_s
+    deadline = time.monotonic() + node.config.drain_max_s
     while context.ok() and node.quiet_for_s < quiet_s and time.monotonic() < deadline:
         _step(executor, node)
     node.take_all()

@@ -20,11 +20,12 @@ import yaml
 from rclpy.serialization import deserialize_message
 
 from nd_common.errors import NdError
+from nd_common.params import flatten
 from nd_common.qos import CLOCK_QOS, DATA_QOS
 from nd_common.testing import RosHarness, scaled, start_node, stop_process
 from nd_tools import msgdefs
 from nd_tools.bag_reader import BagReader
-from nd_tools.scenario import NODE_MODULES
+from nd_tools.scenario import NODE_MODULES, config_record, node_schema
 
 #: What each graph node consumes and produces on one lock-step tick.
 NODE_IO: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -114,7 +115,8 @@ def node_params(fixture: Path, node: str, work_dir: Path, ticks: int) -> dict[st
     params = dict(document[node]["ros__parameters"])
     params["stats_path"] = str(work_dir / f"{node}.stats.json")
     if node == "nd_sim_bridge":
-        dt = float(params.get("physics.time_step_s", 0.001)) * int(params.get("control.period_steps", 1))
+        bridge = config_record(node, node_schema(node).validate(flatten(params)))
+        dt = bridge.physics.time_step_s * bridge.control.period_steps
         params.update({"run.duration_s": ticks * dt, "run.status_path": "", "lockstep.wait_for_recorder": False,
                        "lockstep.recorder_window_steps": 0})
     return {node: {"ros__parameters": params}}

@@ -152,8 +152,8 @@ def node_schema(node: str) -> Schema:
 
 def config_record(node: str, snapshot: Mapping[str, Any]) -> Any:
     """The node's configuration record (its config module's ``CONFIG``) of a validated snapshot."""
-    record: type[ConfigRecord] | None = getattr(importlib.import_module(CONFIG_MODULES[node]), "CONFIG", None)
-    return record.from_snapshot(snapshot) if record is not None else snapshot
+    record: type[ConfigRecord] = importlib.import_module(CONFIG_MODULES[node]).CONFIG
+    return record.from_snapshot(snapshot)
 
 
 @dataclass
