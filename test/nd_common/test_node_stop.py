@@ -20,7 +20,7 @@ NODE_SCRIPT = textwrap.dedent("""
 
     class SelfStopping(NdNode):
         def __init__(self):
-            super().__init__("nd_test_self_stopping", ())
+            super().__init__("nd_test_self_stopping")
             self.pub = self.counted_publisher(String, "/nd_test/self_stopping")
             self.callback_completed = False
             self.timer = self.create_timer(0.05, self.tick)

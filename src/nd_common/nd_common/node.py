@@ -28,7 +28,7 @@ from nd_common.config_records import ConfigRecord
 from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.liveness import Heartbeat, die_with_parent
-from nd_common.node_config import COMMON_PARAMS, NodeParams
+from nd_common.node_config import COMMON_PARAMS, NodeParams, NoParams
 from nd_common.params import Schema
 from nd_common.qos import DATA_QOS, LATCHED_QOS, PUBLISHED_DATA_QOS
 from nd_common.stop_signal import StopFlag, stop_on_signals
@@ -71,7 +71,7 @@ class CountedPublisher:
 class NdNode(Node):
     """An rclpy node with a validated parameter snapshot, counted publishers and an exit code."""
 
-    def __init__(self, node_name: str, config: type[ConfigRecord], **kwargs: Any) -> None:
+    def __init__(self, node_name: str, config: type[ConfigRecord] = NoParams, **kwargs: Any) -> None:
         """``config``: the node's configuration record type; its parameters and the common ones are
         declared and validated once, here, and read as records (``self.config``, ``self.node_config``)."""
         super().__init__(node_name, **kwargs)

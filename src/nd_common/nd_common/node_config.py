@@ -31,5 +31,10 @@ class NodeParams(ConfigRecord):
     debug: DebugParams = nested(DebugParams)
 
 
+@dataclass(frozen=True)
+class NoParams(ConfigRecord):
+    """The configuration of a node with only the common parameters."""
+
+
 #: The schema entries of NodeParams.
 COMMON_PARAMS = NodeParams.params()
