@@ -53,13 +53,6 @@ class TaskParams(ConfigRecord):
 
 
 @dataclass(frozen=True)
-class MarkersParams(ConfigRecord):
-    """``markers.*``"""
-
-    period_ticks: int = setting(20, "publish /nd/markers every this many solved ticks; 0 = never", minimum=0)
-
-
-@dataclass(frozen=True)
 class ApproachParams(ConfigRecord):
     """``approach.*``"""
 
@@ -108,7 +101,8 @@ class IkConfig(ConfigRecord):
                           choices=("clik", "via_points"))
     rate_divisor: int = setting(1, "solve every n-th tick; in between the joint reference is extrapolated at "
                                 "constant acceleration and diagnostics are not published", minimum=1)
-    markers: MarkersParams = nested(MarkersParams)
+    markers_period_ticks: int = setting(20, "publish /nd/markers every this many solved ticks; 0 = never",
+                                        name="markers.period_ticks", minimum=0)
     approach: ApproachParams = nested(ApproachParams)
     limits: LimitsParams = nested(LimitsParams)
     solvers: Mapping[str, Any] = param_block(IK_PARAMS)

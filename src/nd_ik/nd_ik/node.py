@@ -207,7 +207,7 @@ class IkNode(NdNode):
         self.cache.send(self.condition_pub.publish, Float64(data=float(diagnostics["condition_number"])))
         self.cache.send(self.residual_pub.publish, Float64(data=float(diagnostics.get("mzn_residual", 0.0))))
         self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics["task_error"])))
-        period = self.config.markers.period_ticks
+        period = self.config.markers_period_ticks
         if period and (self.solved_ticks + self.approach_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))
         self.cache.send(self.joint_reference_pub.publish, joint_reference_to_msg(joint_reference, self.base_frame))

@@ -103,13 +103,6 @@ class RunParams(ConfigRecord):
 
 
 @dataclass(frozen=True)
-class ControlPeriodParams(ConfigRecord):
-    """``control.*``"""
-
-    period_steps: int = setting(1, "physics steps per published state / command (the control period)", minimum=1)
-
-
-@dataclass(frozen=True)
 class LockstepParams(ConfigRecord):
     """``lockstep.*``"""
 
@@ -127,23 +120,6 @@ class LockstepParams(ConfigRecord):
                                            "lock-step timeout names those missing from the ROS graph, and a command "
                                            "publisher from any other node stops the run")
     max_rejected_commands: int = setting(100, "fail the run after this many rejected commands; 0 = never", minimum=0)
-
-
-@dataclass(frozen=True)
-class CommandsParams(ConfigRecord):
-    """``commands.*``"""
-
-    max_abs_effort_n_m: float = setting(10000.0, "reject a command with a larger effort magnitude (N m; N for a "
-                                        "prismatic joint): junk, not a torque the URDF's limit would merely clamp",
-                                        minimum=0.0)
-
-
-@dataclass(frozen=True)
-class GraphParams(ConfigRecord):
-    """``graph.*``"""
-
-    check_period_s: float = setting(0.25, "check the publishers of the bridge's topics this often (wall time); 0 = "
-                                    "never", minimum=0.0)
 
 
 @dataclass(frozen=True)
@@ -171,10 +147,14 @@ class BridgeConfig(ConfigRecord):
     harness: HarnessParams = nested(HarnessParams)
     plant: PlantParams = nested(PlantParams)
     run: RunParams = nested(RunParams)
-    control: ControlPeriodParams = nested(ControlPeriodParams)
+    control_period_steps: int = setting(1, "physics steps per published state / command (the control period)",
+                                        name="control.period_steps", minimum=1)
     lockstep: LockstepParams = nested(LockstepParams)
-    commands: CommandsParams = nested(CommandsParams)
-    graph: GraphParams = nested(GraphParams)
+    commands_max_abs_effort_n_m: float = setting(1e4, "reject a command with a larger effort magnitude (N m; N for "
+                                                 "a prismatic joint): junk, not a torque the URDF's limit would "
+                                                 "merely clamp", name="commands.max_abs_effort_n_m", minimum=0.0)
+    graph_check_period_s: float = setting(0.25, "check the publishers of the bridge's topics this often (wall time); "
+                                          "0 = never", name="graph.check_period_s", minimum=0.0)
     realtime: RealtimeParams = nested(RealtimeParams)
 
 

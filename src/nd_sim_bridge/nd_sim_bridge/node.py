@@ -67,7 +67,7 @@ class SimBridge(NdNode):
         super().__init__("nd_sim_bridge", BridgeConfig, **kwargs)
         config: BridgeConfig = self.config
         self.dt_s = config.physics.time_step_s
-        self.period_steps = config.control.period_steps
+        self.period_steps = config.control_period_steps
         self.tick_ns = round(self.dt_s * 1e9) * self.period_steps
         self.world: SimWorld | None = None
         joint_names: tuple[str, ...] = ()
@@ -77,7 +77,7 @@ class SimBridge(NdNode):
             joint_names = self.world.joint_names
             if self._temporary_urdf is not None:
                 self._temporary_urdf.unlink(missing_ok=True)  # PyBullet has read it
-        self.validator = CommandValidator(joint_names, config.commands.max_abs_effort_n_m)
+        self.validator = CommandValidator(joint_names, config.commands_max_abs_effort_n_m)
         self.protocol: LockstepProtocol[np.ndarray] = LockstepProtocol(LockstepTiming(
             tick_ns=self.tick_ns, resend_period_s=config.lockstep.resend_period_s,
             timeout_s=config.lockstep.timeout_s, startup_timeout_s=config.lockstep.startup_timeout_s,
@@ -116,8 +116,8 @@ class SimBridge(NdNode):
         others = _names(config.lockstep.graph_nodes)
         self.graph_nodes = [self.get_name(), *others] if others else []
         self._refusal: tuple[float, str] | None = None  # (since, message): a foreign publisher was seen
-        if config.graph.check_period_s > 0:
-            self.create_timer(config.graph.check_period_s, self._check_graph)
+        if config.graph_check_period_s > 0:
+            self.create_timer(config.graph_check_period_s, self._check_graph)
         if config.lockstep.wait_for_recorder:
             self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
         if config.lockstep.recorder_window_steps > 0:
@@ -325,7 +325,7 @@ class SimBridge(NdNode):
             return
         if self._refusal is not None:
             since, message = self._refusal
-            if time.monotonic() - since >= GRAPH_LINGER_CHECKS * self.config.graph.check_period_s:
+            if time.monotonic() - since >= GRAPH_LINGER_CHECKS * self.config.graph_check_period_s:
                 self.finish(EXIT_FOREIGN_PUBLISHER, message)
             return
         state_topics = [p.topic for p in (self.clock_pub, self.state_pub, self.base_pub, self.contacts_pub) if p]

@@ -116,7 +116,7 @@ def node_params(fixture: Path, node: str, work_dir: Path, ticks: int) -> dict[st
     params["stats_path"] = str(work_dir / f"{node}.stats.json")
     if node == "nd_sim_bridge":
         bridge = config_record(node, node_schema(node).validate(flatten(params)))
-        dt = bridge.physics.time_step_s * bridge.control.period_steps
+        dt = bridge.physics.time_step_s * bridge.control_period_steps
         params.update({"run.duration_s": ticks * dt, "run.status_path": "", "lockstep.wait_for_recorder": False,
                        "lockstep.recorder_window_steps": 0})
     return {node: {"ros__parameters": params}}

@@ -25,21 +25,6 @@ class OutputParams(ConfigRecord):
 
 
 @dataclass(frozen=True)
-class ApproachParams(ConfigRecord):
-    """``approach.*``"""
-
-    wait: bool = setting(False, "hold the start until /nd_ik/approach says when the IK's approach to it ends (the "
-                         "orchestrator sets it when nd_ik runs); lock-step waits for that message before tick 1")
-
-
-@dataclass(frozen=True)
-class ViaParams(ConfigRecord):
-    """``via.*``"""
-
-    per_cycle: int = setting(0, "via points per cycle announced ahead for via-point planners; 0 = none", minimum=0)
-
-
-@dataclass(frozen=True)
 class WalkParams(ConfigRecord):
     """``walk.*``"""
 
@@ -73,8 +58,11 @@ class TrajectoryConfig(ConfigRecord):
     hold_until_s: float = setting(0.0, "publish the source's start (with zero rates) until this time, then run it "
                                   "(e.g. a humanoid stands after its harness release before the motion starts)",
                                   minimum=0.0)
-    approach: ApproachParams = nested(ApproachParams)
-    via: ViaParams = nested(ViaParams)
+    approach_wait: bool = setting(False, "hold the start until /nd_ik/approach says when the IK's approach to it "
+                                  "ends (the orchestrator sets it when nd_ik runs); lock-step waits for that message "
+                                  "before tick 1", name="approach.wait")
+    via_per_cycle: int = setting(0, "via points per cycle announced ahead for via-point planners; 0 = none",
+                                 name="via.per_cycle", minimum=0)
     cache_dir: str = setting("~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec")
     weights_path: str = setting("", "if set, the trained network is also saved here (.npz, no pickle)")
     walk: WalkParams = nested(WalkParams)

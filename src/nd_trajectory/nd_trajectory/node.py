@@ -61,7 +61,7 @@ class TrajectoryNode(NdNode):
         else:
             self.source = AnalyticSource(self.spec)
         self.period_s = 2 * math.pi / self.spec.oscillator.omega_rad_s
-        self.via_per_cycle = config.via.per_cycle
+        self.via_per_cycle = config.via_per_cycle
         self.last_stamp: int | None = None
         self.reference_msg: MultiDOFJointTrajectory | None = None
         self.diagnostics_msg: Float64MultiArray | None = None
@@ -87,11 +87,11 @@ class TrajectoryNode(NdNode):
             self.support_pub = self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS)
             self.support_pub.publish(String(data=self.walk.support_frame if self.walk else config.support_foot))
         self.hold_s = config.hold_until_s
-        self.approach_known = not config.approach.wait
+        self.approach_known = not config.approach_wait
         self._pending_clock: Clock | None = None
         self._held_until_s = 0.0  # the last stamp published as held
         self._effective_hold_s = self.hold_s
-        if config.approach.wait:
+        if config.approach_wait:
             self.subscribe(Float64, "/nd_ik/approach", self._on_approach, LATCHED_QOS)
         self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
         self.get_logger().info(f"{config.source} source, tasks {list(self.task_names)}, "
