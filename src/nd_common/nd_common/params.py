@@ -152,6 +152,10 @@ class Schema:
                 raise ValueError(f"duplicate parameter {param.name}")
             self.params[param.name] = param
 
+    def qualified(self, key: str) -> str:
+        """``key`` as errors name it: ``<node>.<key>`` (just ``key`` for a schema without a node name)."""
+        return f"{self.node_name}.{key}" if self.node_name else key
+
     def lookup(self, key: str) -> Param | None:
         if key in self.params:
             return self.params[key]
@@ -169,14 +173,14 @@ class Schema:
             param = self.lookup(key)
             if param is None:
                 known = ", ".join(sorted(self.params))
-                raise ConfigError(f"{self.node_name}.{key}", f"unknown parameter; known: {known}")
-            result[key] = param.coerce(f"{self.node_name}.{key}", value)
+                raise ConfigError(self.qualified(key), f"unknown parameter; known: {known}")
+            result[key] = param.coerce(self.qualified(key), value)
         for name, param in self.params.items():
             if param.is_pattern or name in result:
                 continue
             if param.required:
-                raise ConfigError(f"{self.node_name}.{name}", "is required")
-            result[name] = param.coerce(f"{self.node_name}.{name}", param.default)
+                raise ConfigError(self.qualified(name), "is required")
+            result[name] = param.coerce(self.qualified(name), param.default)
         return ParamSnapshot(dict(result))
 
     def declare(self, node: Any) -> ParamSnapshot:
@@ -197,7 +201,7 @@ class Schema:
             param = self.lookup(key)
             if param is None:
                 known = ", ".join(sorted(self.params))
-                raise ConfigError(f"{self.node_name}.{key}", f"unknown parameter; known: {known}")
+                raise ConfigError(self.qualified(key), f"unknown parameter; known: {known}")
             raw[key] = [] if value is None and param.kind.endswith("[]") else _from_ros(value)
         names = [n for n in self.params if not self.params[n].is_pattern] + [
             k for k in raw if self.params.get(k) is None
