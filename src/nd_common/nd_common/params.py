@@ -164,17 +164,20 @@ class Schema:
                 return param
         return None
 
+    def known(self, key: str) -> Param:
+        """The parameter of ``key``; a key the schema does not know (a typo) is a ConfigError naming it."""
+        param = self.lookup(key)
+        if param is None:
+            raise ConfigError(self.qualified(key), f"unknown parameter; known: {', '.join(sorted(self.params))}")
+        return param
+
     def validate(self, values: Mapping[str, Any]) -> ParamSnapshot:
         """Check ``values`` (flat ``a.b.c`` keys) against the schema; fill in defaults."""
         result: dict[str, Any] = {}
         for key, value in values.items():
             if key in ROS_BUILTIN_PARAMS:
                 continue
-            param = self.lookup(key)
-            if param is None:
-                known = ", ".join(sorted(self.params))
-                raise ConfigError(self.qualified(key), f"unknown parameter; known: {known}")
-            result[key] = param.coerce(self.qualified(key), value)
+            result[key] = self.known(key).coerce(self.qualified(key), value)
         for name, param in self.params.items():
             if param.is_pattern or name in result:
                 continue
@@ -198,11 +201,7 @@ class Schema:
         for key, value in node_overrides(node).items():
             if key in ROS_BUILTIN_PARAMS:
                 continue
-            param = self.lookup(key)
-            if param is None:
-                known = ", ".join(sorted(self.params))
-                raise ConfigError(self.qualified(key), f"unknown parameter; known: {known}")
-            raw[key] = [] if value is None and param.kind.endswith("[]") else _from_ros(value)
+            raw[key] = [] if value is None and self.known(key).kind.endswith("[]") else _from_ros(value)
         names = [n for n in self.params if not self.params[n].is_pattern] + [
             k for k in raw if self.params.get(k) is None
         ]
