@@ -23,11 +23,29 @@ def test_take_drops_older_pending_stamps():
     assert join._pending == {}
 
 
+class _Stamped:
+    def __init__(self, name: str) -> None:
+        self.header = name
+
+
 def test_reply_cache_replays_last_answer():
     sent = []
     cache = ReplyCache()
     cache.start(7)
-    cache.send(sent.append, "m1")
-    cache.send(sent.append, "m2")
+    m1, m2 = _Stamped("m1"), _Stamped("m2")
+    cache.send(sent.append, m1)
+    cache.send(sent.append, m2)
     assert cache.replay() == 2
-    assert sent == ["m1", "m2", "m1", "m2"]
+    assert sent == [m1, m2, m1, m2]
+
+
+def test_reply_cache_sends_an_unstamped_diagnostic_once():
+    """A diagnostic re-sent after the bridge stepped on would be timed at the next tick's /clock."""
+    sent = []
+    cache = ReplyCache()
+    cache.start(7)
+    answer = _Stamped("joint reference")
+    cache.send(sent.append, 3.5)  # e.g. a std_msgs/Float64: no header
+    cache.send(sent.append, answer)
+    assert cache.replay() == 1
+    assert sent == [3.5, answer, answer]

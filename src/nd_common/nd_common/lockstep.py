@@ -44,7 +44,13 @@ class StampJoin:
 
 
 class ReplyCache:
-    """The messages a node sent for its last answered stamp, to send again on a repeat."""
+    """The stamped messages a node sent for its last answered stamp, to send again on a repeat.
+
+    Only messages with a ``header`` are re-sent: they are the lock-step answer, and the recorder
+    and the analysis drop a repeated stamp. An unstamped diagnostic (std_msgs/Float64 ...) is timed by
+    the recorder at the /clock current when it is published; re-sent after the bridge has stepped on,
+    it would become a wrong sample of the next tick, so it is sent once.
+    """
 
     def __init__(self) -> None:
         self.stamp_ns: int | None = None
@@ -55,7 +61,8 @@ class ReplyCache:
         self._sends = []
 
     def send(self, publish: Callable[[Any], None], msg: Any) -> None:
-        self._sends.append((publish, msg))
+        if hasattr(msg, "header"):
+            self._sends.append((publish, msg))
         publish(msg)
 
     def replay(self) -> int:

@@ -7,9 +7,9 @@ diagnostic after its main output can be overtaken by the next /clock, so such a 
 the time of a later tick: its time is then late by a tick or a few.
 
 Lock-step resends (the bridge re-sends state k when a message is lost, every node re-sends its
-cached answer) put a stamp twice on a topic: each stamped series keeps the first message of every
-stamp, each unstamped one drops a message whose bytes repeat at the same log time
-(``duplicates`` counts what was dropped).
+stamped answer; its unstamped diagnostics go out once, ``nd_common.lockstep.ReplyCache``) put a
+stamp twice on a topic: each stamped series keeps the first message of every stamp, each unstamped
+one drops a message whose bytes repeat at the same log time (``duplicates`` counts what was dropped).
 
 Missing topics give ``None`` series; nothing here assumes a particular robot or scenario.
 """

@@ -113,8 +113,7 @@ class TrajectoryNode(NdNode):
         stamp = to_ns(msg.clock)
         if self.last_stamp is not None and stamp <= self.last_stamp:
             if stamp == self.last_stamp and self.lockstep:  # a re-sent state: answer again, do not advance
-                self.dnn_pub.publish(self.diagnostics_msg)
-                self.reference_pub.publish(self.reference_msg)
+                self.reference_pub.publish(self.reference_msg)  # (the unstamped diagnostics once: ReplyCache)
             return
         if not self.approach_known and self.last_stamp is not None and self.lockstep:
             self._pending_clock = msg  # tick 1 waits for the IK's word on the approach (deterministic)
