@@ -166,7 +166,7 @@ def via_point_run(method: str, duration_s: float, rate_hz: float = 1000.0, ik: s
         "via_error_sim_m": np.linalg.norm(sim_xy[via_index] - circle_xy[via_index], axis=1),
         "via_ik_converged": all(r.ik_converged for r in reports),
         "via_cond": np.array([r.condition_number for r in reports]),
-        "diagnostics": planner.diagnostics, "planning_s": planning_s,
+        "diagnostics": planner.diagnostics.as_dict(), "planning_s": planning_s,
     }
 
 
@@ -203,8 +203,8 @@ def grazing_run(kind: str, params: dict, duration_s: float, dt: float = 1e-3, da
         qs.append(result.q)
         qds.append(result.qdot)
         qdds.append(result.qddot)
-        errors.append(result.diagnostics["task_error"])
-        conds.append(result.diagnostics["condition_number"])
+        errors.append(result.diagnostics.task_error)
+        conds.append(result.diagnostics.condition_number)
     wall = time.perf_counter() - t0
     radius = np.array([np.hypot(*circle.sample(t).position[:2]) for t in times])
     reference = {"q": np.array(qs), "qdot": np.array(qds), "qddot": np.array(qdds)}

@@ -22,7 +22,8 @@ import numpy as np
 
 from nd_control.arm_model import three_link_arm
 from nd_control.computed_torque import ComputedTorqueController
-from nd_control.nac import NacGains, NetworkGroup, NeuroAdaptiveController
+from nd_control.controller import ControllerDiagnostics
+from nd_control.nac import NacDiagnostics, NacGains, NetworkGroup, NeuroAdaptiveController
 from nd_control.pd import PDController
 from nd_control.planar_reference import CircleReference
 from nd_control.tracking_sim import run_tracking
@@ -62,10 +63,16 @@ def run(spec: dict) -> dict:
     result = run_tracking(plant(spec["plant"]), controller(spec), CircleReference(), spec["duration_s"], period_s=1.0)
     tail = spec["duration_s"] - 5.0
     return {**spec, "rms_rad": result.rms_rad(tail), "joint_rms_rad": result.joint_rms_rad(tail).tolist(),
-            "peak_effort_n_m": result.peak_effort_n_m().tolist(), "saturations": result.diagnostics["saturations"],
-            "final_weight_norm": result.diagnostics.get("weight_norm", 0.0),
-            "fallback": result.diagnostics.get("fallback", 0.0),
-            "weight_projections": result.diagnostics.get("weight_projections", 0.0), "wall_s": time.perf_counter() - start}
+            "peak_effort_n_m": result.peak_effort_n_m().tolist(), **final_diagnostics(result.diagnostics),
+            "wall_s": time.perf_counter() - start}
+
+
+def final_diagnostics(diagnostics: ControllerDiagnostics) -> dict[str, float]:
+    """The controller's counts at the end of a run (0 for what a non-adaptive controller does not have)."""
+    projections = diagnostics.weight_projections if isinstance(diagnostics, NacDiagnostics) else 0
+    return {"saturations": float(diagnostics.saturations),
+            "final_weight_norm": 0.0 if diagnostics.weight_norm is None else diagnostics.weight_norm,
+            "fallback": float(bool(diagnostics.fallback)), "weight_projections": float(projections)}
 
 
 def specs(duration_s: float) -> list[dict]:

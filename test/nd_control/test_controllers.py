@@ -66,7 +66,7 @@ def test_wrong_lengths_raise_and_non_finite_inputs_give_zero_effort():
     w_before = controller.networks[0].w_hat.copy()
     tau = call(controller, 0.002, q=np.array([np.nan, 0.0, 0.0]))
     assert np.array_equal(tau, np.zeros(3))
-    assert controller.diagnostics()["invalid_inputs"] == 1
+    assert controller.diagnostics().invalid_inputs == 1
     assert np.array_equal(controller.networks[0].w_hat, w_before)  # the bad sample did not train the network
 
 
@@ -75,6 +75,26 @@ def test_pd_with_filtered_error_gains_is_kv_r():
     assert np.allclose(call(pd, 0.0), 50.0 * filtered_error())
     gravity = PDController(NAMES, LIMITS, kp=0.0, kd=1e-9, gravity_model=three_link_arm())
     assert np.allclose(call(gravity, 0.0, qdot=STATE["qdot_d"]), three_link_arm().gravity_torques(STATE["q"]))
+
+
+def test_diagnostics_are_typed_records_and_a_law_without_weights_says_none():
+    pd = PDController.from_filtered_error_gains(NAMES, LIMITS, kv=50.0, lam=5.0)
+    call(pd, 0.0)
+    diagnostics = pd.diagnostics()
+    assert diagnostics.filtered_error_norm == pytest.approx(np.linalg.norm(filtered_error()))
+    assert diagnostics.weight_norm is None and diagnostics.fallback is None  # a PD law has no networks
+    with pytest.raises(AttributeError):
+        diagnostics.saturations = 3  # frozen
+    # the statistics file keeps its keys and values: no weights read as 0
+    assert pd.diagnostics().as_dict()["weight_norm"] == 0.0 and pd.diagnostics().as_dict()["fallback"] == 0.0
+    adaptive = nac(groups=[NetworkGroup("a", NAMES[:2], 5), NetworkGroup("b", NAMES[2:], 5)])
+    call(adaptive, 0.0)
+    flat = adaptive.diagnostics().as_dict()
+    assert list(flat) == ["error_norm", "filtered_error_norm", "saturations", "saturated_calls", "non_finite_efforts",
+                          "invalid_inputs", "peak_abs_effort_n_m", "weight_norm", "fallback", "weight_projections",
+                          "weight_resets", "fallback_networks", "step_clips", "time_regressions", "weight_norm.a",
+                          "weight_norm.b"]
+    assert flat["weight_norm"] == pytest.approx(np.hypot(flat["weight_norm.a"], flat["weight_norm.b"]))
 
 
 def test_computed_torque_with_the_exact_model_imposes_the_error_dynamics():
@@ -105,7 +125,7 @@ def test_nac_starts_as_pd_plus_robust_term_with_zero_output_weights():
     r = filtered_error()
     z0 = np.linalg.norm(controller.networks[0].v_hat)
     assert np.allclose(call(controller, 0.0), (50.0 + 0.01 * (z0 + 10.0)) * r)
-    assert controller.diagnostics()["weight_norm"] == pytest.approx(z0)
+    assert controller.diagnostics().weight_norm == pytest.approx(z0)
 
 
 def test_euler_step_uses_the_derivative_of_the_previous_sample():
@@ -145,12 +165,12 @@ def test_non_finite_weights_fall_back_to_pd_and_log(caplog):
     with caplog.at_level(logging.ERROR, logger="nd_control.nac"):
         tau = call(controller, 0.001)
     assert np.allclose(tau, 50.0 * filtered_error())
-    assert controller.diagnostics()["fallback"] == 1.0
-    assert controller.diagnostics()["weight_norm"] == 0.0
+    assert controller.diagnostics().fallback is True
+    assert controller.diagnostics().weight_norm == 0.0
     assert any("fall back to PD" in record.message for record in caplog.records)
     assert np.allclose(call(controller, 0.002), 50.0 * filtered_error())  # latched
     controller.reset()
-    assert controller.diagnostics()["fallback"] == 0.0
+    assert controller.diagnostics().fallback is False
     assert np.all(np.isfinite(controller.networks[0].w_hat))
 
 
@@ -164,7 +184,7 @@ def test_diverging_weights_never_reach_the_output():
             taus.append(call(controller, k * 0.01, q=STATE["q"] + 0.05 * np.sin(k)))
     taus = np.array(taus)
     assert np.all(np.isfinite(taus)) and np.all(np.abs(taus) <= LIMITS)
-    assert controller.diagnostics()["fallback"] == 1.0
+    assert controller.diagnostics().fallback is True
 
 
 def test_weight_bound_projection_and_reset_are_counted():
@@ -172,11 +192,11 @@ def test_weight_bound_projection_and_reset_are_counted():
     for k in range(50):
         call(projected, k * 0.001)
         assert projected.networks[0].z_norm() <= 3.0 + 1e-9
-    assert projected.diagnostics()["weight_projections"] > 0
+    assert projected.diagnostics().weight_projections > 0
     reset = nac(weight_bound=3.0, weight_guard="reset")
     for k in range(50):
         call(reset, k * 0.001)
-    assert reset.diagnostics()["weight_resets"] > 0 and reset.diagnostics()["weight_projections"] == 0
+    assert reset.diagnostics().weight_resets > 0 and reset.diagnostics().weight_projections == 0
 
 
 def test_step_clips_and_time_regressions_are_counted():
@@ -184,7 +204,7 @@ def test_step_clips_and_time_regressions_are_counted():
     for t in (0.0, 0.001, 0.5, 0.3):
         call(controller, t)
     diagnostics = controller.diagnostics()
-    assert diagnostics["step_clips"] == 1 and diagnostics["time_regressions"] == 1
+    assert diagnostics.step_clips == 1 and diagnostics.time_regressions == 1
 
 
 def test_networks_are_independent_per_group():

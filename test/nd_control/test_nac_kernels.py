@@ -40,14 +40,14 @@ def test_fused_kernels_match_the_numpy_reference(networks, integrator):
         scale = max(1.0, float(np.abs(a.w_hat).max()), float(np.abs(a.v_hat).max()))
         assert np.abs(a.w_hat - b.w_hat).max() < 1e-12 * scale
         assert np.abs(a.v_hat - b.v_hat).max() < 1e-12 * scale
-    assert reference.diagnostics() == pytest.approx(fused.diagnostics(), rel=1e-12, abs=1e-12)
+    assert reference.diagnostics().as_dict() == pytest.approx(fused.diagnostics().as_dict(), rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("guard", ["project", "reset"])
 def test_fused_kernels_take_the_same_guards(guard):
     reference, fused, worst = run_both(ARM_NETWORKS, "euler", 300, scale=3.0, f=5e4, weight_bound=5.0, weight_guard=guard)
     counts = ("weight_projections", "weight_resets", "fallback")
-    assert {c: reference.diagnostics()[c] for c in counts} == {c: fused.diagnostics()[c] for c in counts}
+    assert {c: getattr(reference.diagnostics(), c) for c in counts} == {c: getattr(fused.diagnostics(), c) for c in counts}
     assert reference.weight_projections + reference.weight_resets > 0  # the guard did act
     assert worst < 1e-9
 
@@ -59,4 +59,4 @@ def test_fused_non_finite_weights_fall_back_to_pd():
     fused.networks[0].w_hat[2, 1] = np.nan
     r = (signals[3] - signals[1]) + fused.gains.lam * (signals[2] - signals[0])
     assert np.allclose(fused.compute(0.001, *signals), fused.gains.kv * r)
-    assert fused.diagnostics()["fallback"] == 1.0
+    assert fused.diagnostics().fallback is True

@@ -28,7 +28,7 @@ def nac():
 
 def circle_rms(plant, controller, duration_s, window_s=3.0):
     run = run_tracking(plant, controller, CIRCLE, duration_s, period_s=1.0)
-    assert run.diagnostics["saturations"] == 0
+    assert run.diagnostics.saturations == 0
     return run.rms_rad(duration_s - window_s)
 
 
@@ -76,5 +76,5 @@ def test_filtered_error_and_weights_stay_bounded_on_a_random_reference():
     assert r_norm[t >= 4.0].max() < 0.5 < r_norm[0]
     assert z_norm.max() < 200.0
     assert z_norm[t >= 6.0].max() < 1.2 * z_norm[(t >= 4.0) & (t < 6.0)].max()  # not drifting up
-    assert run.diagnostics["weight_projections"] == 0 and run.diagnostics["fallback"] == 0
+    assert run.diagnostics.weight_projections == 0 and not run.diagnostics.fallback
     assert run.rms_rad(6.0) < 0.02

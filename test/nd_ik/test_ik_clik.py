@@ -25,7 +25,7 @@ def run(solver, reference, steps, dt):
 def test_tracks_a_circle_with_the_redundant_task(kind, params, bound_m):
     solver = ClikSolver(arm(), position_task(), make_inverse(kind, **params), 20.0)
     out = run(solver, circle_sample, 400, 2e-3)
-    errors = [r.diagnostics["task_error"] for r in out[100:]]
+    errors = [r.diagnostics.task_error for r in out[100:]]
     assert max(errors) < bound_m
     assert all(np.isfinite(r.q).all() and np.isfinite(r.qddot).all() for r in out)
 
@@ -37,10 +37,10 @@ def test_square_task_with_the_exact_inverse_converges_exponentially():
     solver = ClikSolver(robot, stack, make_inverse("inverse"), gain)
     start = stack.measure(robot.configuration(Q0))["ee"]
     target = TaskSample("ee", start.position + np.array([0.05, -0.04, 0.0]), start.quaternion_xyzw)
-    first = solver.reset(Q0, {"ee": target}).diagnostics["task_error"]
+    first = solver.reset(Q0, {"ee": target}).diagnostics.task_error
     for _ in range(100):
         result = solver.step({"ee": target}, {"ee": target}, dt)
-    assert result.diagnostics["task_error"] == pytest.approx(first * np.exp(-gain * 0.1), rel=1e-3)
+    assert result.diagnostics.task_error == pytest.approx(first * np.exp(-gain * 0.1), rel=1e-3)
 
 
 def test_qddot_is_the_derivative_of_qdot():
@@ -59,7 +59,7 @@ def test_joint_limits_are_clamped_and_counted():
     solver = ClikSolver(robot, position_task(), make_inverse("pinv"), 20.0)
     out = run(solver, circle_sample, 200, 2e-3)
     assert max(r.q[2] for r in out) <= 2.12
-    assert out[-1].diagnostics["limit_clamps"] > 0
+    assert out[-1].diagnostics.limit_clamps > 0
     assert all(not (r.q[2] >= 2.12 and r.qdot[2] > 0) for r in out)
 
 
@@ -68,12 +68,12 @@ def test_divergence_is_detected_reset_and_never_published():
     solver = ClikSolver(arm(), square_task(), make_inverse("mzn", gamma=1e4, damping=0.01), 20.0)
     reference = lambda t: circle_sample(t, theta=float(Q0.sum()))  # noqa: E731
     out = run(solver, reference, 100, 2e-3)
-    assert out[-1].diagnostics["divergence_resets"] > 0
+    assert out[-1].diagnostics.divergence_resets > 0
     for r in out:
         assert np.isfinite(r.q).all() and np.isfinite(r.qdot).all() and np.isfinite(r.qddot).all()
         assert np.abs(r.qdot).max() < 30.0
-        assert r.diagnostics["mzn_residual"] < 1e-6 or r.diagnostics["divergence_reset"] == 0.0
-    assert max(r.diagnostics["task_error"] for r in out[50:]) < 1e-2
+        assert r.diagnostics.mzn_residual < 1e-6 or not r.diagnostics.divergence_reset
+    assert max(r.diagnostics.task_error for r in out[50:]) < 1e-2
 
 
 def test_bad_use_raises():

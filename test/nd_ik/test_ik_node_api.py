@@ -47,7 +47,7 @@ def test_clik_from_params_start_and_advance():
         current = reference(k)
         result = solver.advance(previous, current, k * 1e-3, 1e-3)
         previous = current
-    assert result.diagnostics["task_error"] < 2e-3
+    assert result.diagnostics.task_error < 2e-3
     assert solver.statistics()["divergence_resets"] == 0
 
 
@@ -62,6 +62,6 @@ def test_via_point_planner_takes_the_announced_via_points():
         result = planner.advance(previous, current, k * 1e-3, 1e-3)
         previous = current
         if k % 50 == 0:  # at a via time the reference passes through the via point's IK solution
-            assert result.diagnostics["task_error"] < 1e-8
+            assert result.diagnostics.task_error < 1e-8
     assert planner.totals.counts["via_points"] == 7  # via points 1..7 announced by t = 0.3 s
-    assert planner.statistics()["ik_failures"] == 0 and result.diagnostics["condition_number"] < 10
+    assert planner.statistics()["ik_failures"] == 0 and result.diagnostics.condition_number < 10

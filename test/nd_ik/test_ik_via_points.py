@@ -78,7 +78,7 @@ def test_baseline_fails_and_apf_pipeline_does_not_on_the_designed_start():
     assert lin_cond > 1000 and lin_qdot > 40
     assert apf_cond < 10 and apf_qdot < 5
     assert all(r.ik_converged and not r.apf_forced for r in apf.totals.reports)
-    assert apf.diagnostics["buffer_entries"] == 0
+    assert apf.diagnostics.counts["buffer_entries"] == 0
 
 
 def test_solutions_are_brought_into_the_joint_limits():

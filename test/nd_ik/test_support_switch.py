@@ -40,4 +40,4 @@ def test_rebase_keeps_the_joint_rate(atlas):
     dls = solver.inverse.inverse(tasks.stack.jacobian(atlas.configuration(solver.q)))
     assert np.linalg.norm(solver.x - dls) / np.linalg.norm(dls) < 1e-2
     result = solver.step(switched, switched, 0.005)
-    assert result.diagnostics["divergence_resets"] == 0
+    assert result.diagnostics.divergence_resets == 0

@@ -65,7 +65,7 @@ def test_posture_term_acts_in_the_null_space_only():
 
     still, pulled = run(0.0), run(2.0)
     assert np.allclose(still.q, q0, atol=1e-9)  # no posture term: the redundant joint stays
-    assert pulled.diagnostics["task_error"] < 1e-4  # the task is kept...
+    assert pulled.diagnostics.task_error < 1e-4  # the task is kept...
     assert np.linalg.norm(pulled.q - q0) > 0.1  # ...while the arm moved along its null space
     jacobian = stack.jacobian(robot.configuration(pulled.q))
     null = np.cross(jacobian[0], jacobian[1])

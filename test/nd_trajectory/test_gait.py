@@ -148,6 +148,21 @@ def test_walk_expresses_the_tasks_in_the_support_frame_and_jumps_at_the_switch()
     assert after["left_hand"].position[0] > after["right_hand"].position[0]
 
 
+def test_walk_diagnostics_are_a_record_labelled_as_published():
+    config = GaitConfig(step_period_s=6.0, steps=4)
+    gait = Gait(config)
+    walk = Walk(config, {"left": "l_foot", "right": "r_foot"}, arm_swing=True)
+    walk.start(_output(0.0, gait))
+    diagnostics = walk.diagnostics(_output(0.0, gait))
+    assert (diagnostics.step, diagnostics.support, diagnostics.waiting) == (0, "left", False)
+    labelled = dict(diagnostics.labelled())
+    assert list(labelled)[:4] == ["walk.theta", "walk.step", "walk.support", "walk.waiting"]
+    assert labelled["walk.support"] == 0.0 and labelled["walk.theta"] == walk.theta
+    desired = walk.desired()
+    assert [labelled[f"desired.com.{c}"] for c in "xyz"] == [float(v) for v in desired["com"]]
+    assert labelled["desired.left_hand.x"] == float(desired["left_hand"][0]) and "desired.left_hand.y" not in labelled
+
+
 def test_a_late_touchdown_reaches_down():
     config = GaitConfig(step_period_s=6.0, steps=4)
     gait = Gait(config)

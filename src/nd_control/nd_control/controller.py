@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -23,6 +24,33 @@ from nd_common.errors import NdError
 
 class ControlError(NdError):
     """A controller was built or called with inputs that do not fit it."""
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerDiagnostics:
+    """What a controller reports after a call (published on /nd_control/*, in its statistics): ||e||
+    and ||r|| of the last call, the torque limiter's and the input check's counts since the last reset.
+    ``weight_norm`` (||Z_hat||_F) and ``fallback`` (a network failed) are an adaptive controller's:
+    None for the others."""
+
+    error_norm: float
+    filtered_error_norm: float
+    saturations: int
+    saturated_calls: int
+    non_finite_efforts: int
+    invalid_inputs: int
+    peak_abs_effort_n_m: float
+    weight_norm: float | None = None
+    fallback: bool | None = None
+
+    def as_dict(self) -> dict[str, float]:
+        """Flat floats, for the statistics file (a missing weight norm or fallback as 0, as before)."""
+        return {"error_norm": self.error_norm, "filtered_error_norm": self.filtered_error_norm,
+                "saturations": float(self.saturations), "saturated_calls": float(self.saturated_calls),
+                "non_finite_efforts": float(self.non_finite_efforts), "invalid_inputs": float(self.invalid_inputs),
+                "peak_abs_effort_n_m": self.peak_abs_effort_n_m,
+                "weight_norm": 0.0 if self.weight_norm is None else self.weight_norm,
+                "fallback": float(bool(self.fallback))}
 
 
 def per_joint(values, n: int, name: str) -> np.ndarray:
@@ -127,19 +155,12 @@ class Controller(ABC):
         self._error_norm = float(np.linalg.norm(e))
         self._filtered_error_norm = float(np.linalg.norm(r))
 
-    def diagnostics(self) -> dict[str, float]:
-        """Scalars for logs and topics: error norms of the last call, counters since the last reset."""
-        return {
-            "error_norm": self._error_norm,
-            "filtered_error_norm": self._filtered_error_norm,
-            "saturations": float(self.limiter.saturations),
-            "saturated_calls": float(self.limiter.saturated_calls),
-            "non_finite_efforts": float(self.limiter.non_finite),
-            "invalid_inputs": float(self.invalid_inputs),
-            "peak_abs_effort_n_m": self.limiter.peak_abs_n_m,
-            "weight_norm": 0.0,  # adaptive controllers override these two
-            "fallback": 0.0,
-        }
+    def diagnostics(self) -> ControllerDiagnostics:
+        """Error norms of the last call, counters since the last reset (adaptive controllers add theirs)."""
+        limiter = self.limiter
+        return ControllerDiagnostics(self._error_norm, self._filtered_error_norm, limiter.saturations,
+                                     limiter.saturated_calls, limiter.non_finite, self.invalid_inputs,
+                                     limiter.peak_abs_n_m)
 
     def reset(self) -> None:
         """Forget internal state (adaptive weights, clocks) and counters."""

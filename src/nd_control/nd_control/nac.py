@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nd_control.controller import ControlError, Controller, GravityModel, per_joint
+from nd_control.controller import ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
 
 LOG = logging.getLogger("nd_control.nac")
 
@@ -153,6 +153,27 @@ class _Network:
         """||Z_hat||_F = sqrt(||W_hat||_F^2 + ||V_hat||_F^2); inf or nan if any weight is."""
         w, v = self.w_hat.ravel(), self.v_hat.ravel()
         return math.sqrt(w @ w + v @ v)
+
+
+@dataclass(frozen=True, slots=True)
+class NacDiagnostics(ControllerDiagnostics):
+    """The controller's diagnostics plus the networks': the weight guard's projections and resets, the
+    networks that failed (``fallback``: any), clipped and backward steps, ||Z_hat||_F per network."""
+
+    weight_projections: int = 0
+    weight_resets: int = 0
+    fallback_networks: int = 0
+    step_clips: int = 0
+    time_regressions: int = 0
+    network_weight_norms: tuple[tuple[str, float], ...] = ()  # (group name, ||Z_hat||_F; 0 once failed)
+
+    def as_dict(self) -> dict[str, float]:
+        values = super(NacDiagnostics, self).as_dict()
+        values.update({"weight_projections": float(self.weight_projections), "weight_resets": float(self.weight_resets),
+                       "fallback_networks": float(self.fallback_networks), "step_clips": float(self.step_clips),
+                       "time_regressions": float(self.time_regressions)})
+        values.update((f"weight_norm.{name}", norm) for name, norm in self.network_weight_norms)
+        return values
 
 
 class NeuroAdaptiveController(Controller):
@@ -350,17 +371,11 @@ class NeuroAdaptiveController(Controller):
         """||Z_hat||_F over all networks (failed networks count as 0)."""
         return float(np.sqrt(sum(net.z_norm() ** 2 for net in self.networks if not net.failed)))
 
-    def diagnostics(self) -> dict[str, float]:
-        values = super().diagnostics()
-        values.update({
-            "weight_norm": self.weight_norm(),
-            "weight_projections": float(self.weight_projections),
-            "weight_resets": float(self.weight_resets),
-            "fallback": float(any(net.failed for net in self.networks)),
-            "fallback_networks": float(sum(net.failed for net in self.networks)),
-            "step_clips": float(self.step_clips),
-            "time_regressions": float(self.time_regressions),
-        })
-        for net in self.networks:
-            values[f"weight_norm.{net.group.name}"] = 0.0 if net.failed else net.z_norm()
-        return values
+    def diagnostics(self) -> NacDiagnostics:
+        base = super().diagnostics()
+        failed = sum(net.failed for net in self.networks)
+        return NacDiagnostics(
+            base.error_norm, base.filtered_error_norm, base.saturations, base.saturated_calls, base.non_finite_efforts,
+            base.invalid_inputs, base.peak_abs_effort_n_m, self.weight_norm(), failed > 0, self.weight_projections,
+            self.weight_resets, failed, self.step_clips, self.time_regressions,
+            tuple((net.group.name, 0.0 if net.failed else net.z_norm()) for net in self.networks))

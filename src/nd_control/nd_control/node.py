@@ -89,12 +89,13 @@ class ControlNode(NdNode):
         # diagnostics first: the command lets the bridge step, and unstamped samples get the time of
         # the latest /clock (a later one would overtake them)
         self.cache.start(state.stamp_ns)
-        self.cache.send(self.filtered_error_pub.publish, Float64(data=float(diagnostics.get("filtered_error_norm", 0.0))))
-        self.cache.send(self.weight_norm_pub.publish, Float64(data=float(diagnostics.get("weight_norm", 0.0))))
+        self.cache.send(self.filtered_error_pub.publish, Float64(data=float(diagnostics.filtered_error_norm)))
+        weight_norm = diagnostics.weight_norm  # None: not an adaptive controller, published as 0
+        self.cache.send(self.weight_norm_pub.publish, Float64(data=0.0 if weight_norm is None else float(weight_norm)))
         self.cache.send(self.command_pub.publish, command)
 
     def statistics(self) -> dict:
-        return {"controller": type(self.controller).__name__, **self.controller.diagnostics()}
+        return {"controller": type(self.controller).__name__, **self.controller.diagnostics().as_dict()}
 
 
 NODE_CLASS = ControlNode

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nd_control.arm_model import PlanarArm
-from nd_control.controller import Controller
+from nd_control.controller import Controller, ControllerDiagnostics
 from nd_control.planar_reference import JointReference
 
 
@@ -22,7 +22,7 @@ class TrackingRun:
     effort_n_m: NDArray[np.float64]
     filtered_error_norm: NDArray[np.float64]  # sampled at diagnostics_t_s
     weight_norm: NDArray[np.float64]
-    diagnostics: dict[str, float]  # at the end of the run
+    diagnostics: ControllerDiagnostics  # at the end of the run
     diagnostics_t_s: NDArray[np.float64]
 
     def joint_rms_rad(self, from_s: float = 0.0) -> NDArray[np.float64]:
@@ -70,8 +70,8 @@ def run_tracking(arm: PlanarArm, controller: Controller, reference: Callable[[fl
         qs[k], qds[k], taus[k] = q, ref.q, tau
         if k % diagnostics_every == 0:
             diag = controller.diagnostics()
-            r_norm.append(diag["filtered_error_norm"])
-            w_norm.append(diag.get("weight_norm", 0.0))
+            r_norm.append(diag.filtered_error_norm)
+            w_norm.append(0.0 if diag.weight_norm is None else diag.weight_norm)
         if k < steps:
             q, qdot = arm.step(q, qdot, tau, dt_s)
     return TrackingRun(t_s, qs, qds, taus, np.array(r_norm), np.array(w_norm), controller.diagnostics(),

@@ -25,7 +25,7 @@ to the URDF limits (counted); the rate of a clamped joint moving outwards is zer
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -74,14 +74,36 @@ def make_inverse(kind: str | Mapping[str, Any], **params: float) -> InverseProvi
     return cls(**params)
 
 
+@dataclass(frozen=True, slots=True)
+class IkDiagnostics:
+    """What an IK solver reports at one stamp (published on /nd_ik/*): cond(J) and sigma_min(J) of the
+    task Jacobian at the joint reference, ||x_d - f(q_d)||, and the M-ZNN residual ||X M - A^T||_F of
+    the inverse used (None: the solver has no inverse state, e.g. via points and the approach)."""
+
+    condition_number: float
+    task_error: float
+    sigma_min: float | None = None
+    mzn_residual: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ClikDiagnostics(IkDiagnostics):
+    """CLIK's step: the inverse's divergence guard and the joint-limit clamps (counts since the reset)."""
+
+    divergence_resets: int = 0
+    divergence_reset: bool = False  # this step was recomputed with the direct DLS inverse
+    limit_clamps: int = 0
+    clamped_joints: int = 0  # joints clamped in this step
+
+
 @dataclass
 class ClikResult:
-    """Joint reference at one stamp (joint order = robot.joint_names) and per-step diagnostics."""
+    """Joint reference at one stamp (joint order = robot.joint_names) and the solver's diagnostics."""
 
     q: np.ndarray
     qdot: np.ndarray
     qddot: np.ndarray
-    diagnostics: dict[str, float] = field(default_factory=dict)
+    diagnostics: IkDiagnostics
 
 
 @dataclass
@@ -322,14 +344,7 @@ class ClikSolver:
             qdot[at_lower | at_upper] = 0.0
             qddot[at_lower | at_upper] = 0.0
         condition_number, sigma_min = conditioning(final.jacobian)
-        diagnostics = {
-            "condition_number": condition_number,
-            "sigma_min": sigma_min,
-            "mzn_residual": provider.residual(final.x_used, final.jacobian),
-            "task_error": float(np.linalg.norm(final.error)),
-            "divergence_resets": float(self.divergence_resets),
-            "divergence_reset": float(reset),
-            "limit_clamps": float(self.limit_clamps),
-            "clamped_joints": float(clamped),
-        }
+        diagnostics = ClikDiagnostics(condition_number, float(np.linalg.norm(final.error)), sigma_min,
+                                      provider.residual(final.x_used, final.jacobian), self.divergence_resets,
+                                      reset, self.limit_clamps, clamped)
         return ClikResult(self.q.copy(), qdot, qddot, diagnostics)

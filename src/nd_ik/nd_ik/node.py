@@ -32,7 +32,7 @@ from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.records import JointReference, JointSample, TaskReference
 from nd_common.stamps import from_ns, ns_from_seconds, seconds
 from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
-from nd_ik.clik import ClikResult, ClikSolver, make_inverse
+from nd_ik.clik import ClikResult, ClikSolver, IkDiagnostics, make_inverse
 from nd_ik.config import IkConfig, acceleration_limit, build_tasks, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
@@ -178,9 +178,9 @@ class IkNode(NdNode):
         """The approach path at t_s, with the diagnostics a solver reports."""
         q, qdot, qddot = self.approach.sample(t_s)
         configuration = self.robot.configuration(q)
-        return ClikResult(q, qdot, qddot, {
-            "condition_number": conditioning(self.stack.jacobian(configuration))[0],
-            "task_error": float(np.linalg.norm(self.stack.error(configuration, reference.tasks)))})
+        condition_number, sigma_min = conditioning(self.stack.jacobian(configuration))
+        return ClikResult(q, qdot, qddot, IkDiagnostics(
+            condition_number, float(np.linalg.norm(self.stack.error(configuration, reference.tasks))), sigma_min))
 
     def _limited(self, joint_reference: JointReference) -> JointReference:
         """The joint reference through the velocity / acceleration limiter."""
@@ -204,9 +204,10 @@ class IkNode(NdNode):
         self.cache.start(reference.stamp_ns)
         self.cache.send(self.task_state_pub.publish,
                         task_reference_to_msg(TaskReference(reference.stamp_ns, self.base_frame, measured)))
-        self.cache.send(self.condition_pub.publish, Float64(data=float(diagnostics["condition_number"])))
-        self.cache.send(self.residual_pub.publish, Float64(data=float(diagnostics.get("mzn_residual", 0.0))))
-        self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics["task_error"])))
+        self.cache.send(self.condition_pub.publish, Float64(data=float(diagnostics.condition_number)))
+        residual = diagnostics.mzn_residual
+        self.cache.send(self.residual_pub.publish, Float64(data=0.0 if residual is None else float(residual)))
+        self.cache.send(self.task_error_pub.publish, Float64(data=float(diagnostics.task_error)))
         period = self.config.markers_period_ticks
         if period and (self.solved_ticks + self.approach_ticks - 1) % period == 0:
             self.cache.send(self.markers_pub.publish, self._markers(stamp, reference, measured))

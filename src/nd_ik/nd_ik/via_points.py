@@ -33,6 +33,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -40,7 +41,7 @@ import numpy as np
 from nd_common.records import TaskReference, TaskSample
 from nd_common.stamps import seconds
 from nd_ik.apf import ApfPlanner, ApfSettings, SuperquadricRepulsion
-from nd_ik.clik import ClikResult
+from nd_ik.clik import ClikResult, IkDiagnostics
 from nd_ik.errors import IkError
 from nd_ik.inverses import conditioning, dls_inverse
 from nd_ik.singularity_map import SingularConfiguration, singularity_map
@@ -162,6 +163,27 @@ class PlannerTotals:
     reports: list[ViaPointReport] = field(default_factory=list)
 
 
+@dataclass(frozen=True, slots=True)
+class PlannerDiagnostics:
+    """The planner's counters (``COUNTERS``) and the worst via-point cond(J) since the last reset."""
+
+    counts: Mapping[str, int]
+    max_via_condition_number: float
+
+    def as_dict(self) -> dict[str, float]:
+        """Flat, for the node's statistics and the benches' JSON (counts as floats)."""
+        return {**{key: float(count) for key, count in self.counts.items()},
+                "max_via_condition_number": self.max_via_condition_number}
+
+
+@dataclass(frozen=True, slots=True)
+class ViaPointDiagnostics(IkDiagnostics):
+    """A via-point sample: cond(J), sigma_min and the task error at the joint reference, and the
+    planner's totals (no inverse state: ``mzn_residual`` is None)."""
+
+    planner: PlannerDiagnostics | None = None
+
+
 class ViaPointPlanner:
     """Via-point IK + linear or APF joint paths, sampled at any stamp."""
 
@@ -219,7 +241,7 @@ class ViaPointPlanner:
         return self._result(reference, t_s)
 
     def statistics(self) -> dict[str, Any]:
-        return {"method": self.method, "ik": self.ik, **self.diagnostics}
+        return {"method": self.method, "ik": self.ik, **self.diagnostics.as_dict()}
 
     def _take_via_point(self, reference: TaskReference) -> None:
         via = reference.via_point
@@ -230,13 +252,9 @@ class ViaPointPlanner:
         q, qdot, qddot = self.sample(t_s)
         configuration = self.robot.configuration(q, data=self._data)
         condition_number, sigma_min = conditioning(self.stack.jacobian(configuration))
-        diagnostics = {
-            "condition_number": condition_number,
-            "sigma_min": sigma_min,
-            "task_error": float(np.linalg.norm(self.stack.error(configuration, reference.tasks))),
-            **self.diagnostics,
-        }
-        return ClikResult(q, qdot, qddot, diagnostics)
+        task_error = float(np.linalg.norm(self.stack.error(configuration, reference.tasks)))
+        return ClikResult(q, qdot, qddot, ViaPointDiagnostics(condition_number, task_error, sigma_min,
+                                                              planner=self.diagnostics))
 
     # --- public API ---------------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, t0_s: float) -> None:
@@ -290,10 +308,9 @@ class ViaPointPlanner:
         return self.q_last.copy(), np.zeros_like(self.q_last), np.zeros_like(self.q_last)
 
     @property
-    def diagnostics(self) -> dict[str, float]:
+    def diagnostics(self) -> PlannerDiagnostics:
         t = self.totals
-        return {**{key: float(count) for key, count in t.counts.items()},
-                "max_via_condition_number": t.max_via_condition_number}
+        return PlannerDiagnostics(MappingProxyType(dict(t.counts)), t.max_via_condition_number)
 
     # --- IK -----------------------------------------------------------------------------------------
     def _jacobian(self, q: np.ndarray) -> np.ndarray:

@@ -215,7 +215,7 @@ class TrajectoryNode(NdNode):
         labels = ["x1", "x2", "x3", "phase", "feedback_input", "relay_input"]
         values = [*output.oscillator_state.tolist(), output.phase_rad, output.feedback_input, output.relay_input]
         if self.walk is not None:
-            for label, value in self.walk.diagnostics(output):
+            for label, value in self.walk.diagnostics(output).labelled():
                 labels.append(label)
                 values.append(value)
             return self._array(labels, values)

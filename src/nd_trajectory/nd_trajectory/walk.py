@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,29 @@ from nd_trajectory.dnn import DnnOutput
 from nd_trajectory.gait import Gait, GaitConfig, SupportStateMachine, other
 
 LABEL_TASKS = ("com", "swing_foot")
+
+
+@dataclass(frozen=True, slots=True)
+class WalkDiagnostics:
+    """The walk at one tick (published in /nd_trajectory/dnn): the unwrapped gait phase, the step, the
+    support foot, whether the gait waits for a touchdown, and the planned (desired) task positions in
+    the support foot's frame (the hands: x only)."""
+
+    theta: float
+    step: int
+    support: str
+    waiting: bool
+    desired: tuple[tuple[str, tuple[float, ...]], ...]
+
+    def labelled(self) -> list[tuple[str, float]]:
+        """(label, value) pairs in the published order: walk.theta, walk.step, walk.support (0 left, 1
+        right), walk.waiting (0 / 1), then desired.<task>.<x|y|z>."""
+        items = [("walk.theta", self.theta), ("walk.step", float(self.step)),
+                 ("walk.support", 0.0 if self.support == "left" else 1.0), ("walk.waiting", float(self.waiting))]
+        for task, value in self.desired:
+            coords = ("x",) if task.endswith("hand") else ("x", "y", "z")
+            items += [(f"desired.{task}.{c}", v) for c, v in zip(coords, value, strict=False)]
+        return items
 
 
 class Walk:
@@ -137,15 +161,10 @@ class Walk:
             out["right_hand"] = np.array([rx + self.gait.config.hand_offset_x_m - origin[0]])
         return out
 
-    def diagnostics(self, output: DnnOutput) -> list[tuple[str, float]]:
+    def diagnostics(self, output: DnnOutput) -> WalkDiagnostics:
         state = self.machine.state
-        items = [("walk.theta", self.theta), ("walk.step", float(state.step)),
-                 ("walk.support", 0.0 if self.support == "left" else 1.0),
-                 ("walk.waiting", 0.0 if state.waiting_since_s is None else 1.0)]
-        for task, value in self.desired().items():
-            coords = ("x",) if task.endswith("hand") else ("x", "y", "z")
-            items += [(f"desired.{task}.{c}", float(v)) for c, v in zip(coords, value, strict=False)]
-        return items
+        desired = tuple((task, tuple(float(v) for v in value)) for task, value in self.desired().items())
+        return WalkDiagnostics(self.theta, state.step, self.support, state.waiting_since_s is not None, desired)
 
     def statistics(self) -> dict[str, Any]:
         state = self.machine.state
