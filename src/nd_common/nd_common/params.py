@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import fnmatch
 import math
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -117,12 +117,13 @@ class Param:
 class ParamSnapshot(Mapping[str, Any]):
     """Validated, immutable parameter values; what a node's hot loop reads."""
 
-    values: Mapping[str, Any] = field(default_factory=dict)
+    # the field shadows Mapping.values (kept: the record and its callers read .values as the data)
+    values: Mapping[str, Any] = field(default_factory=dict)  # type: ignore[assignment]
 
     def __getitem__(self, key: str) -> Any:
         return self.values[key]
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[str]:
         return iter(self.values)
 
     def __len__(self) -> int:

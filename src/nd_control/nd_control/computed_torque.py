@@ -12,16 +12,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from nd_control.controller import ControlError, Controller, DynamicsModel, GravityModel, per_joint
+from nd_control.controller import ContactGravityModel, ControlError, Controller, DynamicsModel, GravityModel, per_joint
 
 
 class ComputedTorqueController(Controller):
     """Feedback linearisation; K_p (1/s^2) and K_d (1/s) per joint."""
 
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], model: DynamicsModel,
-                 kp, kd, gravity_model: GravityModel | None = None) -> None:
+                 kp: ArrayLike, kd: ArrayLike, gravity_model: GravityModel | None = None) -> None:
         """``gravity_model``: a humanoid on its feet replaces the model's fixed-base g(q) by this one (e.g. the
         contact-phase load-shared gravity): tau = M a + (C q' + g) - g + g_contact."""
         super().__init__(joint_names, torque_limits_n_m)
@@ -32,14 +32,17 @@ class ComputedTorqueController(Controller):
                                kp=self.kp.tolist(), kd=self.kd.tolist())
         self.model = model
         self.gravity_model = gravity_model
-        self.uses_contacts = hasattr(gravity_model, "update_contacts")
+        self._contacts = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
+        self.uses_contacts = self._contacts is not None
 
     def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
         super().update_contacts(t_s, in_contact)
-        if hasattr(self.gravity_model, "update_contacts"):
-            self.gravity_model.update_contacts(t_s, in_contact)
+        if self._contacts is not None:
+            self._contacts.update_contacts(t_s, in_contact)
 
-    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> NDArray[np.float64]:
+    def _efforts(self, t_s: float, q: NDArray[np.float64], qdot: NDArray[np.float64], q_d: NDArray[np.float64],
+                 qdot_d: NDArray[np.float64],
+                 qddot_d: NDArray[np.float64]) -> NDArray[np.float64]:
         e, edot = q_d - q, qdot_d - qdot
         self._record_errors(e, edot + (self.kp / self.kd) * e)
         acceleration = qddot_d + self.kd * edot + self.kp * e
