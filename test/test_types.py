@@ -105,6 +105,12 @@ def test_the_ros_free_set_follows_the_import_graph():
     assert "nd_model.robot_model" not in reasons
 
 
+def test_no_listed_module_is_exempt():
+    """Every listed module is checked: no override switches its errors off."""
+    exempt = [override["module"] for override in MYPY_CONFIG.get("overrides", []) if override.get("ignore_errors")]
+    assert not exempt, f"[tool.mypy] overrides with ignore_errors: {exempt}"
+
+
 def test_mypy_strict_is_clean_on_the_ros_free_modules():
     """The same check as ``make lint`` (its cache in build/: cold on a fresh clone)."""
     assert MYPY_CONFIG.get("strict") is True

@@ -15,9 +15,10 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from nd_common.errors import NdError
 
@@ -53,7 +54,7 @@ class ControllerDiagnostics:
                 "fallback": float(bool(self.fallback))}
 
 
-def per_joint(values, n: int, name: str) -> np.ndarray:
+def per_joint(values: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """A gain given as one value (broadcast) or one value per joint, as a float vector."""
     array = np.atleast_1d(np.asarray(values, dtype=float))
     if array.shape == (1,):
@@ -69,7 +70,7 @@ class TorqueLimiter:
     Non-finite efforts become 0 N m (counted in ``non_finite``): nothing unbounded leaves.
     """
 
-    def __init__(self, limits_n_m: np.ndarray) -> None:
+    def __init__(self, limits_n_m: NDArray[np.float64]) -> None:
         limits = np.asarray(limits_n_m, dtype=float)
         if limits.ndim != 1 or np.any(~np.isfinite(limits)) or np.any(limits <= 0):
             raise ControlError("torque limits must be finite and positive", limits=limits.tolist())
@@ -79,7 +80,7 @@ class TorqueLimiter:
         self.non_finite = 0
         self.peak_abs_n_m = 0.0  # largest |effort| sent, after clamping
 
-    def clamp(self, effort_n_m: np.ndarray) -> np.ndarray:
+    def clamp(self, effort_n_m: NDArray[np.float64]) -> NDArray[np.float64]:
         effort = np.asarray(effort_n_m, dtype=float)
         bad = ~np.isfinite(effort)
         if bad.any():
@@ -101,7 +102,7 @@ class TorqueLimiter:
 class Controller(ABC):
     """Maps a stamped joint state and a joint reference to efforts (N m, order = ``joint_names``)."""
 
-    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray) -> None:
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64]) -> None:
         self.joint_names: tuple[str, ...] = tuple(joint_names)
         if len(set(self.joint_names)) != len(self.joint_names) or not self.joint_names:
             raise ControlError("joint names must be unique and non-empty", joint_names=self.joint_names)
@@ -132,7 +133,8 @@ class Controller(ABC):
     def n_joints(self) -> int:
         return len(self.joint_names)
 
-    def compute(self, t_s: float, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+    def compute(self, t_s: float, q: ArrayLike, qdot: ArrayLike, q_d: ArrayLike, qdot_d: ArrayLike,
+                qddot_d: ArrayLike) -> NDArray[np.float64]:
         """Efforts for the state (q, q') at sim time ``t_s`` tracking (q_d, q_d', q_d'')."""
         vectors = [np.asarray(v, dtype=float) for v in (q, qdot, q_d, qdot_d, qddot_d)]
         for name, vector in zip(("q", "qdot", "q_d", "qdot_d", "qddot_d"), vectors, strict=True):
@@ -147,11 +149,12 @@ class Controller(ABC):
         return self.limiter.clamp(effort)
 
     @abstractmethod
-    def _efforts(self, t_s: float, q: np.ndarray, qdot: np.ndarray, q_d: np.ndarray, qdot_d: np.ndarray,
-                 qddot_d: np.ndarray) -> np.ndarray:
+    def _efforts(self, t_s: float, q: NDArray[np.float64], qdot: NDArray[np.float64], q_d: NDArray[np.float64],
+                 qdot_d: NDArray[np.float64],
+                 qddot_d: NDArray[np.float64]) -> NDArray[np.float64]:
         """The control law, before the torque limits."""
 
-    def _record_errors(self, e: np.ndarray, r: np.ndarray) -> None:
+    def _record_errors(self, e: NDArray[np.float64], r: NDArray[np.float64]) -> None:
         self._error_norm = float(np.linalg.norm(e))
         self._filtered_error_norm = float(np.linalg.norm(r))
 
@@ -174,25 +177,32 @@ class StanceDampingTerm(Protocol):
 
     def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None: ...
 
-    def torques(self, qdot: np.ndarray, qdot_d: np.ndarray) -> np.ndarray: ...
+    def torques(self, qdot: NDArray[np.float64], qdot_d: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 
 class GravityModel(Protocol):
     """What a gravity term needs: g(q) in the controller's joint order (PD's gravity compensation, the
     NAC's prior); a contact-aware one also has ``update_contacts(t_s, in_contact)``."""
 
-    def gravity_torques(self, q: np.ndarray) -> np.ndarray: ...
+    def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
+
+
+@runtime_checkable
+class ContactGravityModel(GravityModel, Protocol):
+    """A gravity term that follows the contacts (nd_control.load_sharing's contact-phase gravity)."""
+
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None: ...
 
 
 class DynamicsModel(Protocol):
     """What PD (gravity) and computed torque need from a model: nd_model.robot_model.RobotModel,
     or the numpy PlanarArm of the tests. Vectors in the model's own joint order."""
 
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray: ...
+    def mass_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
-    def bias_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray: ...
+    def bias_forces(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
-    def gravity_torques(self, q: np.ndarray) -> np.ndarray: ...
+    def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 
 class JointOrderedModel:
@@ -206,29 +216,31 @@ class JointOrderedModel:
             raise ControlError("joints not in the dynamics model", missing=missing, known=names)
         self.model = model
         self.n_model = len(names)
-        self.index = np.array([names.index(n) for n in joint_names], dtype=int)
+        self.index: NDArray[np.intp] = np.array([names.index(n) for n in joint_names], dtype=int)
         self.identity = self.n_model == len(joint_names) and np.array_equal(self.index, np.arange(self.n_model))
 
-    def _full(self, v: np.ndarray) -> np.ndarray:
+    def _full(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.identity:
             return v
         full = np.zeros(self.n_model)
         full[self.index] = v
         return full
 
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+    def mass_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         mass = self.model.mass_matrix(self._full(q))
         return mass if self.identity else mass[np.ix_(self.index, self.index)]
 
-    def bias_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        return self.model.bias_forces(self._full(q), self._full(qdot))[self.index]
+    def bias_forces(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> NDArray[np.float64]:
+        bias: NDArray[np.float64] = self.model.bias_forces(self._full(q), self._full(qdot))[self.index]
+        return bias
 
-    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
-        return self.model.gravity_torques(self._full(q))[self.index]
+    def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        gravity: NDArray[np.float64] = self.model.gravity_torques(self._full(q))[self.index]
+        return gravity
 
 
-def urdf_torque_limits(effort_limits_n_m: np.ndarray, model_joint_names: Sequence[str], joint_names: Sequence[str],
-                       scale: float = 1.0, fallback_n_m: float = 100.0) -> np.ndarray:
+def urdf_torque_limits(effort_limits_n_m: NDArray[np.float64], model_joint_names: Sequence[str], joint_names: Sequence[str],
+                       scale: float = 1.0, fallback_n_m: float = 100.0) -> NDArray[np.float64]:
     """Per-joint |effort| limits (N m) in ``joint_names`` order from the URDF's ``<limit effort>``,
     times ``scale``; joints whose URDF limit is missing, zero or infinite get ``fallback_n_m``."""
     names = list(model_joint_names)
@@ -237,4 +249,5 @@ def urdf_torque_limits(effort_limits_n_m: np.ndarray, model_joint_names: Sequenc
         raise ControlError("joints not in the robot model", missing=missing, known=names)
     limits = np.asarray(effort_limits_n_m, dtype=float)[[names.index(n) for n in joint_names]]
     limits = np.where(np.isfinite(limits) & (limits > 0) & (limits < 1e12), limits, fallback_n_m)
-    return scale * limits
+    scaled: NDArray[np.float64] = scale * limits
+    return scaled

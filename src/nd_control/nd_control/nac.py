@@ -36,8 +36,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
-from nd_control.controller import ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
+from nd_control.controller import ContactGravityModel, ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
 
 LOG = logging.getLogger("nd_control.nac")
 
@@ -48,39 +49,42 @@ WEIGHT_GUARDS = ("project", "reset")
 KERNELS = ("fused", "numpy")
 
 
-def sigmoid(z: np.ndarray) -> np.ndarray:
+def sigmoid(z: NDArray[np.float64]) -> NDArray[np.float64]:
     """1 / (1 + exp(-z)), as tanh (no overflow)."""
     return 0.5 * (1.0 + np.tanh(0.5 * z))
 
 
-def network_input(e, edot, q_d, qdot_d, qddot_d) -> np.ndarray:
+def network_input(e: NDArray[np.float64], edot: NDArray[np.float64], q_d: NDArray[np.float64], qdot_d: NDArray[np.float64],
+                  qddot_d: NDArray[np.float64]) -> NDArray[np.float64]:
     """x = [1, e, e', q_d, q_d', q_d'']  (eq. 7.5 plus the bias input)."""
     return np.concatenate(([1.0], e, edot, q_d, qdot_d, qddot_d))
 
 
-def hidden_layer(v_hat: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def hidden_layer(v_hat: NDArray[np.float64], x: NDArray[np.float64]) -> tuple[NDArray[np.float64], np.ndarray]:
     """sigma_hat = [1, s(V^T x)] (L+1) and the diagonal s (1 - s) (L) of sigma_hat' below its zero row."""
     s = sigmoid(v_hat.T @ x)
     return np.concatenate(([1.0], s)), s * (1.0 - s)
 
 
-def sigma_prime_matrix(slope: np.ndarray) -> np.ndarray:
+def sigma_prime_matrix(slope: NDArray[np.float64]) -> NDArray[np.float64]:
     """sigma_hat' = d sigma_hat / d(V^T x), (L+1) x L: zero row for the bias unit, then diag(slope) (eq. 7.17)."""
     return np.vstack([np.zeros(len(slope)), np.diag(slope)])
 
 
-def robustifying_term(z_norm: float, r: np.ndarray, kz: float, zb: float) -> np.ndarray:
+def robustifying_term(z_norm: float, r: NDArray[np.float64], kz: float, zb: float) -> NDArray[np.float64]:
     """v = -K_z (||Z_hat||_F + Z_b) r  (eq. 7.12)."""
     return -kz * (z_norm + zb) * r
 
 
-def control_law(f_hat: np.ndarray, r: np.ndarray, kv: np.ndarray, v: np.ndarray) -> np.ndarray:
+def control_law(f_hat: NDArray[np.float64], r: NDArray[np.float64], kv: NDArray[np.float64],
+                v: NDArray[np.float64]) -> NDArray[np.float64]:
     """tau = W^T sigma(V^T x) + K_v r - v  (eq. 7.11)."""
     return f_hat + kv * r - v
 
 
-def tuning_laws(w_hat: np.ndarray, v_hat: np.ndarray, x: np.ndarray, r: np.ndarray, sigma: np.ndarray,
-                slope: np.ndarray, f: float, g: float, kappa: float) -> tuple[np.ndarray, np.ndarray]:
+def tuning_laws(w_hat: NDArray[np.float64], v_hat: NDArray[np.float64], x: NDArray[np.float64], r: NDArray[np.float64],
+                sigma: NDArray[np.float64],
+                slope: NDArray[np.float64], f: float, g: float, kappa: float) -> tuple[NDArray[np.float64], np.ndarray]:
     """(W_hat', V_hat') of eq. 7.25-7.26, with sigma_hat' = sigma_prime_matrix(slope) applied without
     building it: sigma_hat' V^T x = [0, slope o V^T x], sigma_hat'^T W r = slope o (W r)[1:]."""
     r_norm = float(np.sqrt(r @ r))
@@ -108,8 +112,8 @@ class NetworkGroup:
 class NacGains:
     """Design parameters shared by the networks (K_v, Lambda per joint of the whole controller)."""
 
-    kv: np.ndarray  # N m s/rad
-    lam: np.ndarray  # 1/s
+    kv: NDArray[np.float64]  # N m s/rad
+    lam: NDArray[np.float64]  # 1/s
     kz: float
     zb: float
     f: float
@@ -130,7 +134,7 @@ class NetworkGroupError(ControlError):
 class _Network:
     """Weights and integrator state of one limb's network."""
 
-    def __init__(self, group: NetworkGroup, index: np.ndarray, v_initial: np.ndarray, f: float, g: float) -> None:
+    def __init__(self, group: NetworkGroup, index: NDArray[np.intp], v_initial: NDArray[np.float64], f: float, g: float) -> None:
         self.group = group
         self.index = index
         self.v_initial = v_initial
@@ -140,13 +144,13 @@ class _Network:
         self.x = np.empty(n_inputs)
         self.w_dot, self.v_dot = np.zeros((hidden + 1, len(index))), np.zeros_like(v_initial)
         self.tau = np.empty(len(index))
-        self.scratch: tuple[np.ndarray, ...] | None = None
+        self.scratch: tuple[NDArray[np.float64], ...] | None = None
         self.reset()
 
     def reset(self) -> None:
         self.w_hat = np.zeros((self.group.hidden + 1, len(self.index)))
         self.v_hat = self.v_initial.copy()
-        self.derivative: tuple[np.ndarray, np.ndarray] | None = None  # (W', V') at the last call
+        self.derivative: tuple[NDArray[np.float64], np.ndarray] | None = None  # (W', V') at the last call
         self.failed = False
 
     def z_norm(self) -> float:
@@ -179,7 +183,7 @@ class NacDiagnostics(ControllerDiagnostics):
 class NeuroAdaptiveController(Controller):
     """One two-layer network per joint group (limb); every joint in exactly one group."""
 
-    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: np.ndarray, groups: Sequence[NetworkGroup],
+    def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], groups: Sequence[NetworkGroup],
                  gains: NacGains, *, integrator: str, seed: int = 0, v_init_scale: float = 0.1,
                  max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
                  prior: GravityModel | None = None, kernel: str = "fused") -> None:
@@ -213,15 +217,17 @@ class NeuroAdaptiveController(Controller):
             nac_kernels.warm_up()
             self._kernels = nac_kernels
             for net in self.networks:
-                net.scratch = nac_kernels.scratch_buffers(*net.v_initial.shape, len(net.index))
+                n_inputs, hidden = net.v_initial.shape
+                net.scratch = nac_kernels.scratch_buffers(n_inputs, hidden, len(net.index))
         self.prior = prior
-        self.uses_contacts = hasattr(prior, "update_contacts")
+        self._contacts = prior if isinstance(prior, ContactGravityModel) else None
+        self.uses_contacts = self._contacts is not None
         self._reset_state()
 
     def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
         super().update_contacts(t_s, in_contact)
-        if hasattr(self.prior, "update_contacts"):
-            self.prior.update_contacts(t_s, in_contact)
+        if self._contacts is not None:
+            self._contacts.update_contacts(t_s, in_contact)
 
     def _build_networks(self, groups: Sequence[NetworkGroup], rng: np.random.Generator,
                         v_init_scale: float) -> list[_Network]:
@@ -278,8 +284,9 @@ class NeuroAdaptiveController(Controller):
         self._t_prev = t_s
         return dt
 
-    def _integrate(self, net: _Network, dt: float, x: np.ndarray, r: np.ndarray) -> None:
+    def _integrate(self, net: _Network, dt: float, x: NDArray[np.float64], r: NDArray[np.float64]) -> None:
         """Advance (W, V) over [t_{k-1}, t_k] from the derivative stored at t_{k-1}."""
+        assert net.derivative is not None  # _efforts integrates only after a first derivative
         w_dot, v_dot = net.derivative
         if self.integrator == "euler":
             net.w_hat = net.w_hat + dt * w_dot
@@ -310,7 +317,9 @@ class NeuroAdaptiveController(Controller):
         LOG.error("NAC network '%s' %s; its joints %s fall back to PD (tau = K_v r) until reset",
                   net.group.name, reason, list(net.group.joints))
 
-    def _efforts(self, t_s, q, qdot, q_d, qdot_d, qddot_d) -> np.ndarray:
+    def _efforts(self, t_s: float, q: NDArray[np.float64], qdot: NDArray[np.float64], q_d: NDArray[np.float64],
+                 qdot_d: NDArray[np.float64],
+                 qddot_d: NDArray[np.float64]) -> NDArray[np.float64]:
         g = self.gains
         e, edot = q_d - q, qdot_d - qdot  # eq. 7.3
         r = edot + g.lam * e  # eq. 7.2
@@ -320,7 +329,8 @@ class NeuroAdaptiveController(Controller):
         prior = self.prior.gravity_torques(q) if self.prior is not None else 0.0
         if self.kernel == "fused":
             self._networks_fused(dt, e, edot, q_d, qdot_d, qddot_d, r, tau)
-            return tau + prior
+            fused: NDArray[np.float64] = tau + prior
+            return fused
         for net in self.networks:
             if net.failed:
                 continue
@@ -343,9 +353,12 @@ class NeuroAdaptiveController(Controller):
                 continue
             tau[i] = tau_net
             net.derivative = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, net.f, net.g, g.kappa)
-        return tau + prior
+        efforts: NDArray[np.float64] = tau + prior
+        return efforts
 
-    def _networks_fused(self, dt: float, e, edot, q_d, qdot_d, qddot_d, r: np.ndarray, tau: np.ndarray) -> None:
+    def _networks_fused(self, dt: float, e: NDArray[np.float64], edot: NDArray[np.float64], q_d: NDArray[np.float64],
+                        qdot_d: NDArray[np.float64], qddot_d: NDArray[np.float64], r: NDArray[np.float64],
+                        tau: NDArray[np.float64]) -> None:
         """The loop of ``_efforts`` with the fused kernels (same guards, same order)."""
         g, kernels, heun = self.gains, self._kernels, self.integrator == "heun"
         q_d, qdot_d, qddot_d = (np.ascontiguousarray(v) for v in (q_d, qdot_d, qddot_d))  # the compiled layout

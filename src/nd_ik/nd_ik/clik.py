@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -71,7 +71,8 @@ def make_inverse(kind: str | Mapping[str, Any], **params: float) -> InverseProvi
     unknown = sorted(set(params) - set(allowed))
     if unknown:
         raise IkError(f"unknown parameter(s) for inverse '{kind}'", unknown=unknown, allowed=list(allowed))
-    return cls(**params)
+    provider: InverseProvider = cls(**params)
+    return provider
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,6 +123,16 @@ def _same_targets(a: Mapping[str, TaskSample], b: Mapping[str, TaskSample]) -> b
         return False
     fields = ("position", "quaternion_xyzw", "linear_velocity", "angular_velocity", "linear_acceleration", "angular_acceleration")
     return all(np.array_equal(getattr(a[n], f), getattr(b[n], f)) for n in a for f in fields)
+
+
+
+def _stage(x: np.ndarray | None, h: float, xdot: np.ndarray | None) -> np.ndarray | None:
+    """X + h X' for an RK4 stage (None for a static inverse, which has no X)."""
+    if x is None:
+        return None
+    assert xdot is not None  # a dynamic inverse evaluates X'
+    stage: np.ndarray = x + h * xdot
+    return stage
 
 
 class ClikSolver:
@@ -222,6 +233,7 @@ class ClikSolver:
         final = None
         reset = False
         if self.inverse.is_dynamic:
+            assert x_new is not None  # a dynamic inverse integrates X
             final = self._evaluate(q_new, x_new, end, self.inverse, checked=True)
             if final is None or self._step_diverged(q_new, x_new, final.jacobian, dt_s):
                 q_new, _ = self._rk4(segment, dt_s, self._fallback)
@@ -259,7 +271,7 @@ class ClikSolver:
         if self.x is not None:
             link = new @ np.linalg.pinv(old)
             report = {"residual_before": self.inverse.residual(self.x, old), "link_condition": float(np.linalg.cond(link)),
-                      "link_fit": float(np.linalg.norm(link @ old - new) / max(np.linalg.norm(new), 1e-12))}
+                      "link_fit": float(np.linalg.norm(link @ old - new) / max(float(np.linalg.norm(new)), 1e-12))}
             self.x = np.linalg.solve(link.T, self.x.T).T  # X L^-1
             report["residual_after"] = self.inverse.residual(self.x, new)
             self._last_residual = report["residual_after"]
@@ -269,9 +281,17 @@ class ClikSolver:
 
     # --- internals ------------------------------------------------------------------------------
     def _posture_rate(self, q: np.ndarray, x: np.ndarray, jacobian: np.ndarray) -> np.ndarray:
+        assert self.posture is not None  # set by reset, like q
         pull = self.posture_gain_per_s * (self.posture - q)
-        return pull - x @ (jacobian @ pull)
+        rate: np.ndarray = pull - x @ (jacobian @ pull)
+        return rate
 
+    @overload
+    def _evaluate(self, q: np.ndarray, x: np.ndarray | None, targets: dict[str, TaskSample],
+                  provider: InverseProvider, checked: Literal[False] = False) -> _Eval: ...
+    @overload
+    def _evaluate(self, q: np.ndarray, x: np.ndarray | None, targets: dict[str, TaskSample],
+                  provider: InverseProvider, checked: bool) -> _Eval | None: ...
     def _evaluate(self, q: np.ndarray, x: np.ndarray | None, targets: dict[str, TaskSample],
                   provider: InverseProvider, checked: bool = False) -> _Eval | None:
         """Right-hand side at (q, X); ``checked``: return None instead of computing on non-finite input."""
@@ -286,6 +306,7 @@ class ClikSolver:
         error = self.stack.error(configuration, targets)
         rate_term = self.stack.target_rate(targets) + self.gain * error
         x_used = x if provider.is_dynamic else provider.inverse(jacobian)
+        assert x_used is not None  # a dynamic inverse carries X
         qdot = x_used @ rate_term
         if self.posture_gain_per_s:
             qdot = qdot + self._posture_rate(q, x_used, jacobian)
@@ -293,19 +314,22 @@ class ClikSolver:
         if provider.is_dynamic:
             jacobian_dot = jacobian_rate(self.robot, self.stack, q, qdot, self.jacobian_rate_method, jacobian,
                                          data=self._data_shifted)
-            xdot = provider.inverse_rate(x, jacobian, jacobian_dot)
+            xdot = provider.inverse_rate(x_used, jacobian, jacobian_dot)
         return _Eval(qdot, xdot, jacobian, x_used, error, rate_term, targets)
 
     def _rk4(self, segment: HermiteSegment, dt_s: float, provider: InverseProvider) -> tuple[np.ndarray, np.ndarray | None]:
         q, x = self.q, self.x if provider.is_dynamic else None
+        assert q is not None  # step checks that reset came first
         half = 0.5 * dt_s
         k1 = self._evaluate(q, x, segment.sample(0.0), provider)
-        k2 = self._evaluate(q + half * k1.qdot, None if x is None else x + half * k1.xdot, segment.sample(half), provider)
-        k3 = self._evaluate(q + half * k2.qdot, None if x is None else x + half * k2.xdot, segment.sample(half), provider)
-        k4 = self._evaluate(q + dt_s * k3.qdot, None if x is None else x + dt_s * k3.xdot, segment.sample(dt_s), provider)
+        k2 = self._evaluate(q + half * k1.qdot, _stage(x, half, k1.xdot), segment.sample(half), provider)
+        k3 = self._evaluate(q + half * k2.qdot, _stage(x, half, k2.xdot), segment.sample(half), provider)
+        k4 = self._evaluate(q + dt_s * k3.qdot, _stage(x, dt_s, k3.xdot), segment.sample(dt_s), provider)
         q_new = q + dt_s / 6.0 * (k1.qdot + 2.0 * k2.qdot + 2.0 * k3.qdot + k4.qdot)
-        x_new = None if x is None else x + dt_s / 6.0 * (k1.xdot + 2.0 * k2.xdot + 2.0 * k3.xdot + k4.xdot)
-        return q_new, x_new
+        if x is None:
+            return q_new, None
+        assert k1.xdot is not None and k2.xdot is not None and k3.xdot is not None and k4.xdot is not None
+        return q_new, x + dt_s / 6.0 * (k1.xdot + 2.0 * k2.xdot + 2.0 * k3.xdot + k4.xdot)
 
     def _step_diverged(self, q_new: np.ndarray, x_new: np.ndarray, jacobian: np.ndarray, dt_s: float) -> bool:
         if np.any(np.abs(q_new - self.q) > self.max_joint_speed * dt_s):
@@ -319,11 +343,13 @@ class ClikSolver:
 
     def _output(self, final: _Eval, *, reset: bool, clamped: int) -> ClikResult:
         provider = self.inverse
-        qdot = final.qdot
+        q, qdot = self.q, final.qdot
+        assert q is not None and self.posture is not None  # both set by reset
         if provider.is_dynamic:
+            assert final.xdot is not None  # a dynamic inverse evaluates X'
             xdot = final.xdot
         else:
-            jacobian_dot = jacobian_rate(self.robot, self.stack, self.q, qdot, self.jacobian_rate_method, final.jacobian,
+            jacobian_dot = jacobian_rate(self.robot, self.stack, q, qdot, self.jacobian_rate_method, final.jacobian,
                                          data=self._data_shifted)
             xdot = provider.inverse_rate(final.x_used, final.jacobian, jacobian_dot)
         error_rate = self.stack.target_rate(final.targets) - final.jacobian @ qdot
@@ -331,20 +357,20 @@ class ClikSolver:
         qddot = xdot @ final.rate_term + final.x_used @ task_acceleration
         if self.posture_gain_per_s:
             # d/dt (I - X J) k (q_p - q) = -(X' J + X J') k (q_p - q) - (I - X J) k q'
-            jacobian_dot = jacobian_rate(self.robot, self.stack, self.q, qdot, self.jacobian_rate_method, final.jacobian,
+            jacobian_dot = jacobian_rate(self.robot, self.stack, q, qdot, self.jacobian_rate_method, final.jacobian,
                                          data=self._data_shifted)
-            pull = self.posture_gain_per_s * (self.posture - self.q)
+            pull = self.posture_gain_per_s * (self.posture - q)
             projector = np.eye(self.robot.n_joints) - final.x_used @ final.jacobian
             qddot = qddot - (xdot @ final.jacobian + final.x_used @ jacobian_dot) @ pull \
                 - self.posture_gain_per_s * projector @ qdot
         qdot, qddot = qdot.copy(), qddot.copy()
         if self.clamp_joint_limits:
-            at_lower = (self.q <= self.robot.lower) & (qdot < 0.0)
-            at_upper = (self.q >= self.robot.upper) & (qdot > 0.0)
+            at_lower = (q <= self.robot.lower) & (qdot < 0.0)
+            at_upper = (q >= self.robot.upper) & (qdot > 0.0)
             qdot[at_lower | at_upper] = 0.0
             qddot[at_lower | at_upper] = 0.0
         condition_number, sigma_min = conditioning(final.jacobian)
         diagnostics = ClikDiagnostics(condition_number, float(np.linalg.norm(final.error)), sigma_min,
                                       provider.residual(final.x_used, final.jacobian), self.divergence_resets,
                                       reset, self.limit_clamps, clamped)
-        return ClikResult(self.q.copy(), qdot, qddot, diagnostics)
+        return ClikResult(q.copy(), qdot, qddot, diagnostics)

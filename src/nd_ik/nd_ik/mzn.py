@@ -234,7 +234,7 @@ class MZnn(InverseProvider):
         return float(RK4_REAL_STABILITY / stiff.max()) if stiff.size else float("inf")
 
 
-def diverged(x: NDArray[np.float64], a: NDArray[np.float64], mzn: MZnn, bound_relative: float) -> tuple[bool, float]:
+def diverged(x: NDArray[np.float64], a: NDArray[np.float64], mzn: InverseProvider, bound_relative: float) -> tuple[bool, float]:
     """Divergence test of the M-ZNN state: non-finite X, or ||X M - A^T||_F > bound * ||A^T||_F.
 
     Returns (diverged, residual). ``bound_relative`` = 0.5 means X is off by half the scale of A^T;
