@@ -55,3 +55,12 @@ def test_the_factory_attaches_it_to_any_law_and_it_adds_to_the_efforts(model):
 def test_a_bad_joint_names_the_key(model):
     with pytest.raises(ConfigError, match="stance_damping"):
         make_controller(ControlParams.from_params({"stance_damping.right_joints": ["nope"]}), model, NAMES)
+
+
+def test_single_support_only_leaves_both_feet_undamped_in_double_support():
+    damping = StanceDamping(NAMES, {"l_foot": ["joint1"], "r_foot": ["joint3"]}, [10.0], ramp_s=0.0,
+                            single_support_only=True)
+    damping.update_contacts(0.0, {"l_foot": True, "r_foot": True})
+    assert damping.weights == {"l_foot": 0.0, "r_foot": 0.0}
+    damping.update_contacts(0.1, {"l_foot": True, "r_foot": False})
+    assert damping.weights == {"l_foot": 1.0, "r_foot": 0.0}

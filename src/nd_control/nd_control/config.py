@@ -178,6 +178,7 @@ class StanceDampingParams(ConfigRecord):
                                     kind="float[]", check=_non_negative_items)
     ramp_s: float = setting(0.1, "a foot's damping ramps in (touchdown) and out (lift-off) over this time",
                             minimum=0.0)
+    single_support_only: bool = setting(False, "damp a foot only while it is the only foot on the ground")
 
     def build(self, joint_names: Sequence[str]) -> Any:
         """The StanceDamping term, or None when no joints are listed."""
@@ -187,7 +188,7 @@ class StanceDampingParams(ConfigRecord):
 
         try:
             return StanceDamping(joint_names, {self.left_link: self.left_joints, self.right_link: self.right_joints},
-                                 self.kd, self.ramp_s)
+                                 self.kd, self.ramp_s, self.single_support_only)
         except ControlError as error:
             raise ConfigError("stance_damping", str(error)) from error
 

@@ -26,7 +26,7 @@ class StanceDamping:
     """K_s per joint (N m s/rad) on the joints of each contact link, weighted by its contact ramp."""
 
     def __init__(self, joint_names: Sequence[str], joints_by_contact: Mapping[str, Sequence[str]],
-                 kd_n_m_s_rad: Sequence[float], ramp_s: float = 0.1) -> None:
+                 kd_n_m_s_rad: Sequence[float], ramp_s: float = 0.1, single_support_only: bool = False) -> None:
         names = list(joint_names)
         if ramp_s < 0:
             raise ControlError("stance damping: ramp_s must be >= 0", ramp_s=ramp_s)
@@ -42,6 +42,7 @@ class StanceDamping:
             raise ControlError("stance damping: kd needs 1 value or 1 per listed joint, each >= 0",
                                kd=kd.tolist(), joints=listed)
         self.ramp_s = float(ramp_s)
+        self.single_support_only = bool(single_support_only)  # damp a foot only while it is the only one down
         self.kd_n_m_s_rad = np.zeros(len(names))
         self._index: dict[str, NDArray[np.intp]] = {}
         k = 0
@@ -58,8 +59,9 @@ class StanceDamping:
         dt = 0.0 if self._last_t is None else max(0.0, t_s - self._last_t)
         self._last_t = t_s
         step = 1.0 if self.ramp_s == 0 else dt / self.ramp_s
+        down = [contact for contact in self.weights if in_contact.get(contact, False)]
         for contact, w in self.weights.items():
-            target = 1.0 if in_contact.get(contact, False) else 0.0
+            target = 1.0 if contact in down and (len(down) == 1 or not self.single_support_only) else 0.0
             self.weights[contact] = min(target, w + step) if target > w else max(target, w - step)
 
     def torques(self, qdot: NDArray[np.float64], qdot_d: NDArray[np.float64]) -> NDArray[np.float64]:
