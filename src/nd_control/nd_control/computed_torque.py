@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nd_control.controller import ContactGravityModel, ControlError, Controller, DynamicsModel, GravityModel, per_joint
+from nd_control.controller import ControlError, Controller, DynamicsModel, GravityModel, per_joint
 
 
 class ComputedTorqueController(Controller):
@@ -32,13 +32,7 @@ class ComputedTorqueController(Controller):
                                kp=self.kp.tolist(), kd=self.kd.tolist())
         self.model = model
         self.gravity_model = gravity_model
-        self._contacts = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
-        self.uses_contacts = self._contacts is not None
-
-    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        super().update_contacts(t_s, in_contact)
-        if self._contacts is not None:
-            self._contacts.update_contacts(t_s, in_contact)
+        self.follow_gravity_contacts(gravity_model)
 
     def _efforts(self, t_s: float, q: NDArray[np.float64], qdot: NDArray[np.float64], q_d: NDArray[np.float64],
                  qdot_d: NDArray[np.float64],

@@ -123,11 +123,21 @@ class Controller(ABC):
         self.stance_damping = damping
         self.uses_contacts = True
 
+    #: a contact-aware gravity model (the load-shared prior) that update_contacts feeds
+    contact_gravity: ContactGravityModel | None = None
+
+    def follow_gravity_contacts(self, gravity_model: GravityModel | None) -> None:
+        """Feed ``gravity_model``'s contact ramps from update_contacts when it follows the contacts."""
+        self.contact_gravity = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
+        self.uses_contacts = self.contact_gravity is not None or self.stance_damping is not None
+
     def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        """Which contact links touch the ground (from the simulator); subclasses with a contact-aware
-        model extend this (and call it)."""
+        """Which contact links touch the ground (from the simulator), passed to the stance damping and
+        the contact-aware gravity model."""
         if self.stance_damping is not None:
             self.stance_damping.update_contacts(t_s, in_contact)
+        if self.contact_gravity is not None:
+            self.contact_gravity.update_contacts(t_s, in_contact)
 
     @property
     def n_joints(self) -> int:

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from nd_control.controller import ContactGravityModel, ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
+from nd_control.controller import ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
 
 LOG = logging.getLogger("nd_control.nac")
 
@@ -220,14 +220,8 @@ class NeuroAdaptiveController(Controller):
                 n_inputs, hidden = net.v_initial.shape
                 net.scratch = nac_kernels.scratch_buffers(n_inputs, hidden, len(net.index))
         self.prior = prior
-        self._contacts = prior if isinstance(prior, ContactGravityModel) else None
-        self.uses_contacts = self._contacts is not None
+        self.follow_gravity_contacts(prior)
         self._reset_state()
-
-    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        super().update_contacts(t_s, in_contact)
-        if self._contacts is not None:
-            self._contacts.update_contacts(t_s, in_contact)
 
     def _build_networks(self, groups: Sequence[NetworkGroup], rng: np.random.Generator,
                         v_init_scale: float) -> list[_Network]:

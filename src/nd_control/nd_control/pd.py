@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nd_control.controller import ContactGravityModel, ControlError, Controller, GravityModel, per_joint
+from nd_control.controller import ControlError, Controller, GravityModel, per_joint
 
 
 class PDController(Controller):
@@ -26,13 +26,7 @@ class PDController(Controller):
         if np.any(self.kp < 0) or np.any(self.kd <= 0):
             raise ControlError("PD gains: kp must be >= 0 and kd > 0", kp=self.kp.tolist(), kd=self.kd.tolist())
         self.gravity_model = gravity_model
-        self._contacts = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
-        self.uses_contacts = self._contacts is not None
-
-    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        super().update_contacts(t_s, in_contact)
-        if self._contacts is not None:
-            self._contacts.update_contacts(t_s, in_contact)
+        self.follow_gravity_contacts(gravity_model)
 
     @classmethod
     def from_filtered_error_gains(cls, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], kv: ArrayLike,
