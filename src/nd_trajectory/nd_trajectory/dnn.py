@@ -281,7 +281,7 @@ class DynamicNeuralNetwork:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp.npz")
         arrays = self.to_arrays()
-        np.savez(tmp, allow_pickle=True, **arrays, **{HASH_KEY: np.array(content_hash(arrays))})
+        np.savez(tmp, allow_pickle=False, **arrays, **{HASH_KEY: np.array(content_hash(arrays))})
         tmp.replace(path)
         return path
 

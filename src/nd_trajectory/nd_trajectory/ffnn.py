@@ -284,7 +284,7 @@ class FeedForwardNetwork:
             raise TrajectoryError("network arrays incomplete", prefix=prefix, missing=str(exc)) from exc
 
     def save(self, path: Path | str) -> None:
-        np.savez(Path(path), allow_pickle=True, **self.to_arrays())
+        np.savez(Path(path), allow_pickle=False, **self.to_arrays())
 
     @classmethod
     def load(cls, path: Path | str) -> FeedForwardNetwork:
