@@ -56,8 +56,10 @@ def command(names, efforts):
     return msg
 
 
-def run_bridge(ros, tmp_path, make, name, **extra):
+def run_bridge(ros, tmp_path, make, name, answerers=None, **extra):
     answerer = Answerer(ros, make)
+    if answerers is not None:
+        answerers.append(answerer)
     process = start_node("nd_sim_bridge.node", bridge_params(tmp_path, **extra), tmp_path, name)
     assert ros.spin_until(lambda: process.poll() is not None, 60.0), "bridge did not finish"
     code = process.wait()
@@ -121,19 +123,25 @@ def test_missing_controller_is_a_clear_timeout_not_a_deadlock(tmp_path):
 
 def test_realtime_goes_to_the_safe_state_after_the_command_timeout(ros, tmp_path):
     state = {"sent": 0}
+    answerers = []
 
     def answer(msg, tick):
-        if tick is None or state["sent"] >= 100 or not ros.node.count_subscribers("/joint_commands"):
-            return []  # the controller answers once the bridge subscribes, and stops after 100 commands
+        # the controller answers once its own command writer has matched the bridge's reader (the graph
+        # can list the bridge's subscription before that match), and stops after 100 commands
+        if tick is None or state["sent"] >= 100 or not answerers[0].publisher.get_subscription_count():
+            return []
         state["sent"] += 1
         return [command(JOINTS, [0.0, 0.0, 0.0])]
 
-    code, _, stats = run_bridge(ros, tmp_path, answer, "realtime", mode="realtime",
-                                     **{"run.duration_s": 1.5, "realtime.command_timeout_s": 0.05,
+    code, _, stats = run_bridge(ros, tmp_path, answer, "realtime", answerers, mode="realtime",
+                                     **{"run.duration_s": 4.0, "realtime.command_timeout_s": 0.05,
                                         "realtime.safe_damping_n_m_s": 50.0})
     assert code == 0
+    # a realtime bridge waits for no one: on a loaded machine discovery takes a good part of a second,
+    # hence the 4 s run; the controller must have matched and sent all its commands well before the end
+    assert state["sent"] == 100, (state, stats)
     # no handshake in realtime: commands sent before the subscription matched are lost, so only
     # "most of them arrived" holds; after the controller went silent the bridge held the safe state
-    assert 50 <= stats["accepted_commands"] <= 100
+    assert 50 <= stats["accepted_commands"] <= 100, (state, stats)
     # each command holds for at most the 50 ms timeout: at most ~100 + 50 ticks (plus scheduling lag) are not safe
     assert stats["safe_state_ticks"] >= stats["ticks"] - 400, stats
