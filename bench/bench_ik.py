@@ -268,8 +268,8 @@ def atlas_solver():
     stack = HumanoidTasks(robot, config.humanoid_tasks()).stack
     start = scenario["nd_sim_bridge"]["ros__parameters"]["robot.initial_positions"]  # a map keyed by joint name
     q0 = np.array([float(start[name]) for name in robot.joint_names])  # PyYAML reads -1e-05 as a string
-    inverse = WeightedInverse(make_inverse(config.solvers), joint_weights(config, robot.joint_names))  # as nd_ik.node
-    return robot, stack, ClikSolver.from_params(robot, stack, inverse, config.solvers), q0
+    inverse = WeightedInverse(make_inverse(config.inverse), joint_weights(config, robot.joint_names))  # as nd_ik.node
+    return robot, stack, ClikSolver.from_params(robot, stack, inverse, config.clik), q0
 
 
 def bench_atlas(quick: bool) -> list[tuple]:

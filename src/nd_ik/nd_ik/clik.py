@@ -32,6 +32,7 @@ import numpy as np
 
 from nd_common.records import TaskReference, TaskSample
 from nd_ik.errors import IkError
+from nd_ik.ik_params import ClikParams, InverseParams
 from nd_ik.interpolation import HermiteSegment
 from nd_ik.inverses import (
     DampedLeastSquares,
@@ -55,16 +56,15 @@ INVERSE_KINDS = {
 }
 
 
-def make_inverse(kind: str | Mapping[str, Any], **params: float) -> InverseProvider:
+def make_inverse(kind: str | InverseParams, **params: float) -> InverseProvider:
     """Inverse provider by config name: mzn, pinv, inverse, dls, variable_dls (unknown keys raise).
 
-    ``kind`` may also be the node's parameter snapshot: then ``inverse.kind`` names the provider and
-    the ``inverse.<kind>.*`` keys are its parameters (``nd_ik.ik_params``).
+    ``kind`` may also be the node's ``inverse.*`` record: then its ``kind`` names the provider and
+    that kind's parameters (``inverse.<kind>.*``) are the provider's (``params`` override them).
     """
-    if isinstance(kind, Mapping):
-        snapshot, kind = kind, kind["inverse.kind"]
-        prefix = f"inverse.{kind}."
-        params = {key[len(prefix):]: value for key, value in snapshot.items() if key.startswith(prefix)} | params
+    if isinstance(kind, InverseParams):
+        params = kind.arguments() | params
+        kind = kind.kind
     if kind not in INVERSE_KINDS:
         raise IkError("unknown inverse kind", kind=kind, known=sorted(INVERSE_KINDS))
     cls, allowed = INVERSE_KINDS[kind]
@@ -185,14 +185,14 @@ class ClikSolver:
 
     @classmethod
     def from_params(cls, robot: RobotModel, stack: TaskStack, inverse: InverseProvider,
-                    params: Mapping[str, Any]) -> ClikSolver:
-        """From the node's parameter snapshot (``clik.*`` keys of ``nd_ik.ik_params``)."""
-        gains = [float(g) for g in params["clik.gain_per_s"]]
+                    params: ClikParams) -> ClikSolver:
+        """From the node's ``clik.*`` record (``nd_ik.ik_params.ClikParams``)."""
+        gains = [float(g) for g in params.gain_per_s]
         gain = gains[0] if len(gains) == 1 else np.array(gains)
-        return cls(robot, stack, inverse, gain, jacobian_rate_method=params["clik.jacobian_rate"],
-                   divergence_bound=params["clik.divergence_bound"], growth_factor=params["clik.growth_factor"],
-                   growth_floor=params["clik.growth_floor"], clamp_joint_limits=params["clik.clamp_joint_limits"],
-                   posture_gain_per_s=params["clik.posture_gain_per_s"])
+        return cls(robot, stack, inverse, gain, jacobian_rate_method=params.jacobian_rate,
+                   divergence_bound=params.divergence_bound, growth_factor=params.growth_factor,
+                   growth_floor=params.growth_floor, clamp_joint_limits=params.clamp_joint_limits,
+                   posture_gain_per_s=params.posture_gain_per_s)
 
     # --- node interface (nd_ik.node): whole task references, stamps in seconds -------------------
     def start(self, q0: np.ndarray, reference: TaskReference, t_s: float) -> ClikResult:

@@ -8,14 +8,14 @@ import dataclasses
 import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import numpy as np
 
-from nd_common.config_records import ConfigRecord, JointValues, joint_values, named_groups, nested, param_block, setting
+from nd_common.config_records import ConfigRecord, JointValues, joint_values, named_groups, nested, setting
 from nd_common.errors import ConfigError, NdError
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
-from nd_ik.ik_params import IK_PARAMS
+from nd_ik.ik_params import ClikParams, InverseParams, ViaParams
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
 from nd_ik.tasks.base import POSE_ROWS
 from nd_model.config import ModelParams
@@ -83,8 +83,8 @@ class LimitsParams(ConfigRecord):
 
 @dataclass(frozen=True)
 class IkConfig(ConfigRecord):
-    """The IK node's configuration; ``solvers``: the solver keys of ``nd_ik.ik_params`` (``inverse.*``,
-    ``clik.*``, ``via.*``), parsed by the solver factories."""
+    """The IK node's configuration; the solvers' records (``inverse``, ``clik``, ``via``) are
+    ``nd_ik.ik_params``'s, read by the solver factories."""
 
     NODE = "nd_ik"
 
@@ -105,7 +105,9 @@ class IkConfig(ConfigRecord):
                                         name="markers.period_ticks", minimum=0)
     approach: ApproachParams = nested(ApproachParams)
     limits: LimitsParams = nested(LimitsParams)
-    solvers: Mapping[str, Any] = param_block(IK_PARAMS)
+    inverse: InverseParams = nested(InverseParams)
+    clik: ClikParams = nested(ClikParams)
+    via: ViaParams = nested(ViaParams)
 
     def humanoid_tasks(self) -> HumanoidTaskConfig:
         """The humanoid task vector's configuration (``humanoid.*``)."""
@@ -194,7 +196,7 @@ def preflight(config: IkConfig) -> None:
         for task in stack.tasks:
             if isinstance(task, FrameTask):
                 _as_config_error(f"nd_ik.task.{task.name}.frame", functools.partial(robot.frame_id, task.frame))
-    gains = config.solvers["clik.gain_per_s"]
+    gains = config.clik.gain_per_s
     if len(gains) not in (1, stack.dim):
         raise ConfigError("nd_ik.clik.gain_per_s", f"needs 1 or {stack.dim} values (one per task row), got {len(gains)}")
     joint_weights(config, robot.joint_names)

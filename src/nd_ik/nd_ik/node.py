@@ -58,13 +58,13 @@ class IkNode(NdNode):
             self.stack = build_tasks(config, self.base_frame)
         self.index = JointIndex(self.robot.joint_names)
         if config.solver == "clik":
-            inverse = make_inverse(config.solvers)
+            inverse = make_inverse(config.inverse)
             weights = joint_weights(config, self.robot.joint_names)
             if weights is not None:
                 inverse = WeightedInverse(inverse, weights)
-            self.solver = ClikSolver.from_params(self.robot, self.stack, inverse, config.solvers)
+            self.solver = ClikSolver.from_params(self.robot, self.stack, inverse, config.clik)
         else:
-            self.solver = ViaPointPlanner.from_params(self.robot, self.stack, config.solvers)
+            self.solver = ViaPointPlanner.from_params(self.robot, self.stack, config.via)
         self.inputs = LockstepInputs(["reference", "state"], lambda i: self._answer(i["reference"], i["state"]))
         self.cache = self.inputs.cache
         self.previous: TaskReference | None = None

@@ -43,6 +43,7 @@ from nd_common.stamps import seconds
 from nd_ik.apf import ApfPlanner, ApfSettings, SuperquadricRepulsion
 from nd_ik.clik import ClikResult, IkDiagnostics
 from nd_ik.errors import IkError
+from nd_ik.ik_params import ViaParams
 from nd_ik.inverses import conditioning, dls_inverse
 from nd_ik.singularity_map import SingularConfiguration, singularity_map
 from nd_ik.tasks import TaskStack
@@ -217,16 +218,17 @@ class ViaPointPlanner:
         self.totals = PlannerTotals()
 
     @classmethod
-    def from_params(cls, robot: RobotModel, stack: TaskStack, params: Mapping[str, Any]) -> ViaPointPlanner:
-        """From the node's parameter snapshot (``via.*`` keys of ``nd_ik.ik_params``)."""
-        apf = ApfSettings(kappa=params["via.apf.kappa"], eta=params["via.apf.eta"], max_step_rad=params["via.apf.max_step_rad"],
-                          tolerance_rad=params["via.apf.tolerance_rad"], max_iterations=params["via.apf.max_iterations"])
-        ik = IkSettings(tolerance=params["via.ik_tolerance"], max_iterations=params["via.ik_max_iterations"],
-                        damping=params["via.ik_damping"], null=NullSpaceSettings(gain=params["via.ik_null_gain"]))
-        return cls(robot, stack, params["via.method"], ik=params["via.ik"] or None,
-                   buffer_width_rad=params["via.buffer_width_rad"], repulsion_gain=params["via.repulsion_gain"],
-                   repulsion_alpha=params["via.repulsion_alpha"], repulsion_beta_n=params["via.repulsion_beta_n"],
-                   apf=apf, ik_settings=ik, keep_reports=False, map_resolution=params["via.map_resolution"])
+    def from_params(cls, robot: RobotModel, stack: TaskStack, params: ViaParams) -> ViaPointPlanner:
+        """From the node's ``via.*`` record (``nd_ik.ik_params.ViaParams``)."""
+        a = params.apf
+        apf = ApfSettings(kappa=a.kappa, eta=a.eta, max_step_rad=a.max_step_rad, tolerance_rad=a.tolerance_rad,
+                          max_iterations=a.max_iterations)
+        ik = IkSettings(tolerance=params.ik_tolerance, max_iterations=params.ik_max_iterations,
+                        damping=params.ik_damping, null=NullSpaceSettings(gain=params.ik_null_gain))
+        return cls(robot, stack, params.method, ik=params.ik or None,
+                   buffer_width_rad=params.buffer_width_rad, repulsion_gain=params.repulsion_gain,
+                   repulsion_alpha=params.repulsion_alpha, repulsion_beta_n=params.repulsion_beta_n,
+                   apf=apf, ik_settings=ik, keep_reports=False, map_resolution=params.map_resolution)
 
     # --- node interface (nd_ik.node): via points arrive with the task reference ------------------------
     def start(self, q0: np.ndarray, reference: TaskReference, t_s: float) -> ClikResult:
