@@ -145,3 +145,44 @@ def test_realtime_goes_to_the_safe_state_after_the_command_timeout(ros, tmp_path
     assert 50 <= stats["accepted_commands"] <= 100, (state, stats)
     # each command holds for at most the 50 ms timeout: at most ~100 + 50 ticks (plus scheduling lag) are not safe
     assert stats["safe_state_ticks"] >= stats["ticks"] - 400, stats
+
+
+def test_a_push_moves_the_arm_and_is_published_with_its_link_and_stamp(ros, tmp_path):
+    """Lock-step is deterministic: with zero efforts the arm's states equal a run without the push up
+    to the push's start and differ after it; /nd_sim/pushes carries the push on every tick it acts
+    (frame_id = the link, stamp = sim time) and a zero wrench at its end; the arm has no feet: no
+    /nd_sim/zmp."""
+    from geometry_msgs.msg import WrenchStamped
+
+    def zero(state, tick):
+        return [command(JOINTS, [0.0, 0.0, 0.0])]
+
+    (tmp_path / "a").mkdir()
+    code, free, _ = run_bridge(ros, tmp_path / "a", zero, "free")
+    assert code == 0
+    wrenches = []
+    subscription = ros.node.create_subscription(WrenchStamped, "/nd_sim/pushes", wrenches.append, DATA_QOS)
+    zmp_publishers = []
+
+    def zero_and_look(state, tick):
+        if tick == 5:
+            zmp_publishers.append(len(ros.node.get_publishers_info_by_topic("/nd_sim/zmp")))
+        return zero(state, tick)
+
+    (tmp_path / "b").mkdir()
+    push = {"perturbation.push.tap.link": "link3", "perturbation.push.tap.time_s": 0.05,
+            "perturbation.push.tap.duration_s": 0.02, "perturbation.push.tap.force_n": [0.0, 0.0, 50.0]}
+    code, pushed, _ = run_bridge(ros, tmp_path / "b", zero_and_look, "pushed", **push)
+    ros.node.destroy_subscription(subscription)
+    assert code == 0 and zmp_publishers == [0]
+    stamps = sorted(set(free) & set(pushed))
+    assert len(stamps) == 200
+    before = [s for s in stamps if s <= 50_000_000]  # the state at 0.05 s is the last one before the push acts
+    assert all(np.array_equal(free[s], pushed[s]) for s in before)
+    assert not np.allclose(free[stamps[-1]], pushed[stamps[-1]], atol=1e-3)
+    by_stamp = {w.header.stamp.sec * 10**9 + w.header.stamp.nanosec: w for w in wrenches}
+    assert sorted(by_stamp) == [50_000_000 + k * 1_000_000 for k in range(21)]  # 20 ticks acting, then the end
+    assert {w.header.frame_id for w in wrenches} == {"link3"}
+    forces = [(by_stamp[s].wrench.force.x, by_stamp[s].wrench.force.y, by_stamp[s].wrench.force.z)
+              for s in sorted(by_stamp)]
+    assert forces[:20] == [(0.0, 0.0, 50.0)] * 20 and forces[20] == (0.0, 0.0, 0.0)

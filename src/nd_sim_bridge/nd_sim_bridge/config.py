@@ -1,18 +1,19 @@
 """The bridge node's configuration, declared once as a frozen record (``BridgeConfig``; the parameter
 schema ``PARAMS`` derives from it), and ``preflight``, the orchestrator's check before any process
-starts (names against the URDF, parallel lists). ROS-free: nd_tools reads it without importing the node."""
+starts (names against the URDF, parallel lists, the push schedule). ROS-free: nd_tools reads it without importing the node."""
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from nd_common.config_records import ConfigRecord, JointValues, joint_values, nested, setting
+from nd_common.config_records import ConfigRecord, JointValues, joint_values, named_groups, nested, setting
 from nd_common.errors import ConfigError
 from nd_model.robots import resolve_urdf, urdf_names
+from nd_sim_bridge.pushes import Push, PushSchedule, check_schedule
 
 #: Message types the bridge accepts as the lock-step answer (``lockstep.answer_type``).
 ANSWER_TYPE_NAMES = ("sensor_msgs/JointState", "trajectory_msgs/MultiDOFJointTrajectory")
@@ -91,6 +92,42 @@ class PlantParams(ConfigRecord):
     coulomb_friction_n_m: float = setting(0.0, "joint Coulomb friction of the simulated plant only", minimum=0.0)
 
 
+def _positive(value: float) -> str | None:
+    return None if value > 0 else f"must be > 0, got {value!r}"
+
+
+@dataclass(frozen=True)
+class PushParams(ConfigRecord):
+    """``perturbation.push.<name>.*``: one scripted push (nd_sim_bridge.pushes)."""
+
+    link: str = setting("", "link pushed at its centre of mass", required=True)
+    time_s: float = setting(0.0, "when the push starts (simulated time)", required=True, minimum=0.0)
+    force_n: tuple[float, ...] = setting([0.0, 0.0, 0.0], "the force (x, y, z, N) in the world frame", length=3,
+                                         required=True)
+    duration_s: float = setting(0.1, "how long the force acts: [time_s, time_s + duration_s)", check=_positive)
+
+
+#: The key prefix of the pushes, as errors name it.
+PUSH_KEY = "nd_sim_bridge.perturbation.push"
+
+
+@dataclass(frozen=True)
+class PerturbationParams(ConfigRecord):
+    """``perturbation.*``: external disturbances of the simulated robot."""
+
+    push: Mapping[str, PushParams] = named_groups(PushParams)
+
+    def pushes(self) -> tuple[Push, ...]:
+        """The configured pushes in configuration order (unchecked: see :meth:`schedule`)."""
+        return tuple(Push(name, push.link, float(push.time_s), float(push.duration_s),
+                          (float(push.force_n[0]), float(push.force_n[1]), float(push.force_n[2])))
+                     for name, push in self.push.items())
+
+    def schedule(self, links: Iterable[str]) -> PushSchedule:
+        """The checked schedule (links against ``links``; overlaps on one link are an error naming the key)."""
+        return check_schedule(self.pushes(), links, PUSH_KEY)
+
+
 @dataclass(frozen=True)
 class RunParams(ConfigRecord):
     """``run.*``"""
@@ -146,6 +183,7 @@ class BridgeConfig(ConfigRecord):
     contacts: ContactsParams = nested(ContactsParams)
     harness: HarnessParams = nested(HarnessParams)
     plant: PlantParams = nested(PlantParams)
+    perturbation: PerturbationParams = nested(PerturbationParams)
     run: RunParams = nested(RunParams)
     control_period_steps: int = setting(1, "physics steps per published state / command (the control period)",
                                         name="control.period_steps", minimum=1)
@@ -187,6 +225,7 @@ def preflight(config: BridgeConfig) -> None:
     if config.plant.payload_kg > 0.0 and config.plant.payload_link not in urdf_has.links:
         raise ConfigError("nd_sim_bridge.plant.payload_link", f"link {config.plant.payload_link!r} is not in the URDF",
                           known=list(urdf_has.links))
+    config.perturbation.schedule(urdf_has.links)
     if not np.linalg.norm(config.robot.base_orientation_xyzw) > 1e-9:
         raise ConfigError("nd_sim_bridge.robot.base_orientation_xyzw", "a quaternion must not be zero")
 

@@ -16,7 +16,11 @@ with a message naming it.
 
 Contacts are published on /nd_sim/contacts as sensor_msgs/JointState used as a named array:
 ``name`` = contact link, ``position`` = 1.0 in contact / 0.0 not, ``velocity`` = slip speed of
-the link in the ground plane (m/s), ``effort`` = total normal force (N).
+the link in the ground plane (m/s), ``effort`` = total normal force (N). With contact links, the
+feet's centre of pressure (the measured ZMP, world frame) goes out on /nd_sim/zmp every tick (NaN
+when their total normal force is not above ``contacts.threshold_n``). With ``perturbation.push.*``,
+each push active at a tick is published on /nd_sim/pushes (``frame_id`` = the link, force in the
+world frame), and a zero wrench at the first tick after its end.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PointStamped, PoseStamped, WrenchStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
@@ -102,8 +106,13 @@ class SimBridge(NdNode):
         if self.world is not None and not config.robot.fixed_base:
             self.base_pub = self.counted_publisher(PoseStamped, "/nd_sim/base_pose")
         self.contacts_pub = None
+        self.zmp_pub = None
         if self.world is not None and self.world.spec.contact_links:
             self.contacts_pub = self.counted_publisher(JointState, "/nd_sim/contacts")
+            self.zmp_pub = self.counted_publisher(PointStamped, "/nd_sim/zmp")
+        self.pushes_pub = None
+        if self.world is not None and self.world.spec.pushes.pushes:
+            self.pushes_pub = self.counted_publisher(WrenchStamped, "/nd_sim/pushes")
 
         answer_type = ANSWER_TYPES[config.lockstep.answer_type]
         self.answer_topic = config.lockstep.answer_topic
@@ -138,8 +147,9 @@ class SimBridge(NdNode):
     def _world_spec(self) -> WorldSpec:
         config: BridgeConfig = self.config
         urdf = resolve_urdf(config.robot.urdf, "nd_sim_bridge.robot.urdf")
-        initial, initial_velocities = initial_state(config, _names(config.robot.joints) or
-                                                    urdf_names(urdf, "nd_sim_bridge.robot.urdf").joints)
+        urdf_has = urdf_names(urdf, "nd_sim_bridge.robot.urdf")
+        initial, initial_velocities = initial_state(config, _names(config.robot.joints) or urdf_has.joints)
+        pushes = config.perturbation.schedule(urdf_has.links)
         if config.plant.mass_scale != 1.0 or config.plant.payload_kg > 0.0:
             # the simulated plant differs from the URDF the other nodes model (friction: see FrictionSpec)
             perturbation = PlantPerturbation(mass_scale=config.plant.mass_scale, payload_kg=config.plant.payload_kg,
@@ -168,6 +178,7 @@ class SimBridge(NdNode):
                                 config.harness.release_time_s, config.harness.max_force_n,
                                 config.harness.unload_duration_s),
             friction=FrictionSpec(config.plant.viscous_friction_n_m_s, config.plant.coulomb_friction_n_m),
+            pushes=pushes,
             gui=config.run.gui,
         )
 
@@ -206,7 +217,36 @@ class SimBridge(NdNode):
                 msg.velocity = [c.slip_speed_m_s for c in contacts]
                 msg.effort = [c.normal_force_n for c in contacts]
                 self.contacts_pub.publish(msg)
+            if self.zmp_pub is not None:
+                self._publish_zmp(stamp)
+            if self.pushes_pub is not None:
+                self._publish_pushes(stamp)
         self.protocol.published(time.monotonic(), resend)
+
+    def _publish_zmp(self, stamp) -> None:
+        """The feet's centre of pressure (world frame); NaN when they carry no load to speak of."""
+        assert self.world is not None and self.zmp_pub is not None
+        cop = self.world.center_of_pressure()
+        msg = PointStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = "world"
+        msg.point.x, msg.point.y, msg.point.z = (cop.tolist() if cop is not None else [float("nan")] * 3)
+        self.zmp_pub.publish(msg)
+
+    def _publish_pushes(self, stamp) -> None:
+        """Each push acting on the next step (its force, world frame, on ``frame_id`` = its link), and
+        a zero wrench for each push that ended since the previous tick."""
+        assert self.world is not None and self.pushes_pub is not None
+        now = self.world.time_s
+        previous = now - self.period_steps * self.dt_s
+        ended = self.world.spec.pushes.ending(previous, now) if now > 0 else []
+        for link, force in [*((push.link, (0.0, 0.0, 0.0)) for push in ended),
+                            *((push.link, push.force_n) for push in self.world.active_pushes())]:
+            msg = WrenchStamped()
+            msg.header.stamp = stamp
+            msg.header.frame_id = link
+            msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force
+            self.pushes_pub.publish(msg)
 
     def _publish_state_if_allowed(self) -> None:
         if self.protocol.may_publish:
@@ -328,7 +368,8 @@ class SimBridge(NdNode):
             if time.monotonic() - since >= GRAPH_LINGER_CHECKS * self.config.graph_check_period_s:
                 self.finish(EXIT_FOREIGN_PUBLISHER, message)
             return
-        state_topics = [p.topic for p in (self.clock_pub, self.state_pub, self.base_pub, self.contacts_pub) if p]
+        state_topics = [p.topic for p in (self.clock_pub, self.state_pub, self.base_pub, self.contacts_pub,
+                                          self.zmp_pub, self.pushes_pub) if p]
         problem = second_state_publishers({t: self._publisher_nodes(t) for t in state_topics})
         if problem is None:
             foreign = foreign_command_publishers({t: self._publisher_nodes(t) for t in self.command_topics},

@@ -4,7 +4,8 @@
 (VELOCITY_CONTROL with zero force), applies efforts with TORQUE_CONTROL clamped to the URDF
 effort limits (saturations counted), steps the physics, and reads the state: joint positions,
 velocities and applied efforts, the base pose in the URDF *link* frame (PyBullet reports the
-base's inertial frame), contact forces per link, and an optional harness that holds the base.
+base's inertial frame), contact forces per link, the centre of pressure of the feet (the measured
+ZMP), an optional harness that holds the base, and scripted pushes (external forces at link COMs).
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ import pybullet as p
 from numpy.typing import ArrayLike, NDArray
 
 from nd_common.errors import NdError
+from nd_sim_bridge.cop import center_of_pressure
+from nd_sim_bridge.pushes import Push, PushSchedule
 
 
 class SimError(NdError):
@@ -77,6 +80,7 @@ class WorldSpec:
     report_other_contacts: bool = False  # add a contact "other": any other robot link touching the ground
     harness: HarnessSpec = field(default_factory=HarnessSpec)
     friction: FrictionSpec = field(default_factory=FrictionSpec)
+    pushes: PushSchedule = field(default_factory=PushSchedule)
     gui: bool = False
 
 
@@ -144,6 +148,7 @@ class SimWorld:
         local = self._call(p.getDynamicsInfo, self.robot, -1)
         self._base_inertial_in_link = (local[3], local[4])
         self._harness_id: int | None = None
+        self._push_links = {push.name: self.link_index(push.link) for push in spec.pushes.pushes}
         self.reset(spec.initial_positions, spec.initial_velocities)
 
     # -- set-up -----------------------------------------------------------------------------
@@ -273,8 +278,24 @@ class SimWorld:
                                         - friction.coulomb_n_m * np.tanh(velocity / friction.smoothing_rad_s))
         return torques
 
+    def active_pushes(self) -> list[Push]:
+        """The pushes acting on the next step (the one starting at ``time_s``)."""
+        return self.spec.pushes.active(self.time_s)
+
+    def _apply_pushes(self) -> None:
+        """Every active push's force at its link's COM (world frame), for the next step only: PyBullet
+        clears external forces after each stepSimulation."""
+        for push in self.active_pushes():
+            index = self._push_links[push.name]
+            if index == -1:  # PyBullet's base position is its inertial frame: the COM
+                com = self._call(p.getBasePositionAndOrientation, self.robot)[0]
+            else:
+                com = self._call(p.getLinkState, self.robot, index, computeForwardKinematics=True)[0]
+            self._call(p.applyExternalForce, self.robot, index, list(push.force_n), list(com), p.WORLD_FRAME)
+
     def step(self) -> None:
         self._update_harness()
+        self._apply_pushes()
         self._call(p.stepSimulation)
         self.steps += 1
         self.time_s = self.steps * self.spec.time_step_s
@@ -333,6 +354,21 @@ class SimWorld:
             force = float(sum(pt[9] for pt in points))
             states.append(ContactState("other", force > self.spec.contact_threshold_n, force, 0.0))
         return states
+
+    def foot_contact_points(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The ground contact points of the configured contact links: positions on the ground (N, 3,
+        world frame) and normal forces (N,)."""
+        if self.plane < 0:
+            return np.zeros((0, 3)), np.zeros(0)
+        points = [pt for index in self._contact_ids
+                  for pt in self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane, linkIndexA=index)]
+        return np.array([pt[6] for pt in points]).reshape(-1, 3), np.array([pt[9] for pt in points], dtype=float)
+
+    def center_of_pressure(self) -> NDArray[np.float64] | None:
+        """The feet's centre of pressure on the ground (world frame), the measured ZMP; None when their
+        total normal force is not above the contact threshold."""
+        points, forces = self.foot_contact_points()
+        return center_of_pressure(points, forces, self.spec.contact_threshold_n)
 
     def close(self) -> None:
         if self.client >= 0:
