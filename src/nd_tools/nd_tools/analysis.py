@@ -34,6 +34,8 @@ JOINT_STATES = "/joint_states"
 JOINT_COMMANDS = "/joint_commands"
 BASE_POSE = "/nd_sim/base_pose"
 CONTACTS = "/nd_sim/contacts"
+ZMP = "/nd_sim/zmp"
+PUSHES = "/nd_sim/pushes"
 SUPPORT_FOOT = "/nd_trajectory/support_foot"
 FOOTSTEPS = "/nd_trajectory/footsteps"
 DNN = "/nd_trajectory/dnn"
@@ -49,7 +51,8 @@ GRAPH_TYPES = {
     TASK_REFERENCE: "trajectory_msgs/msg/MultiDOFJointTrajectory", TASK_STATE: "trajectory_msgs/msg/MultiDOFJointTrajectory",
     JOINT_REFERENCE: "trajectory_msgs/msg/JointTrajectory", JOINT_STATES: "sensor_msgs/msg/JointState",
     JOINT_COMMANDS: "sensor_msgs/msg/JointState", BASE_POSE: "geometry_msgs/msg/PoseStamped",
-    CONTACTS: "sensor_msgs/msg/JointState", SUPPORT_FOOT: "std_msgs/msg/String",
+    CONTACTS: "sensor_msgs/msg/JointState", ZMP: "geometry_msgs/msg/PointStamped",
+    PUSHES: "geometry_msgs/msg/WrenchStamped", SUPPORT_FOOT: "std_msgs/msg/String",
     DNN: "std_msgs/msg/Float64MultiArray",
     **{topic: "std_msgs/msg/Float64" for topic in (CONDITION_NUMBER, MZN_RESIDUAL, TASK_ERROR, FILTERED_ERROR,
                                                    WEIGHT_NORM)},
@@ -111,6 +114,21 @@ class PoseSeries:
 
 
 @dataclass
+class PointSeries:
+    t: np.ndarray
+    position: np.ndarray  # (N, 3); NaN rows: no value at that time (e.g. no COP without load)
+
+
+@dataclass
+class WrenchSeries:
+    """Wrenches over time, one row per message (several may share a time: one per frame)."""
+
+    t: np.ndarray
+    frames: list[str]  # header.frame_id per row
+    force: np.ndarray  # (N, 3)
+
+
+@dataclass
 class LabelledSeries:
     """A Float64MultiArray topic whose layout.dim[0].label names its columns (comma-separated)."""
 
@@ -149,6 +167,8 @@ class RunData:
     joint_commands: JointSeries | None = None
     base_pose: PoseSeries | None = None
     contacts: JointSeries | None = None  # per foot: position = in contact (0/1), velocity = slip m/s, effort = N
+    zmp: PointSeries | None = None  # the feet's measured centre of pressure (world)
+    pushes: WrenchSeries | None = None  # the scripted pushes (world-frame forces; frame = the pushed link)
     support_foot: list[tuple[float, str]] = field(default_factory=list)
     footsteps: list[Footstep] = field(default_factory=list)  # the latest plan, by step index
     dnn: LabelledSeries | None = None
@@ -319,9 +339,10 @@ def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
         offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
     except ValueError as error:
         raise BagError("the recording's nd.log_time_offset_ns is not an integer", bag=str(bag)) from error
-    stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE, CONTACTS}
+    stamped = {TASK_REFERENCE, TASK_STATE, JOINT_REFERENCE, JOINT_STATES, JOINT_COMMANDS, BASE_POSE, CONTACTS, ZMP}
     float_topics = {name for name, t in info.topics.items() if t.type == "std_msgs/msg/Float64"}
-    wanted = [t for t in info.topics if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN, FOOTSTEPS)]
+    wanted = [t for t in info.topics
+              if t in stamped or t in float_topics or t in (SUPPORT_FOOT, DNN, FOOTSTEPS, PUSHES)]
     if topics is not None:
         only = set(topics)
         wanted = [t for t in wanted if t in only]
@@ -334,6 +355,9 @@ def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
         if message.topic in stamped:
             key = stamp_ns_from_cdr(message.data)
             first = dedup.first(message.topic, key)
+        elif message.topic == PUSHES:  # one message per pushed link and stamp: a resend repeats the bytes
+            key = stamp_ns_from_cdr(message.data)
+            first = dedup.first(message.topic, hash((key, message.data)))
         else:
             key = message.log_time_ns - offset
             first = dedup.first(message.topic, hash((key, message.data)))
@@ -357,6 +381,13 @@ def load_run(bag: str | Path, topics: Iterable[str] | None = None) -> RunData:
                                               for _, m in rows[BASE_POSE]]),
                                     np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
                                                m.pose.orientation.w] for _, m in rows[BASE_POSE]]))
+    if rows.get(ZMP):
+        data.zmp = PointSeries(np.array([t for t, _ in rows[ZMP]]),
+                               np.array([[m.point.x, m.point.y, m.point.z] for _, m in rows[ZMP]], dtype=float))
+    if rows.get(PUSHES):
+        data.pushes = WrenchSeries(np.array([t for t, _ in rows[PUSHES]]), [m.header.frame_id for _, m in rows[PUSHES]],
+                                   np.array([[m.wrench.force.x, m.wrench.force.y, m.wrench.force.z]
+                                             for _, m in rows[PUSHES]], dtype=float))
     data.support_foot = [(t, m.data) for t, m in rows.get(SUPPORT_FOOT, [])]
     if FOOTSTEPS in rows and info.topics[FOOTSTEPS].type == "visualization_msgs/msg/MarkerArray":
         data.footsteps = _footsteps(rows[FOOTSTEPS])

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from nd_tools import analysis
-from nd_tools.analysis import RunData, match_times
+from nd_tools.analysis import RunData, WrenchSeries, match_times
+from nd_tools.support_polygon import convex_hull, signed_margin, sole_box, sole_corners
 
 BRIDGE = "nd_sim_bridge"
 RECORDER = "nd_recorder"
@@ -441,6 +442,12 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
             if displacement is not None:
                 stance["foot_displacement"] = displacement
         result["stance"] = stance
+    margins = zmp_margins(data, foot_model[0], foot_model[1], stance_from_s) if foot_model is not None else None
+    if margins is not None:
+        result["zmp"] = zmp_summary(margins)
+    pushes = push_metrics(data, fall_height_m, margins=margins)
+    if pushes is not None:
+        result["pushes"] = pushes
     walking = walking_metrics(data, fall_height_m)
     if walking is not None:
         result["walking"] = walking
@@ -506,6 +513,19 @@ def _world_tracks(data: RunData, urdf: str | Path, frames: Sequence[str],
     return times, tracks, com
 
 
+def detect_fall(base: analysis.PoseSeries, other_t: np.ndarray, from_s: float, fall_height_m: float | None = None,
+                until_s: float = math.inf) -> dict[str, Any]:
+    """A fall in [from_s, until_s]: the base below ``fall_height_m`` (default 0.6 x its first height) or
+    a robot link other than the feet on the ground (``other_t``: the times of such contacts, already
+    limited to the window). ``first_s``: the earliest of either, None without a fall."""
+    threshold = fall_height_m if fall_height_m is not None else 0.6 * float(base.position[0, 2])
+    low = base.position[:, 2] < threshold
+    fell = np.nonzero(low & (base.t >= from_s) & (base.t <= until_s))[0]
+    first = ([float(base.t[fell[0]])] if len(fell) else []) + ([float(other_t[0])] if len(other_t) else [])
+    return {"base_height_threshold_m": _f(threshold), "base_low": bool(len(fell)),
+            "other_link_contact": bool(len(other_t)), "first_s": _f(min(first)) if first else None}
+
+
 def _intervals(t: np.ndarray, flag: np.ndarray) -> list[tuple[float, float]]:
     """[start, end) times of the runs where ``flag`` is true."""
     edges = np.diff(np.r_[0, flag.astype(int), 0])
@@ -542,14 +562,8 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     start = int(np.searchsorted(base.t, walk_start_s))
     result["distance_m"] = _f(base.position[-1, 0] - base.position[min(start, len(base.t) - 1), 0])
     result["com_distance_m"] = _f(com_world[-1, 0] - com_world[np.argmax(walking), 0]) if walking.any() else None
-    threshold = fall_height_m if fall_height_m is not None else 0.6 * float(base.position[0, 2])
-    low = base.position[:, 2] < threshold
-    fell = np.nonzero(low & (base.t >= walk_start_s))[0]
-    other_t = times[other & walking]
-    first = ([float(base.t[fell[0]])] if len(fell) else []) + ([float(other_t[0])] if len(other_t) else [])
-    result["fall"] = {"base_height_threshold_m": _f(threshold), "base_low": bool(len(fell)),
-                      "other_link_contact": bool(len(other_t)), "first_s": _f(min(first)) if first else None}
-    result["fell"] = bool(len(fell) or len(other_t))
+    result["fall"] = detect_fall(base, times[other & walking], walk_start_s, fall_height_m)
+    result["fell"] = result["fall"]["base_low"] or result["fall"]["other_link_contact"]
     fall_s = result["fall"]["first_s"]
     if fall_s is not None:
         walking &= times < fall_s  # steps, slip and errors up to the fall
@@ -651,3 +665,132 @@ def _near_switches(t: np.ndarray, value: np.ndarray, switches: Sequence[float], 
     return {"max_near_switches": _f(np.max(inside)) if inside.size else None,
             "max_elsewhere": _f(np.max(outside)) if outside.size else None,
             "median_elsewhere": _f(np.median(outside)) if outside.size else None}
+
+
+# -- pushes and the measured ZMP --------------------------------------------------------------------------------
+PUSH_SURVIVAL_WINDOW_S = 2.0  # a push is survived when no fall follows within this time after its end
+ZMP_STRIDE = 10  # every 10th joint state (100 Hz at 1 ms): the support polygon costs a model evaluation
+
+
+@dataclass(frozen=True)
+class ZmpMargins:
+    """The ZMP's signed margin (m, positive inside) to the support polygon over time, per sample the
+    phase: both feet in contact or one (samples with neither, or without a COP, have NaN margins)."""
+
+    t: np.ndarray
+    margin_m: np.ndarray
+    double_support: np.ndarray
+    single_support: np.ndarray
+    from_s: float
+
+
+def zmp_margins(data: RunData, urdf: str | Path, feet: Sequence[str], from_s: float = 0.0,
+                stride: int = ZMP_STRIDE) -> ZmpMargins | None:
+    """The measured ZMP (/nd_sim/zmp) against the convex hull of the soles (each foot's collision box in
+    the URDF) of the feet in contact (/nd_sim/contacts), from ``from_s`` on, every ``stride``-th state.
+    None without the topics or a sole box for every foot."""
+    if data.zmp is None or data.contacts is None or data.base_pose is None or data.joint_states is None:
+        return None
+    soles = {foot: sole_box(urdf, foot) for foot in feet if foot in data.contacts.names}
+    if not soles or any(box is None for box in soles.values()):
+        return None
+    i_state, _ = match_times(data.joint_states.t, data.base_pose.t)
+    keep = i_state[data.joint_states.t[i_state] >= from_s][::stride]
+    times = data.joint_states.t[keep]
+    iz, jz = match_times(times, data.zmp.t)
+    ic, jc = match_times(times, data.contacts.t)
+    if not len(iz) or not len(ic):
+        return None
+    poses = frame_poses_in_world(data, urdf, list(soles), keep)
+    assert poses is not None  # base pose and joint states are there
+    corners = {foot: sole_corners(box[0], box[1], *poses[foot]) for foot, box in soles.items() if box is not None}
+    zmp = np.full((len(times), 3), np.nan)
+    zmp[iz] = data.zmp.position[jz]
+    touching = np.zeros((len(times), len(soles)), dtype=bool)
+    for k, foot in enumerate(soles):
+        touching[ic, k] = data.contacts.position[jc, data.contacts.names.index(foot)] > 0.5
+    margin = np.full(len(times), np.nan)
+    for n in range(len(times)):
+        if not touching[n].any() or not np.all(np.isfinite(zmp[n])):
+            continue
+        points = np.concatenate([corners[foot][n] for k, foot in enumerate(soles) if touching[n, k]])
+        margin[n] = signed_margin(zmp[n, :2], convex_hull(points))
+    count = touching.sum(axis=1)
+    return ZmpMargins(times, margin, count >= 2, count == 1, from_s)
+
+
+def _margin_summary(values: np.ndarray) -> dict[str, Any]:
+    finite = values[np.isfinite(values)]
+    return {"samples": int(finite.size), "min_m": _f(np.min(finite)) if finite.size else None,
+            "rms_m": _f(rms(finite)) if finite.size else None, "outside_samples": int(np.sum(finite < 0.0))}
+
+
+def zmp_summary(margins: ZmpMargins) -> dict[str, Any]:
+    """Min and RMS margin of the ZMP to the support polygon (m, positive inside), overall and per phase."""
+    return {"from_s": _f(margins.from_s), "stride": ZMP_STRIDE,
+            "no_cop_samples": int(np.sum(~np.isfinite(margins.margin_m))),
+            "margin": {"all": _margin_summary(margins.margin_m),
+                       "double_support": _margin_summary(margins.margin_m[margins.double_support]),
+                       "single_support": _margin_summary(margins.margin_m[margins.single_support])}}
+
+
+def tick_s(data: RunData) -> float:
+    """The control period of a run (s): the median step between joint states (pushes without them)."""
+    times = data.joint_states.t if data.joint_states is not None else data.pushes.t if data.pushes is not None else ()
+    return float(np.median(np.diff(times))) if len(times) > 1 else 0.0
+
+
+def push_events(pushes: WrenchSeries, tick_s: float) -> list[dict[str, Any]]:
+    """The pushes of /nd_sim/pushes: per link, runs of one non-zero force on consecutive ticks. A push
+    ends at the zero wrench (or the other force) that follows it, or a tick after its last message."""
+    events: list[dict[str, Any]] = []
+    for frame in dict.fromkeys(pushes.frames):
+        rows = np.array([i for i, f in enumerate(pushes.frames) if f == frame])
+        current: dict[str, Any] | None = None
+        for t, force in zip(pushes.t[rows], pushes.force[rows], strict=True):
+            acting = bool(np.any(force != 0.0))
+            if current is not None:
+                gap = t - current["last_s"] > 1.5 * tick_s
+                if gap or not acting or not np.array_equal(force, current["force_n"]):
+                    events.append({**current, "end_s": current["last_s"] + tick_s if gap else float(t)})
+                    current = None
+            if acting and current is None:
+                current = {"link": frame, "start_s": float(t), "last_s": float(t), "force_n": force}
+            elif acting and current is not None:
+                current["last_s"] = float(t)
+        if current is not None:
+            events.append({**current, "end_s": current["last_s"] + tick_s})
+    return sorted(events, key=lambda e: e["start_s"])
+
+
+def push_metrics(data: RunData, fall_height_m: float | None = None, window_s: float = PUSH_SURVIVAL_WINDOW_S,
+                 margins: ZmpMargins | None = None) -> list[dict[str, Any]] | None:
+    """Per push (from the recording): link, start, duration, force and impulse (N s, the force times the
+    duration), and whether the robot survived it: no fall (``detect_fall``, as the walking metrics) from
+    its start to ``window_s`` after its end; None when the recording ends before that without a fall.
+    With ``margins``, the smallest ZMP margin in that window."""
+    if data.pushes is None or not len(data.pushes.t):
+        return None
+    contacts = data.contacts
+    result = []
+    for event in push_events(data.pushes, tick_s(data)):
+        start, end = event["start_s"], event["end_s"]
+        until = end + window_s
+        impulse = event["force_n"] * (end - start)
+        entry: dict[str, Any] = {"link": event["link"], "start_s": _f(start), "duration_s": _f(end - start),
+                                 "force_n": [_f(v) for v in event["force_n"]], "impulse_n_s": _f(np.linalg.norm(impulse)),
+                                 "impulse_vector_n_s": [_f(v) for v in impulse], "survival_window_s": _f(window_s)}
+        if data.base_pose is not None and len(data.base_pose.t):
+            other_t = np.zeros(0)
+            if contacts is not None and "other" in contacts.names:
+                touching = contacts.position[:, contacts.names.index("other")] > 0.5
+                other_t = contacts.t[touching & (contacts.t >= start) & (contacts.t <= until)]
+            fall = detect_fall(data.base_pose, other_t, start, fall_height_m, until)
+            fell = fall["base_low"] or fall["other_link_contact"]
+            observed = float(data.base_pose.t[-1]) >= until - 1e-9
+            entry.update({"fall": fall, "survived": False if fell else (True if observed else None)})
+        if margins is not None:
+            inside = (margins.t >= start) & (margins.t <= until) & np.isfinite(margins.margin_m)
+            entry["zmp_min_margin_m"] = _f(np.min(margins.margin_m[inside])) if inside.any() else None
+        result.append(entry)
+    return result

@@ -4,7 +4,8 @@ Each figure is drawn only when its topics are in the recording, so the set a run
 from what it published: task desired vs actual over time and in the plane, joints desired vs
 actual, joint velocities, efforts, cond(J) on a log axis, the controller's filtered error and
 weight norm, the M-ZNN residual, COM x/y/z and torso roll/pitch/yaw (tasks named ``com`` and
-``torso``), base height and support foot (walking), and the DNN figures from
+``torso``), base height and support foot (walking), the measured ZMP and the pushes (shaded spans,
+also on the COM, torso and base figures), and the DNN figures from
 ``/nd_trajectory/dnn`` (columns ``desired.<task>.<axis>`` against ``learned.<task>.<axis>`` or,
 without those, the reference's task coordinates; ``feedback_input`` against ``feedback_learned``;
 every other column over time).
@@ -111,6 +112,7 @@ def plot_com(data: RunData, out_dir: Path, figures: list[Path]) -> None:
             row.plot(actual.t, actual.position[:, actual.task("com"), i], **ACTUAL)
         row.set_ylabel(f"COM {AXES[i]} [m]")
         row.grid(True, alpha=0.3)
+    _draw_pushes(list(rows), push_spans(data))
     rows[0].legend(loc="upper right")
     rows[0].set_title("centre of mass: desired vs actual")
     rows[-1].set_xlabel("time [s]")
@@ -133,6 +135,7 @@ def plot_torso(data: RunData, out_dir: Path, figures: list[Path]) -> None:
     ax.set_ylabel("angle [deg]")
     ax.set_title(f"torso roll / pitch / yaw: {source}")
     ax.grid(True, alpha=0.3)
+    _draw_pushes([ax], push_spans(data))
     ax.legend()
     _save(fig, out_dir, "torso_rpy", figures)
 
@@ -270,6 +273,57 @@ def _draw_switches(axes: list[Axes], switches: list[tuple[float, str]]) -> None:
             ax.axvline(t, label="support switch" if k == 0 and ax is axes[0] else None, **SWITCH)
         axes[0].annotate(foot_side(foot), (t, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
                          textcoords="offset points", fontsize=6, rotation=90, va="top", color="0.35")
+
+
+PUSH_SPAN: dict[str, Any] = {"color": "tab:red", "alpha": 0.15, "linewidth": 0}
+
+
+def push_spans(data: RunData) -> list[tuple[float, float, str]]:
+    """(start, end, link) of each push on /nd_sim/pushes (none without the topic)."""
+    if data.pushes is None or not len(data.pushes.t):
+        return []
+    from nd_tools import metrics
+
+    return [(e["start_s"], e["end_s"], e["link"]) for e in metrics.push_events(data.pushes, metrics.tick_s(data))]
+
+
+def _draw_pushes(axes: Sequence[Axes], spans: list[tuple[float, float, str]]) -> None:
+    """A shaded span over each push in every row (a push of a few ms is drawn at least 20 ms wide)."""
+    for k, (start, end, link) in enumerate(spans):
+        for ax in axes:
+            ax.axvspan(start, max(end, start + 0.02), label=f"push ({link})" if k == 0 and ax is axes[0] else None,
+                       **PUSH_SPAN)
+
+
+def plot_balance(data: RunData, out_dir: Path, figures: list[Path]) -> None:
+    """The measured ZMP (the feet's centre of pressure, world x and y; gaps: no load) and the pushes'
+    forces over time, the pushes shaded."""
+    spans = push_spans(data)
+    if data.zmp is None and not spans:
+        return
+    rows = (["ZMP x [m]", "ZMP y [m]"] if data.zmp is not None else []) + (["push force [N]"] if spans else [])
+    fig, axes = plt.subplots(len(rows), 1, figsize=(8, 2.3 * len(rows) + 0.8), sharex=True, squeeze=False)
+    column = list(axes[:, 0])
+    if data.zmp is not None:
+        for i in range(2):
+            column[i].plot(data.zmp.t, data.zmp.position[:, i], color="tab:purple", label="measured ZMP (COP)")
+    if spans and data.pushes is not None:
+        ax = column[-1]
+        for link in dict.fromkeys(data.pushes.frames):
+            rows_of = np.array([f == link for f in data.pushes.frames])
+            for i, axis in enumerate(AXES):
+                force = data.pushes.force[rows_of, i]
+                if np.any(force != 0.0):
+                    ax.step(data.pushes.t[rows_of], force, where="post", label=f"{link} F{axis}")
+        ax.legend(loc="upper right", fontsize=8)
+    for ax, label in zip(column, rows, strict=True):
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    _draw_pushes(column, spans)
+    column[0].legend(loc="upper right", fontsize=8)
+    column[0].set_title("measured ZMP and pushes" if spans else "measured ZMP (the feet's centre of pressure)")
+    column[-1].set_xlabel("time [s]")
+    _save(fig, out_dir, "balance", figures)
 
 
 #: One row of a walking figure: label, unit, pick(TaskSeries, task index) -> (N,) values.
@@ -425,6 +479,7 @@ def plot_walking(data: RunData, out_dir: Path, figures: list[Path],
         axes[1].plot(data.base_pose.t, data.base_pose.position[:, 1], label="y")
         axes[1].set_ylabel("base position [m]")
         _draw_switches(list(axes), switches)
+        _draw_pushes(list(axes), push_spans(data))
         axes[1].legend()
         axes[1].set_xlabel("time [s]")
         for ax in axes:
@@ -539,7 +594,7 @@ def plot_run(bag: str | Path | RunData, out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figures: list[Path] = []
-    for draw in (plot_tasks, plot_com, plot_torso, plot_joints, plot_diagnostics, plot_dnn):
+    for draw in (plot_tasks, plot_com, plot_torso, plot_joints, plot_diagnostics, plot_dnn, plot_balance):
         draw(data, out, figures)
     plot_walking(data, out, figures, foot_model)
     return figures

@@ -1,0 +1,95 @@
+"""The largest push Atlas survives standing (the README's push table): ``atlas_push`` with one 0.1 s push
+on the pelvis at 5.5 s, a coarse bisection over its impulse per direction and controller.
+
+Each probe is one lock-step ``nd run atlas_push --composed`` of 8 s (2.4 s after the push); survival is
+``metrics.json``'s ``pushes[0].survived`` (no fall within 2 s after the push). The search starts at
+``--start`` N s, doubles while the robot stays up and halves the bracket once it falls, ``--probes``
+runs per direction. Usage:
+
+    .venv/bin/python bench/atlas_push.py -o runs/atlas_push_table --controllers nac,pd
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+DIRECTIONS = {"lateral": (0.0, 1.0, 0.0), "sagittal": (1.0, 0.0, 0.0)}  # +y: to the left, +x: forward
+PUSH_TIME_S, PUSH_DURATION_S, RUN_S = 5.5, 0.1, 8.0
+
+
+def probe(out: Path, controller: str, direction: str, impulse_n_s: float) -> dict:
+    """One run with one push of ``impulse_n_s`` in ``direction``; returns its push metrics."""
+    folder = out / f"{controller}_{direction}_{impulse_n_s:g}"
+    force = [round(c * impulse_n_s / PUSH_DURATION_S, 6) for c in DIRECTIONS[direction]]
+    other = "sagittal" if direction == "lateral" else "lateral"
+    push = f"nd_sim_bridge.perturbation.push.{direction}"
+    command = [sys.executable, "-m", "nd_tools.cli", "run", "atlas_push", "--composed", "-q", "--duration", str(RUN_S),
+               "-o", str(folder), "-p", "nd_run.render:=never", "-p", f"nd_control.controller.type:={controller}",
+               "-p", f"nd_sim_bridge.perturbation.push.{other}.time_s:=100.0",  # the other push never comes
+               "-p", f"{push}.time_s:={PUSH_TIME_S}", "-p", f"{push}.duration_s:={PUSH_DURATION_S}",
+               "-p", f"{push}.force_n:={json.dumps(force)}"]
+    result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
+    metrics_path = folder / "metrics.json"
+    if not metrics_path.is_file():
+        raise RuntimeError(f"{' '.join(command)} wrote no metrics (exit {result.returncode}): {result.stderr[-2000:]}")
+    pushes = json.loads(metrics_path.read_text()).get("pushes") or []
+    if len(pushes) != 1:
+        raise RuntimeError(f"{folder}: expected one push in metrics.json, got {pushes}")
+    return {"controller": controller, "direction": direction, "impulse_n_s": pushes[0]["impulse_n_s"],
+            "survived": pushes[0]["survived"], "fall_s": pushes[0].get("fall", {}).get("first_s"),
+            "zmp_min_margin_m": pushes[0].get("zmp_min_margin_m"), "exit_code": result.returncode, "run": str(folder)}
+
+
+def search(out: Path, controller: str, direction: str, start: float, probes: int, log: Path) -> list[dict]:
+    """Coarse bisection: double while survived, then halve the bracket [largest survived, smallest fallen]."""
+    survived_max, fallen_min = 0.0, None
+    impulse, done = start, []
+    for _ in range(probes):
+        row = probe(out, controller, direction, impulse)
+        done.append(row)
+        with log.open("a") as stream:
+            stream.write(json.dumps(row) + "\n")
+        print(json.dumps(row), flush=True)
+        if row["survived"]:
+            survived_max = max(survived_max, impulse)
+        else:
+            fallen_min = impulse if fallen_min is None else min(fallen_min, impulse)
+        impulse = 2.0 * impulse if fallen_min is None else round(0.5 * (survived_max + fallen_min), 1)
+    return done
+
+
+def main() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # the runs' children stop on SIGINT even if ours was ignored
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("-o", "--output", type=Path, required=True, help="folder for the runs and results.jsonl")
+    parser.add_argument("--controllers", default="nac", help="comma-separated nd_control.controller.type values")
+    parser.add_argument("--directions", default="lateral,sagittal")
+    parser.add_argument("--start", type=float, default=20.0, help="first impulse (N s)")
+    parser.add_argument("--probes", type=int, default=4, help="runs per direction and controller")
+    args = parser.parse_args()
+    args.output.mkdir(parents=True, exist_ok=True)
+    log = args.output / "results.jsonl"
+    rows = []
+    for controller in args.controllers.split(","):
+        for direction in args.directions.split(","):
+            rows += search(args.output, controller, direction, args.start, args.probes, log)
+    print("| controller | direction | largest impulse survived (N s) | smallest impulse fallen (N s) | probes |")
+    print("|---|---|---|---|---|")
+    for controller in args.controllers.split(","):
+        for direction in args.directions.split(","):
+            mine = [r for r in rows if r["controller"] == controller and r["direction"] == direction]
+            up = [r["impulse_n_s"] for r in mine if r["survived"]]
+            down = [r["impulse_n_s"] for r in mine if r["survived"] is False]
+            tried = ", ".join(f"{r['impulse_n_s']:g}" for r in mine)
+            print(f"| {controller} | {direction} | {max(up) if up else '< ' + str(min(down))} | "
+                  f"{min(down) if down else '-'} | {tried} |")
+
+
+if __name__ == "__main__":
+    main()
