@@ -23,8 +23,9 @@ DIRECTIONS = {"lateral": (0.0, 1.0, 0.0), "sagittal": (1.0, 0.0, 0.0)}  # +y: to
 PUSH_TIME_S, PUSH_DURATION_S, RUN_S = 5.5, 0.1, 8.0
 
 
-def probe(out: Path, controller: str, direction: str, impulse_n_s: float) -> dict:
-    """One run with one push of ``impulse_n_s`` in ``direction``; returns its push metrics."""
+def probe(out: Path, controller: str, direction: str, impulse_n_s: float, extra: list[str]) -> dict:
+    """One run with one push of ``impulse_n_s`` in ``direction`` (``extra``: further -p overrides);
+    returns its push metrics."""
     folder = out / f"{controller}_{direction}_{impulse_n_s:g}"
     force = [round(c * impulse_n_s / PUSH_DURATION_S, 6) for c in DIRECTIONS[direction]]
     other = "sagittal" if direction == "lateral" else "lateral"
@@ -33,7 +34,7 @@ def probe(out: Path, controller: str, direction: str, impulse_n_s: float) -> dic
                "-o", str(folder), "-p", "nd_run.render:=never", "-p", f"nd_control.controller.type:={controller}",
                "-p", f"nd_sim_bridge.perturbation.push.{other}.time_s:=100.0",  # the other push never comes
                "-p", f"{push}.time_s:={PUSH_TIME_S}", "-p", f"{push}.duration_s:={PUSH_DURATION_S}",
-               "-p", f"{push}.force_n:={json.dumps(force)}"]
+               "-p", f"{push}.force_n:={json.dumps(force)}", *(a for p in extra for a in ("-p", p))]
     result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
     metrics_path = folder / "metrics.json"
     if not metrics_path.is_file():
@@ -46,12 +47,13 @@ def probe(out: Path, controller: str, direction: str, impulse_n_s: float) -> dic
             "zmp_min_margin_m": pushes[0].get("zmp_min_margin_m"), "exit_code": result.returncode, "run": str(folder)}
 
 
-def search(out: Path, controller: str, direction: str, start: float, probes: int, log: Path) -> list[dict]:
+def search(out: Path, controller: str, direction: str, start: float, probes: int, log: Path,
+           extra: list[str]) -> list[dict]:
     """Coarse bisection: double while survived, then halve the bracket [largest survived, smallest fallen]."""
     survived_max, fallen_min = 0.0, None
     impulse, done = start, []
     for _ in range(probes):
-        row = probe(out, controller, direction, impulse)
+        row = probe(out, controller, direction, impulse, extra)
         done.append(row)
         with log.open("a") as stream:
             stream.write(json.dumps(row) + "\n")
@@ -72,13 +74,15 @@ def main() -> None:
     parser.add_argument("--directions", default="lateral,sagittal")
     parser.add_argument("--start", type=float, default=20.0, help="first impulse (N s)")
     parser.add_argument("--probes", type=int, default=4, help="runs per direction and controller")
+    parser.add_argument("-p", dest="params", action="append", default=[], metavar="NODE.PARAM:=VALUE",
+                        help="a further override for every run, e.g. nd_control.computed_torque.gravity_model:=load_shared")
     args = parser.parse_args()
     args.output.mkdir(parents=True, exist_ok=True)
     log = args.output / "results.jsonl"
     rows = []
     for controller in args.controllers.split(","):
         for direction in args.directions.split(","):
-            rows += search(args.output, controller, direction, args.start, args.probes, log)
+            rows += search(args.output, controller, direction, args.start, args.probes, log, args.params)
     print("| controller | direction | largest impulse survived (N s) | smallest impulse fallen (N s) | probes |")
     print("|---|---|---|---|---|")
     for controller in args.controllers.split(","):

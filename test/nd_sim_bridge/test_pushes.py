@@ -113,3 +113,20 @@ def test_no_push_changes_nothing(tmp_path):
         runs.append(np.r_[world.base_pose()[0], world.base_velocity()[0]])
         world.close()
     assert np.array_equal(runs[0], runs[1])
+
+
+@pytest.mark.parametrize("override, key", [
+    ("lateral.link:=hed", "lateral.link"),
+    ("sagittal.time_s:=5.55", "sagittal.time_s"),  # overlaps the lateral push on the pelvis
+    ("lateral.duration_s:=-0.1", "lateral.duration_s"),
+    ("lateral.time_s:=-1.0", "lateral.time_s"),
+    ("lateral.force_n:=[1.0,2.0]", "lateral.force_n"),
+])
+def test_the_orchestrators_preflight_refuses_a_bad_push_naming_its_key(override, key):
+    """``load_scenario`` (what ``nd run`` does before any process starts) checks the pushes."""
+    from nd_tools.scenario import load_scenario
+
+    load_scenario("atlas_push", [])
+    with pytest.raises(ConfigError) as caught:
+        load_scenario("atlas_push", [f"nd_sim_bridge.perturbation.push.{override}"])
+    assert caught.value.key == f"nd_sim_bridge.perturbation.push.{key}"
