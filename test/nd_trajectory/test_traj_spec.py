@@ -6,6 +6,7 @@ import pytest
 
 from nd_common.errors import ConfigError
 from nd_common.params import Schema
+from nd_trajectory.config import TrajectoryConfig
 from nd_trajectory.curves import Circle, FigureEight, PiecewiseCurve, Sinusoid
 from nd_trajectory.spec import SPEC_PARAMS, DnnSpec
 
@@ -98,3 +99,63 @@ def test_spec_params_form_a_node_schema():
     with pytest.raises(ConfigError) as info:
         schema.validate({**BASE, "task.ee.centre": [0.0, 0.0]})
     assert info.value.key == "nd_trajectory.task.ee.centre"
+
+
+# The cache keys of three specs as the flat-key parser computed them before the spec became records:
+# trained networks are cached by this digest, so a change would silently retrain every cached network.
+PINNED_DIGESTS = {
+    "circle": (BASE, "8a0a642bce56918b"),
+    "four_tasks": ({"oscillator.omega_rad_s": math.pi / 6, "tasks": ["com", "foot", "eight", "gait"],
+                    "task.com.curve": "sinusoid", "task.com.mean": [0.0, 0.0, 0.7], "task.com.amplitude": [0.0, 0.0, 0.1],
+                    "task.foot.curve": "constant", "task.foot.value": [0.0, -0.27, 0.0],
+                    "task.eight.curve": "figure_eight", "task.eight.hidden": [15],
+                    "task.gait.curve": "piecewise", "task.gait.keyframe_phases_rad": [0.0, 2.0, 4.0],
+                    "task.gait.keyframes": [0.0, 0.0, 0.1, 0.05, 0.0, 0.0],
+                    "feedback.hidden": [15, 8], "feedback.activation": "tanh,logsig", "training.seed": 3},
+                   "7de77c55a3ac4b2c"),
+    "walk": ({"tasks": ["left_foot", "com"], "task.left_foot.curve": "gait", "task.left_foot.gait_curve": "left_foot",
+              "task.com.curve": "gait", "task.com.gait_curve": "com", "gait.step_period_s": 2.0, "gait.steps": 4},
+             "0e0075c4807de901"),
+}
+
+
+@pytest.mark.parametrize("name", PINNED_DIGESTS)
+def test_the_cache_key_is_unchanged(name):
+    params, digest = PINNED_DIGESTS[name]
+    assert DnnSpec.from_mapping(params).digest("1") == digest
+    assert TrajectoryConfig.from_params(params).spec().digest("1") == digest  # the node's route
+
+
+def test_the_node_config_holds_the_spec_as_records():
+    config = TrajectoryConfig.from_params({**BASE, "oscillator.substep_s": 0.002, "feedback.hidden": [8, 4],
+                                           "feedback.activation": "tanh,logsig", "task.ee.diameter": 0.4,
+                                           "gait.steps": 3})
+    dnn = config.dnn
+    assert dnn.oscillator.substep_s == 0.002 and dnn.feedback.hidden == (8, 4) and dnn.tasks == ("ee",)
+    assert dnn.task["ee"].diameter == 0.4 and dnn.task["ee"].direction == "ccw" and dnn.training.seed == 0
+    assert config.gait().steps == 3 and config.spec().feedback.activation == ("tanh", "logsig")
+
+
+@pytest.mark.parametrize("key, value", [
+    ("oscillator.substep_s", 0.5),  # OscillatorParams
+    ("feedback.tube", -0.1),  # FeedbackParams
+    ("training.seed", 1.5),  # TrainingParams
+    ("tasks", "ee"),  # DnnParams
+    ("task.ee.direction", "up"),  # ShapingTaskParams
+    ("gait.first_support", "middle"),  # GaitParams
+])
+def test_a_malformed_key_of_each_record_is_named(key, value):
+    with pytest.raises(ConfigError) as info:
+        TrajectoryConfig.from_params({**BASE, key: value})
+    assert info.value.key == f"nd_trajectory.{key}"
+
+
+@pytest.mark.parametrize("extra, key", [
+    ({"task.ee.mean": [0.0]}, "task.ee.mean"),  # not a circle key
+    ({"task.arm.curve": "circle"}, "task.arm.curve"),  # task not listed
+    ({"tasks": ["ee", "com"]}, "task.com.curve"),  # a listed task without a curve
+])
+def test_the_node_config_checks_the_task_keys(extra, key):
+    with pytest.raises(ConfigError) as info:
+        TrajectoryConfig.from_params({**BASE, **extra})
+    assert info.value.key == key

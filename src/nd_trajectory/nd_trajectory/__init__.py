@@ -1,8 +1,9 @@
 """Dynamic neural network trajectory generator: relay-feedback RNN oscillator, shaping FFNNs, intelligent feedback.
 
 The math is ROS-free (numpy only); ``node.py`` is the ROS adapter. Entry points:
-``DnnSpec.from_mapping`` (parameters), ``load_or_train`` / ``train`` (cached training),
-``DynamicNeuralNetwork.step`` (the reference), ``SPEC_PARAMS`` (the node's parameter declarations).
+``DnnSpec.from_mapping`` / ``DnnSpec.from_params`` (flat keys / the ``DnnParams`` record),
+``load_or_train`` / ``train`` (cached training), ``DynamicNeuralNetwork.step`` (the reference),
+``SPEC_PARAMS`` (the node's parameter declarations, derived from the records).
 """
 
 from nd_trajectory.dnn import DnnOutput, DynamicNeuralNetwork

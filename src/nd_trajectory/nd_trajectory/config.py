@@ -1,5 +1,5 @@
 """The trajectory node's configuration, declared once as a frozen record (``TrajectoryConfig``; the
-parameter schema ``PARAMS`` derives from it; the DNN spec's keys are ``nd_trajectory.spec``'s own) and
+parameter schema ``PARAMS`` derives from it; the DNN's record is ``nd_trajectory.spec_params``'s) and
 ``preflight``, the orchestrator's check before any process starts. ROS-free: nd_tools reads it
 without importing the node."""
 
@@ -7,12 +7,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
-from nd_common.config_records import ConfigRecord, named_groups, nested, param_block, setting
+from nd_common.config_records import ConfigRecord, named_groups, nested, setting
 from nd_common.errors import ConfigError
 from nd_trajectory.gait import GaitConfig
-from nd_trajectory.spec import SPEC_PARAMS, DnnSpec, gait_config
+from nd_trajectory.spec import DnnSpec
+from nd_trajectory.spec_params import DnnParams
 from nd_trajectory.task_pose import COORDINATES
 
 
@@ -46,7 +46,8 @@ class WalkParams(ConfigRecord):
 
 @dataclass(frozen=True)
 class TrajectoryConfig(ConfigRecord):
-    """The trajectory node's configuration; ``dnn``: the DNN spec's own keys (``nd_trajectory.spec``)."""
+    """The trajectory node's configuration; ``dnn``: the DNN's record (``nd_trajectory.spec_params``; its
+    keys are at the root: ``oscillator.*``, ``tasks``, ``task.<name>.*``, ...)."""
 
     NODE = "nd_trajectory"
 
@@ -66,15 +67,15 @@ class TrajectoryConfig(ConfigRecord):
     cache_dir: str = setting("~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec")
     weights_path: str = setting("", "if set, the trained network is also saved here (.npz, no pickle)")
     walk: WalkParams = nested(WalkParams)
-    dnn: Mapping[str, Any] = param_block(SPEC_PARAMS)
+    dnn: DnnParams = nested(DnnParams, name="")
 
     def spec(self) -> DnnSpec:
-        """The DNN spec of the ``dnn`` keys (nd_trajectory.spec validates and parses them)."""
-        return DnnSpec.from_mapping(self.dnn)
+        """The DNN spec of the ``dnn`` record (nd_trajectory.spec parses it)."""
+        return DnnSpec.from_params(self.dnn)
 
     def gait(self) -> GaitConfig:
         """The walk of the gait curves (``gait.*``; defaults for the keys not given)."""
-        return gait_config({k: v for k, v in self.dnn.items() if k.startswith("gait.")})
+        return self.dnn.gait.config()
 
 
 #: The node's configuration record and its parameter schema (derived from it).

@@ -37,7 +37,8 @@ from nd_trajectory.ffnn import FeedForwardNetwork
 from nd_trajectory.fit import FitResult, Samples, fit_network
 from nd_trajectory.limit_cycle import Calibration, PhaseMap, calibrate, measure_cycles, shaping_input_matrix
 from nd_trajectory.oscillator import relay_activation
-from nd_trajectory.spec import DnnSpec, TrainingSpec
+from nd_trajectory.spec import DnnSpec
+from nd_trajectory.spec_params import TrainingParams
 
 TRAINING_CODE_VERSION = "1"  # bump when calibration, sampling or training changes the result
 EVALUATION_CYCLES = 3
@@ -80,7 +81,7 @@ def tube_states(cal: Calibration, spread: float, n_samples: int, n_scales: int =
     return np.vstack(out)
 
 
-def _fit_best(sizes: list[int], activation: tuple[str, ...], samples: Samples, training: TrainingSpec, salt: int) -> FitResult:
+def _fit_best(sizes: list[int], activation: tuple[str, ...], samples: Samples, training: TrainingParams, salt: int) -> FitResult:
     best: FitResult | None = None
     for restart in range(training.restarts):
         rng = np.random.default_rng([training.seed, salt, restart])
