@@ -79,21 +79,24 @@ def main() -> None:
     args = parser.parse_args()
     args.output.mkdir(parents=True, exist_ok=True)
     log = args.output / "results.jsonl"
-    rows = []
     for controller in args.controllers.split(","):
         for direction in args.directions.split(","):
-            rows += search(args.output, controller, direction, args.start, args.probes, log, args.params)
+            search(args.output, controller, direction, args.start, args.probes, log, args.params)
+    print_table([json.loads(line) for line in log.read_text().splitlines() if line.strip()])
+
+
+def print_table(rows: list[dict]) -> None:
+    """Per controller and direction, every probe of the folder (this call's and earlier ones')."""
     print("| controller | direction | largest impulse survived (N s) | smallest impulse fallen (N s) | probes |")
     print("|---|---|---|---|---|")
-    for controller in args.controllers.split(","):
-        for direction in args.directions.split(","):
-            mine = [r for r in rows if r["controller"] == controller and r["direction"] == direction]
-            up = [r["impulse_n_s"] for r in mine if r["survived"]]
-            down = [r["impulse_n_s"] for r in mine if r["survived"] is False]
-            tried = ", ".join(f"{r['impulse_n_s']:g}" for r in mine)
-            print(f"| {controller} | {direction} | {max(up) if up else '< ' + str(min(down))} | "
-                  f"{min(down) if down else '-'} | {tried} |")
-
+    for controller, direction in dict.fromkeys((r["controller"], r["direction"]) for r in rows):
+        mine = sorted((r for r in rows if r["controller"] == controller and r["direction"] == direction),
+                      key=lambda r: r["impulse_n_s"])
+        up = [r["impulse_n_s"] for r in mine if r["survived"]]
+        down = [r["impulse_n_s"] for r in mine if r["survived"] is False]
+        tried = ", ".join(f"{r['impulse_n_s']:.0f}" for r in mine)
+        print(f"| {controller} | {direction} | {f'{max(up):.0f}' if up else '< ' + f'{min(down):.0f}'} | "
+              f"{f'{min(down):.0f}' if down else '-'} | {tried} |")
 
 if __name__ == "__main__":
     main()
