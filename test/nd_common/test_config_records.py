@@ -118,22 +118,3 @@ def test_a_field_without_parameter_metadata_is_refused():
 
     with pytest.raises(TypeError, match="plain"):
         Bad.params()
-
-
-def test_a_param_block_keeps_its_owners_keys():
-    from nd_common.config_records import param_block
-    from nd_common.params import Param
-
-    owned = (Param("spec.rate", 1.0, "a rate", minimum=0.0), Param("spec.task.*.size", 2, "a size"))
-
-    @dataclass(frozen=True)
-    class WithBlock(ConfigRecord):
-        mode: str = setting("a", "mode")
-        spec: Mapping[str, object] = param_block(owned)
-
-    assert WithBlock.params()[1:] == owned
-    record = WithBlock.from_params({"spec.task.x.size": 3})
-    assert dict(record.spec) == {"spec.rate": 1.0, "spec.task.x.size": 3}
-    with pytest.raises(ConfigError) as error:
-        WithBlock.from_params({"spec.rate": -1.0})
-    assert error.value.key == "spec.rate"  # no node name given

@@ -11,9 +11,7 @@ parameter's metadata (:func:`setting`: description, bounds, choices, check). Fro
 Field kinds: :func:`setting` (one parameter ``prefix.name``), :func:`nested` (a record under a
 prefix, ``pd.*``; ``name=""`` merges its keys into the parent's), :func:`named_groups` (records
 whose names come from the configuration, ``nac.groups.<name>.<field>``) and :func:`joint_values`
-(a per-joint gain: the list ``key`` or the map ``key.<joint>``); :func:`param_block` takes a module's own
-Param tuple as it is (a parser that owns its keys, e.g. the DNN spec) and holds their values. List
-values are tuples in a record.
+(a per-joint gain: the list ``key`` or the map ``key.<joint>``). List values are tuples in a record.
 """
 
 from __future__ import annotations
@@ -37,14 +35,13 @@ R = TypeVar("R", bound="ConfigRecord")
 class _Field:
     """How one record field maps to parameters."""
 
-    role: str  # "value", "record", "groups", "joints" or "block"
+    role: str  # "value", "record", "groups" or "joints"
     name: str | None  # the key segment; None: the field name
     description: str = ""
     default: Any = None  # the Param default (lists as lists)
     options: Mapping[str, Any] = field(default_factory=dict)  # further Param arguments
     record: type[ConfigRecord] | None = None
     item_options: Mapping[str, Any] = field(default_factory=dict)  # joint_values: one joint's entry
-    block: tuple[Param, ...] = ()  # param_block: the parameters as their owner declares them
 
 
 def _plain(value: Any) -> Any:
@@ -147,13 +144,6 @@ def joint_values(default: Sequence[float], description: str, *, name: str | None
     return field(default=JointValues("", values, default=values), metadata={_META: meta})
 
 
-def param_block(params: Sequence[Param]) -> Any:
-    """Parameters a module declares and parses itself (keys as declared, at the record's root): the
-    field holds their validated values by key, for that module's parser."""
-    return field(default_factory=lambda: MappingProxyType({}),
-                 metadata={_META: _Field("block", "", block=tuple(params))})
-
-
 def _key(prefix: str, segment: str) -> str:
     return f"{prefix}.{segment}" if prefix and segment else prefix or segment
 
@@ -187,8 +177,6 @@ class ConfigRecord:
                 result.extend(joint_value_params(key, meta.default, meta.description, check=meta.options["check"],
                                                  minimum=meta.options["minimum"], item_minimum=meta.item_options["minimum"],
                                                  item_check=meta.item_options["check"]))
-            elif meta.role == "block":
-                result.extend(meta.block)
             else:
                 assert meta.record is not None
                 result.extend(meta.record.params(_key(key, "*") if meta.role == "groups" else key))
@@ -221,10 +209,6 @@ class ConfigRecord:
             elif meta.role == "record":
                 assert meta.record is not None
                 kwargs[item.name] = meta.record.from_snapshot(snapshot, key)
-            elif meta.role == "block":
-                own = Schema("", meta.block)
-                kwargs[item.name] = MappingProxyType({k: _plain(v) for k, v in snapshot.items()
-                                                      if own.lookup(k) is not None})
             else:
                 assert meta.record is not None
                 head = key + "."
