@@ -1,8 +1,9 @@
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import pytest
 
-from nd_common.config_records import ConfigRecord, setting
+from nd_common.config_records import ConfigRecord, named_groups, setting
 from nd_common.errors import ConfigError
 from nd_common.params import Param, Schema, flatten
 
@@ -57,6 +58,16 @@ class Floats(ConfigRecord):
     gains: tuple[float, ...] = setting([1.0], "gains")
 
 
+@dataclass(frozen=True)
+class Member(ConfigRecord):
+    size: int = setting(1, "size")
+
+
+@dataclass(frozen=True)
+class Groups(ConfigRecord):
+    group: Mapping[str, Member] = named_groups(Member)
+
+
 def declared_from_file(tmp_path, node_name: str, file_text: str, config: type[ConfigRecord]):
     """The record an NdNode reads for ``config`` when its parameter file holds ``file_text``, and whether
     every parameter was declared read-only."""
@@ -70,7 +81,7 @@ def declared_from_file(tmp_path, node_name: str, file_text: str, config: type[Co
     rclpy.init(args=["test", "--ros-args", "--params-file", str(params_file)], context=context)
     try:
         node = NdNode(node_name, config, context=context)
-        read_only = all(node.describe_parameter(p.name).read_only for p in config.params())
+        read_only = all(node.describe_parameter(p.name).read_only for p in config.params() if not p.is_pattern)
         node.destroy_node()
         return node.config, read_only
     finally:
@@ -90,3 +101,14 @@ def test_an_integer_for_a_float_parameter_declares_as_a_float(tmp_path):
                                            "/**:\n  ros__parameters:\n    timeout_s: 120\n    gains: [1, 2]\n", Floats)
     assert config.timeout_s == 120.0 and isinstance(config.timeout_s, float)
     assert config.gains == (1.0, 2.0) and read_only
+
+
+def test_named_groups_and_typos_come_from_the_parameter_file(tmp_path):
+    """The names of a named group (``group.<name>.*``) and a mistyped key are known only from the node's
+    overrides (nd_common.params.node_overrides), never declared before they are read."""
+    config, _ = declared_from_file(tmp_path, "groups", "/**:\n  ros__parameters:\n    group:\n      left:\n"
+                                   "        size: 2\n", Groups)
+    assert dict(config.group) == {"left": Member(size=2)}
+    with pytest.raises(ConfigError) as info:
+        declared_from_file(tmp_path, "typo", "/**:\n  ros__parameters:\n    group_size: 2\n", Groups)
+    assert info.value.key == "typo.group_size"

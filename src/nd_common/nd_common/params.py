@@ -202,7 +202,8 @@ class Schema:
         for key, value in node_overrides(node).items():
             if key in ROS_BUILTIN_PARAMS:
                 continue
-            raw[key] = [] if value is None and self.known(key).kind.endswith("[]") else _from_ros(value)
+            is_list = self.known(key).kind.endswith("[]")  # a key the schema does not know (a typo) raises here
+            raw[key] = [] if value is None and is_list else _from_ros(value)
         names = [n for n in self.params if not self.params[n].is_pattern] + [
             k for k in raw if self.params.get(k) is None
         ]
@@ -232,8 +233,19 @@ def _ros_value(param: Param, value: Any) -> Any:
 
 def node_overrides(node: Any) -> dict[str, Any]:
     """The parameter values given to an rclpy node (its ``--params-file`` / ``-p`` arguments and its
-    ``parameter_overrides``), by name. Read only: rclpy has no public accessor for them."""
-    return {name: parameter.value for name, parameter in getattr(node, "_parameter_overrides", {}).items()}
+    ``parameter_overrides``), by name, before any is declared.
+
+    :meth:`Schema.declare` needs them undeclared: the names of named groups (``task.<name>.*``) and
+    mistyped keys are known only from them, and each is declared in the schema's type. rclpy (Jazzy)
+    has no public accessor, so this is the one place that reads its private ``Node._parameter_overrides``:
+    ``get_parameters_by_prefix`` sees declared parameters only; ``automatically_declare_parameters_from_
+    overrides`` declares each override with its own inferred type and fails on a YAML ``[]`` (NOT_SET:
+    "Cannot declare a statically typed parameter"); the context's arguments are not exposed.
+    """
+    overrides = getattr(node, "_parameter_overrides", None)
+    if overrides is None:  # a changed rclpy: fail here rather than ignore every given value
+        raise RuntimeError("rclpy Node has no _parameter_overrides: cannot read the node's given parameters")
+    return {name: parameter.value for name, parameter in overrides.items()}
 
 
 def _from_ros(value: Any) -> Any:
