@@ -12,7 +12,7 @@ $(STAMP): requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py)
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps $(foreach p,$(PACKAGES),-e src/$(p))
-	$(PY) -c "from nd_control.nac_kernels import warm_up as nac; from nd_ik.mzn_kernels import warm_up as mzn; nac(); mzn()"
+	$(PY) -c "from nd_control.nac_kernels import warm_up as nac; from nd_ik.mzn_kernels import warm_up as mzn; from nd_trajectory.dnn_kernels import warm_up as dnn; nac(); mzn(); dnn()"
 	@touch $(STAMP)
 
 setup: $(STAMP)

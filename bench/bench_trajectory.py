@@ -1,9 +1,10 @@
 """Benchmark of the DNN trajectory generator (nd_trajectory, thesis ch. 4).
 
-    python bench/bench_trajectory.py             # cost of one dnn.step (1 and 4 tasks) and training time
+    python bench/bench_trajectory.py             # cost of one dnn.step (1 and 4 tasks; fused and numpy kernels), training time
     python bench/bench_trajectory.py --accuracy  # the issue's acceptance numbers and the feedback design variants
 
-Timing: time.perf_counter around single dnn.step(1 ms) calls, median over many calls.
+Timing: time.perf_counter around single dnn.step(1 ms) calls, median over many calls, with the fused
+kernels (nd_trajectory.dnn_kernels, the default) and with the numpy reference.
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ FOUR_TASKS = {
 }
 
 
-def step_cost_us(dnn: DynamicNeuralNetwork, calls: int, dt_s: float = 1e-3) -> float:
+def step_cost_us(dnn: DynamicNeuralNetwork, calls: int, kernel: str, dt_s: float = 1e-3) -> float:
+    dnn.kernel = kernel
     dnn.reset()
     for _ in range(200):  # warm-up
         dnn.step(dt_s)
@@ -45,17 +47,21 @@ def step_cost_us(dnn: DynamicNeuralNetwork, calls: int, dt_s: float = 1e-3) -> f
 
 def timing(calls: int) -> None:
     print(f"dnn.step(1 ms) cost, median of {calls} calls (substep 1 ms: one RK4 step per call)")
-    print(f"{'spec':<10} {'tasks':>5} {'feedback':>9} {'step µs':>9} {'train s':>8}")
+    print(f"{'spec':<10} {'tasks':>5} {'feedback':>9} {'fused µs':>9} {'numpy µs':>9} {'train s':>8}")
     results = {}
     for label, params in (("1 task", ONE_TASK), ("4 tasks", FOUR_TASKS)):
         t0 = time.perf_counter()
         dnn, report = build_dnn(DnnSpec.from_mapping(params))
         train_s = time.perf_counter() - t0
         n = len(dnn.tasks)
-        with_feedback, relay = step_cost_us(dnn, calls), step_cost_us(dnn.with_relay(), calls)
-        results[label] = {"step_us_feedback": with_feedback, "step_us_relay": relay, "train_s": train_s}
-        print(f"{label:<10} {n:>5} {'on':>9} {with_feedback:>9.1f} {train_s:>8.2f}")
-        print(f"{label:<10} {n:>5} {'off':>9} {relay:>9.1f} {'':>8}")
+        result = {}
+        for prefix, kernel in (("", "fused"), ("numpy_", "numpy")):
+            result[f"{prefix}step_us_feedback"] = step_cost_us(dnn, calls, kernel)
+            result[f"{prefix}step_us_relay"] = step_cost_us(dnn.with_relay(), calls, kernel)
+        results[label] = {**result, "train_s": train_s}
+        for mode in ("feedback", "relay"):
+            print(f"{label:<10} {n:>5} {'on' if mode == 'feedback' else 'off':>9} {result[f'step_us_{mode}']:>9.1f} "
+                  f"{result[f'numpy_step_us_{mode}']:>9.1f} {f'{train_s:.2f}' if mode == 'feedback' else '':>8}")
         t = report["timing_s"]
         print(f"{'':<10} (training: calibration {t['calibration']:.2f} s, networks {t['training']:.2f} s, "
               f"evaluation {t['evaluation']:.2f} s)")

@@ -88,8 +88,13 @@ def main() -> int:
     trajectory = load("trajectory")
     if trajectory is not None:
         dnn = trajectory["dnn_step"]
-        lines.append(f"| one DNN step, 1 task / 4 tasks (with feedback) | {dnn['1 task']['step_us_feedback']:.0f} / "
-                     f"{dnn['4 tasks']['step_us_feedback']:.0f} µs | ≤ 30 µs per task | {load_note(trajectory)} |")
+        one, four = dnn["1 task"], dnn["4 tasks"]
+        lines.append(f"| one DNN step, 1 task / 4 tasks (with feedback), fused kernels (numpy reference) | "
+                     f"{one['step_us_feedback']:.0f} / {four['step_us_feedback']:.0f} µs "
+                     f"({one['numpy_step_us_feedback']:.0f} / {four['numpy_step_us_feedback']:.0f}); relay loop "
+                     f"{one['step_us_relay']:.0f} / {four['step_us_relay']:.0f} µs "
+                     f"({one['numpy_step_us_relay']:.0f} / {four['numpy_step_us_relay']:.0f}) "
+                     f"| ≤ 30 µs per task | {load_note(trajectory)} |")
     print("\n".join(lines))
     return 0
 

@@ -42,9 +42,11 @@ def pytest_sessionstart(session):
     compiling takes 10-30 s, which a node's first tick must not pay under a lock-step timeout)."""
     from nd_control.nac_kernels import warm_up as warm_up_nac
     from nd_ik.mzn_kernels import warm_up as warm_up_mzn
+    from nd_trajectory.dnn_kernels import warm_up as warm_up_dnn
 
     warm_up_nac()
     warm_up_mzn()
+    warm_up_dnn()
 
 
 

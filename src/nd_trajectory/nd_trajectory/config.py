@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 from nd_common.config_records import ConfigRecord, named_groups, nested, setting
 from nd_common.errors import ConfigError
+from nd_trajectory.dnn import KERNELS
 from nd_trajectory.gait import GaitConfig
 from nd_trajectory.spec import DnnSpec
 from nd_trajectory.spec_params import DnnParams
@@ -64,6 +65,8 @@ class TrajectoryConfig(ConfigRecord):
                                   "before tick 1", name="approach.wait")
     via_per_cycle: int = setting(0, "via points per cycle announced ahead for via-point planners; 0 = none",
                                  name="via.per_cycle", minimum=0)
+    kernel: str = setting("fused", "fused: the DNN step's compiled kernels (nd_trajectory.dnn_kernels); numpy: the "
+                          "reference implementation (same equations, ~40 numpy calls per RK4 substep)", choices=KERNELS)
     cache_dir: str = setting("~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec")
     weights_path: str = setting("", "if set, the trained network is also saved here (.npz, no pickle)")
     walk: WalkParams = nested(WalkParams)

@@ -31,7 +31,7 @@ import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,9 +42,15 @@ from nd_trajectory.ffnn import FeedForwardNetwork
 from nd_trajectory.limit_cycle import PhaseMap, shaping_input_matrix
 from nd_trajectory.oscillator import RelayOscillator, relay_activation
 
+if TYPE_CHECKING:
+    from nd_trajectory.dnn_kernels import FusedDnn
+
 FEEDBACK_INPUTS = ("position", "position_velocity")
 FEEDBACK_OUTPUTS = ("relay", "linear")
 FILE_FORMAT = "nd_trajectory.dnn/1"
+#: fused: the numba kernels of ``nd_trajectory.dnn_kernels`` (two calls per step); numpy: the methods of
+#: this module (the reference the kernels are tested against).
+KERNELS = ("fused", "numpy")
 
 
 @dataclass
@@ -131,7 +137,8 @@ class DynamicNeuralNetwork:
 
     def __init__(self, oscillator: RelayOscillator, substep_s: float, cycle_amplitude: float, cycle_omega_rad_s: float,
                  initial_state: NDArray[np.float64], phase_map: PhaseMap, tasks: list[ShapingTask],
-                 feedback: FeedbackNetwork | None = None, info: dict[str, Any] | None = None) -> None:
+                 feedback: FeedbackNetwork | None = None, info: dict[str, Any] | None = None,
+                 kernel: str = "fused") -> None:
         if substep_s <= 0:
             raise TrajectoryError("substep must be positive", substep_s=substep_s)
         names = [t.name for t in tasks]
@@ -156,7 +163,34 @@ class DynamicNeuralNetwork:
             if task.network is None:
                 raise TrajectoryError("feedback cannot read a constant task", task=task.name)
             self._feedback_net = task.network
+        self.kernel = kernel
         self.reset()
+
+    @property
+    def kernel(self) -> str:
+        """One of KERNELS: how ``step`` and ``output`` compute (the same equations either way)."""
+        return self._kernel
+
+    @kernel.setter
+    def kernel(self, kernel: str) -> None:
+        if kernel not in KERNELS:
+            raise TrajectoryError("unknown DNN kernel", kernel=kernel, known=KERNELS)
+        self._kernel = kernel
+        self._fused = self._fused_kernels() if kernel == "fused" else None
+
+    def _fused_kernels(self) -> FusedDnn:
+        from nd_trajectory import dnn_kernels  # numba: compiled once, then loaded from its on-disk cache
+
+        dnn_kernels.warm_up()
+        fb, layout = self.feedback, None
+        if fb is not None:
+            index = [t.name for t in self.tasks].index(fb.task)
+            layout = dnn_kernels.FeedbackLayout(fb.network, index, fb.uses_velocity, fb.output == "relay",
+                                                fb.sharpness, fb.omega_rad_s)
+        osc = self.oscillator
+        return dnn_kernels.FusedDnn(osc.omega_plant_rad_s, osc.gain_k * osc.relay_d,
+                                    0.5 * osc.sharpness * osc.w_rn, self._o_scale, [t.network for t in self.tasks],
+                                    layout)
 
     # ----------------------------------------------------------------- simulation
     def reset(self) -> None:
@@ -192,7 +226,9 @@ class DynamicNeuralNetwork:
         n = max(1, math.ceil(dt_s / self.substep_s - 1e-9))
         h = dt_s / n
         state = self.state
-        if self.feedback is None:
+        if self._fused is not None:
+            state = self._fused.advance(state, n, h)
+        elif self.feedback is None:
             state = self.oscillator.simulate_relay(state, n, h)[-1]
         else:
             for _ in range(n):
@@ -203,6 +239,8 @@ class DynamicNeuralNetwork:
 
     def output(self) -> DnnOutput:
         """Tasks with exact rates and accelerations at the current state."""
+        if self._fused is not None:
+            return self._fused_output()
         state = self.state
         e = self.oscillator_input(state)
         x_rate = self.oscillator.derivative(state, e)
@@ -220,10 +258,28 @@ class DynamicNeuralNetwork:
             desired[task.name] = task.curve.value_at(phase)
         return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase, desired)
 
+    def _fused_output(self) -> DnnOutput:
+        """:meth:`output` from the fused kernel's rows y, y', y'' of all shaping networks."""
+        state, fused = self.state, self._fused
+        assert fused is not None
+        e, jets = fused.outputs(state)
+        a, b = self._o_scale
+        phase = self.phase_map.phase(np.array([a * state[2], b * state[1]]))
+        tasks: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
+        desired: dict[str, NDArray[np.float64]] = {}
+        for task, columns in zip(self.tasks, fused.slices, strict=True):
+            if columns is None:
+                value = task.curve.value_at(0.0)
+                tasks[task.name] = (value, np.zeros_like(value), np.zeros_like(value))
+            else:
+                tasks[task.name] = (jets[0, columns], jets[1, columns], jets[2, columns])
+            desired[task.name] = task.curve.value_at(phase)
+        return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase, desired)
+
     def with_relay(self) -> DynamicNeuralNetwork:
         """The same oscillator and shaping nets driven by the relay (the open-loop DNN of ch. 4.1)."""
         return DynamicNeuralNetwork(self.oscillator, self.substep_s, self.cycle_amplitude, self.cycle_omega_rad_s,
-                                    self.initial_state, self.phase_map, self.tasks, None, self.info)
+                                    self.initial_state, self.phase_map, self.tasks, None, self.info, self.kernel)
 
     def run(self, duration_s: float, dt_s: float) -> list[DnnOutput]:
         """Step for ``duration_s`` from the current state; the outputs after each step."""

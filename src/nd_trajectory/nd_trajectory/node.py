@@ -55,7 +55,7 @@ class TrajectoryNode(NdNode):
         self.source: ReferenceSource
         if config.source == "dnn":
             cache = Path(config.cache_dir).expanduser()
-            self.source = DnnSource.trained(self.spec, cache, self.get_logger())
+            self.source = DnnSource.trained(self.spec, cache, self.get_logger(), config.kernel)
             if config.weights_path:
                 self.source.dnn.save(config.weights_path)
         else:

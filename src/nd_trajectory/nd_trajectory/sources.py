@@ -38,9 +38,11 @@ class DnnSource:
         self.steps = 0
 
     @classmethod
-    def trained(cls, spec: DnnSpec, cache_dir: Path, logger: Logger | None = None) -> DnnSource:
+    def trained(cls, spec: DnnSpec, cache_dir: Path, logger: Logger | None = None, kernel: str = "fused") -> DnnSource:
+        """The spec's DNN from the cache (trained into it if missing), stepped with ``kernel`` (dnn.KERNELS)."""
         start = time.perf_counter()
         dnn = load_or_train(spec, cache_dir, warn=logger.warning if logger is not None else None)
+        dnn.kernel = kernel
         elapsed = time.perf_counter() - start
         if logger is not None:
             logger.info(f"DNN ready in {elapsed:.2f} s (cache {cache_dir})")
