@@ -174,24 +174,17 @@ def rk4_steps(state: NDArray[np.float64], n_steps: int, h: float, a: float, b: f
                           x2 + h6 * (x1 + 2.0 * y1 + 2.0 * z1 + v1),
                           x3 + h6 * (x2 + 2.0 * y2 + 2.0 * z2 + v2))
             continue
-        e = _input(x1, x2, x3, params, nets, sizes, tanh, width, fb_mode, shaping, feedback, o_scale_a, o_scale_b,
-                   relay_c, fb_sharpness, fb_omega)
-        k11 = a * x1 + b * x2 + kd * e
-        y1, y2, y3 = x1 + hh * k11, x2 + hh * x1, x3 + hh * x2
-        e = _input(y1, y2, y3, params, nets, sizes, tanh, width, fb_mode, shaping, feedback, o_scale_a, o_scale_b,
-                   relay_c, fb_sharpness, fb_omega)
-        k21 = a * y1 + b * y2 + kd * e
-        z1, z2, z3 = x1 + hh * k21, x2 + hh * y1, x3 + hh * y2
-        e = _input(z1, z2, z3, params, nets, sizes, tanh, width, fb_mode, shaping, feedback, o_scale_a, o_scale_b,
-                   relay_c, fb_sharpness, fb_omega)
-        k31 = a * z1 + b * z2 + kd * e
-        v1, v2, v3 = x1 + h * k31, x2 + h * z1, x3 + h * z2
-        e = _input(v1, v2, v3, params, nets, sizes, tanh, width, fb_mode, shaping, feedback, o_scale_a, o_scale_b,
-                   relay_c, fb_sharpness, fb_omega)
-        k41 = a * v1 + b * v2 + kd * e
-        x1, x2, x3 = (x1 + h6 * (k11 + 2.0 * k21 + 2.0 * k31 + k41),
-                      x2 + h6 * (x1 + 2.0 * y1 + 2.0 * z1 + v1),
-                      x3 + h6 * (x2 + 2.0 * y2 + 2.0 * z2 + v2))
+        k = np.empty((4, 3))  # the stages' derivatives (x1', x2' = x1, x3' = x2), as in rk4_step
+        s1, s2, s3 = x1, x2, x3
+        for stage in range(4):
+            e = _input(s1, s2, s3, params, nets, sizes, tanh, width, fb_mode, shaping, feedback, o_scale_a,
+                       o_scale_b, relay_c, fb_sharpness, fb_omega)
+            k[stage, 0], k[stage, 1], k[stage, 2] = a * s1 + b * s2 + kd * e, s1, s2
+            c = h if stage == 2 else hh
+            s1, s2, s3 = x1 + c * k[stage, 0], x2 + c * k[stage, 1], x3 + c * k[stage, 2]
+        x1, x2, x3 = (x1 + h6 * (k[0, 0] + 2.0 * k[1, 0] + 2.0 * k[2, 0] + k[3, 0]),
+                      x2 + h6 * (k[0, 1] + 2.0 * k[1, 1] + 2.0 * k[2, 1] + k[3, 1]),
+                      x3 + h6 * (k[0, 2] + 2.0 * k[1, 2] + 2.0 * k[2, 2] + k[3, 2]))
     state[0], state[1], state[2] = x1, x2, x3
 
 
