@@ -64,3 +64,28 @@ def test_single_support_only_leaves_both_feet_undamped_in_double_support():
     assert damping.weights == {"l_foot": 0.0, "r_foot": 0.0}
     damping.update_contacts(0.1, {"l_foot": True, "r_foot": False})
     assert damping.weights == {"l_foot": 1.0, "r_foot": 0.0}
+
+
+def test_with_a_full_load_the_weight_follows_the_measured_normal_force_not_the_flag():
+    damping = StanceDamping(NAMES, {"l_foot": ["joint1"], "r_foot": ["joint3"]}, [10.0], ramp_s=0.0,
+                            full_load_n=800.0)
+    # the rear foot still flagged down but nearly unloaded; the front one carrying the body
+    damping.update_contacts(0.0, {"l_foot": True, "r_foot": True}, {"l_foot": 40.0, "r_foot": 1200.0})
+    assert damping.weights == {"l_foot": 0.05, "r_foot": 1.0}
+    # a flickering flag under load changes nothing; a missing or non-finite force counts as no load
+    damping.update_contacts(0.001, {"l_foot": False, "r_foot": False}, {"l_foot": 400.0, "r_foot": float("nan")})
+    assert damping.weights == {"l_foot": 0.5, "r_foot": 0.0}
+    damping.update_contacts(0.002, {"l_foot": True})
+    assert damping.weights == {"l_foot": 0.0, "r_foot": 0.0}
+
+
+def test_with_a_full_load_the_ramp_still_limits_the_rate():
+    damping = StanceDamping(NAMES, {"l_foot": ["joint1"]}, [10.0], ramp_s=0.1, full_load_n=100.0)
+    damping.update_contacts(0.0, {"l_foot": True}, {"l_foot": 100.0})
+    damping.update_contacts(0.02, {"l_foot": True}, {"l_foot": 100.0})
+    assert damping.weights["l_foot"] == pytest.approx(0.2)
+
+
+def test_a_negative_full_load_is_refused_naming_the_key(model):
+    with pytest.raises(ConfigError, match="full_load_n"):
+        ControlParams.from_params({"stance_damping.full_load_n": -1.0})

@@ -179,6 +179,9 @@ class StanceDampingParams(ConfigRecord):
     ramp_s: float = setting(0.1, "a foot's damping ramps in (touchdown) and out (lift-off) over this time",
                             minimum=0.0)
     single_support_only: bool = setting(False, "damp a foot only while it is the only foot on the ground")
+    full_load_n: float = setting(0.0, "> 0: a foot's damping follows its measured normal force, "
+                                 "min(1, F_n / full_load_n), instead of its contact flag; 0 = the flag",
+                                 minimum=0.0)
 
     def build(self, joint_names: Sequence[str]) -> Any:
         """The StanceDamping term, or None when no joints are listed."""
@@ -188,7 +191,7 @@ class StanceDampingParams(ConfigRecord):
 
         try:
             return StanceDamping(joint_names, {self.left_link: self.left_joints, self.right_link: self.right_joints},
-                                 self.kd, self.ramp_s, self.single_support_only)
+                                 self.kd, self.ramp_s, self.single_support_only, self.full_load_n)
         except ControlError as error:
             raise ConfigError("stance_damping", str(error)) from error
 

@@ -131,11 +131,12 @@ class Controller(ABC):
         self.contact_gravity = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
         self.uses_contacts = self.contact_gravity is not None or self.stance_damping is not None
 
-    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
-        """Which contact links touch the ground (from the simulator), passed to the stance damping and
-        the contact-aware gravity model."""
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool],
+                        normal_force_n: Mapping[str, float] | None = None) -> None:
+        """Which contact links touch the ground and their normal forces (N) (from the simulator), passed
+        to the stance damping and (the flags) to the contact-aware gravity model."""
         if self.stance_damping is not None:
-            self.stance_damping.update_contacts(t_s, in_contact)
+            self.stance_damping.update_contacts(t_s, in_contact, normal_force_n)
         if self.contact_gravity is not None:
             self.contact_gravity.update_contacts(t_s, in_contact)
 
@@ -185,7 +186,8 @@ class Controller(ABC):
 class StanceDampingTerm(Protocol):
     """An extra damping term that follows the contacts (nd_control.stance_damping.StanceDamping)."""
 
-    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None: ...
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool],
+                        normal_force_n: Mapping[str, float] | None = None) -> None: ...
 
     def torques(self, qdot: NDArray[np.float64], qdot_d: NDArray[np.float64]) -> NDArray[np.float64]: ...
 

@@ -40,7 +40,7 @@ class ControlNode(NdNode):
         self.weight_norm_pub = self.counted_publisher(Float64, "/nd_control/weight_norm")
         self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS)
         self.subscribe(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS)
-        self.latest_contacts: dict[str, bool] = {}
+        self.latest_contacts: tuple[dict[str, bool], dict[str, float]] = ({}, {})
         if self.controller.uses_contacts:
             self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
         self.get_logger().info(f"{type(self.controller).__name__} on {len(self.controller.joint_names)} joints")
@@ -50,7 +50,7 @@ class ControlNode(NdNode):
         if not self.lockstep:
             if self.latest_reference is not None:
                 if self.controller.uses_contacts:
-                    self.controller.update_contacts(seconds(sample.stamp_ns), self.latest_contacts)
+                    self.controller.update_contacts(seconds(sample.stamp_ns), *self.latest_contacts)
                 self._answer(sample, self.latest_reference)
             return
         self.inputs.offer("state", sample.stamp_ns, sample)
@@ -62,15 +62,17 @@ class ControlNode(NdNode):
             self.inputs.offer("reference", reference.stamp_ns, reference)
 
     def _on_contacts(self, msg: JointState) -> None:
-        # /nd_sim/contacts: name = link, position = 1.0 in contact (see nd_sim_bridge.node)
-        contacts = {name: value > 0.5 for name, value in zip(msg.name, msg.position, strict=True)}
+        # /nd_sim/contacts: name = link, position = 1.0 in contact, effort = normal force (N) (see nd_sim_bridge.node)
+        flags = {name: value > 0.5 for name, value in zip(msg.name, msg.position, strict=True)}
+        forces = dict(zip(msg.name, msg.effort, strict=True)) if len(msg.effort) == len(msg.name) else {}
+        contacts = (flags, forces)
         self.latest_contacts = contacts
         if self.lockstep:
             self.inputs.offer("contacts", to_ns(msg.header.stamp), contacts)
 
     def _on_inputs(self, inputs: dict) -> None:
         if "contacts" in inputs:
-            self.controller.update_contacts(seconds(inputs["state"].stamp_ns), inputs["contacts"])
+            self.controller.update_contacts(seconds(inputs["state"].stamp_ns), *inputs["contacts"])
         self._answer(inputs["state"], inputs["reference"])
 
     def _answer(self, state: JointSample, reference: JointReference) -> None:

@@ -3,6 +3,11 @@
     tau_stance = w_foot(t) K_s (q_d' - q'),   w_foot ramps 0 -> 1 over ``ramp_s`` while the foot
                                              touches, 1 -> 0 over ``ramp_s`` once it leaves
 
+or, with ``full_load_n`` > 0, w_foot follows the foot's measured normal force instead of its contact
+flag: target min(1, F_n / full_load_n), reached at the same ramp rate (a foot that touches but carries
+almost nothing, e.g. the rear foot at lift-off, is barely damped; one that rocks on an edge under the
+whole weight stays damped while its flag flickers).
+
 Why: the per-joint K_d of the legs is capped by each joint's *free* effective inertia at the 1 ms
 physics step (nd_control.joint_gains: K_d dt / I <= 0.5), which for an ankle is the foot's own
 (~0.01 kg m^2, K_d <= 6 N m s/rad). On the ground the ankle carries the whole body (~60 kg m^2
@@ -26,7 +31,8 @@ class StanceDamping:
     """K_s per joint (N m s/rad) on the joints of each contact link, weighted by its contact ramp."""
 
     def __init__(self, joint_names: Sequence[str], joints_by_contact: Mapping[str, Sequence[str]],
-                 kd_n_m_s_rad: Sequence[float], ramp_s: float = 0.1, single_support_only: bool = False) -> None:
+                 kd_n_m_s_rad: Sequence[float], ramp_s: float = 0.1, single_support_only: bool = False,
+                 full_load_n: float = 0.0) -> None:
         names = list(joint_names)
         if ramp_s < 0:
             raise ControlError("stance damping: ramp_s must be >= 0", ramp_s=ramp_s)
@@ -41,6 +47,10 @@ class StanceDamping:
         if kd.shape != (len(listed),) or np.any(kd < 0) or not np.all(np.isfinite(kd)):
             raise ControlError("stance damping: kd needs 1 value or 1 per listed joint, each >= 0",
                                kd=kd.tolist(), joints=listed)
+        if not (full_load_n >= 0 and np.isfinite(full_load_n)):
+            raise ControlError("stance damping: full_load_n must be >= 0 (0: follow the contact flags)",
+                               full_load_n=full_load_n)
+        self.full_load_n = float(full_load_n)
         self.ramp_s = float(ramp_s)
         self.single_support_only = bool(single_support_only)  # damp a foot only while it is the only one down
         self.kd_n_m_s_rad = np.zeros(len(names))
@@ -54,14 +64,23 @@ class StanceDamping:
         self.weights = {contact: 0.0 for contact in self._index}
         self._last_t: float | None = None
 
-    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None:
-        """Ramp each foot's weight towards 1 while it touches, towards 0 while it does not."""
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool],
+                        normal_force_n: Mapping[str, float] | None = None) -> None:
+        """Ramp each foot's weight towards its target: 1 while it touches, 0 while it does not (or its
+        share of ``full_load_n`` when that is set; a foot with no measured force counts as unloaded)."""
         dt = 0.0 if self._last_t is None else max(0.0, t_s - self._last_t)
         self._last_t = t_s
         step = 1.0 if self.ramp_s == 0 else dt / self.ramp_s
         down = [contact for contact in self.weights if in_contact.get(contact, False)]
+        forces = normal_force_n or {}
         for contact, w in self.weights.items():
-            target = 1.0 if contact in down and (len(down) == 1 or not self.single_support_only) else 0.0
+            if self.full_load_n > 0:
+                load = forces.get(contact, 0.0)
+                target = min(1.0, max(0.0, load) / self.full_load_n) if np.isfinite(load) else 0.0
+            else:
+                target = 1.0 if contact in down else 0.0
+            if self.single_support_only and len(down) != 1:
+                target = 0.0
             self.weights[contact] = min(target, w + step) if target > w else max(target, w - step)
 
     def torques(self, qdot: NDArray[np.float64], qdot_d: NDArray[np.float64]) -> NDArray[np.float64]:
