@@ -25,6 +25,7 @@ from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from nd_common.errors import ConfigError
+from nd_common.extrapolation import constant_acceleration
 from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_reference_to_msg, joint_state_to_sample, msg_to_task_reference, task_reference_to_msg
 from nd_common.node import NdNode, main_for
@@ -241,9 +242,9 @@ class IkNode(NdNode):
     def _publish_extrapolated(self, stamp_ns: int) -> None:
         """Between solves: q_d + q_d' h + q_d'' h^2 / 2, q_d' + q_d'' h (h = time since the solve)."""
         last = self.last_result
-        h = seconds(stamp_ns - last.stamp_ns)
-        extrapolated = JointReference(stamp_ns, last.names, last.position + h * last.velocity + 0.5 * h * h * last.acceleration,
-                                      last.velocity + h * last.acceleration, last.acceleration)
+        position, velocity, acceleration = constant_acceleration(last.position, last.velocity, last.acceleration,
+                                                                 seconds(stamp_ns - last.stamp_ns))
+        extrapolated = JointReference(stamp_ns, last.names, position, velocity, acceleration)
         self.cache.start(stamp_ns)
         self.cache.send(self.joint_reference_pub.publish,
                         joint_reference_to_msg(self._limited(extrapolated), self.base_frame))
