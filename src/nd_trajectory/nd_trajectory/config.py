@@ -67,6 +67,9 @@ class TrajectoryConfig(ConfigRecord):
                                  name="via.per_cycle", minimum=0)
     kernel: str = setting("fused", "fused: the DNN step's compiled kernels (nd_trajectory.dnn_kernels); numpy: the "
                           "reference implementation (same equations, ~40 numpy calls per RK4 substep)", choices=KERNELS)
+    rate_divisor: int = setting(1, "step the source every n-th tick; in between its last output is extrapolated at "
+                                "constant acceleration (nd_trajectory.rate_divisor); walking and via points need 1",
+                                minimum=1)
     cache_dir: str = setting("~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec")
     weights_path: str = setting("", "if set, the trained network is also saved here (.npz, no pickle)")
     walk: WalkParams = nested(WalkParams)
@@ -99,6 +102,15 @@ def output_coordinates(config: TrajectoryConfig, spec: DnnSpec) -> dict[str, tup
     return coordinates
 
 
+def check_rate_divisor(config: TrajectoryConfig) -> None:
+    """A divided rate needs a source that is only ever advanced tick by tick: not the walk (its support
+    switches decide per tick), not via points (computed ahead on a copy of the source)."""
+    if config.rate_divisor > 1 and (config.walk.enabled or config.via_per_cycle):
+        raise ConfigError("nd_trajectory.rate_divisor", f"is {config.rate_divisor}; walking (walk.enabled) and "
+                          "via points (via.per_cycle) need 1")
+
+
 def preflight(config: TrajectoryConfig) -> None:
-    """The orchestrator's check before any process starts: the DNN spec and the output mapping."""
+    """The orchestrator's check before any process starts: the DNN spec, the output mapping, the rate divisor."""
     output_coordinates(config, config.spec())
+    check_rate_divisor(config)

@@ -29,8 +29,9 @@ from nd_common.node import NdNode, main_for
 from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.records import TaskReference, ViaPoint
 from nd_common.stamps import from_ns, seconds, to_ns
-from nd_trajectory.config import TrajectoryConfig, output_coordinates
+from nd_trajectory.config import TrajectoryConfig, check_rate_divisor, output_coordinates
 from nd_trajectory.dnn import DnnOutput
+from nd_trajectory.rate_divisor import EveryNthTick
 from nd_trajectory.sources import AnalyticSource, DnnSource, ReferenceSource
 from nd_trajectory.task_pose import pose_sample
 from nd_trajectory.walk import Walk
@@ -60,6 +61,9 @@ class TrajectoryNode(NdNode):
                 self.source.dnn.save(config.weights_path)
         else:
             self.source = AnalyticSource(self.spec)
+        check_rate_divisor(config)
+        if config.rate_divisor > 1:
+            self.source = EveryNthTick(self.source, config.rate_divisor)
         self.period_s = 2 * math.pi / self.spec.oscillator.omega_rad_s
         self.via_per_cycle = config.via_per_cycle
         self.last_stamp: int | None = None
@@ -95,7 +99,8 @@ class TrajectoryNode(NdNode):
             self.subscribe(Float64, "/nd_ik/approach", self._on_approach, LATCHED_QOS)
         self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
         self.get_logger().info(f"{config.source} source, tasks {list(self.task_names)}, "
-                               f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}")
+                               f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}, "
+                               f"stepped every {config.rate_divisor} tick(s)")
 
     # -- the step ---------------------------------------------------------------------------------
     def _on_approach(self, msg: Float64) -> None:

@@ -24,8 +24,15 @@ class Logger(Protocol):
 
 
 class ReferenceSource(Protocol):
+    @property
+    def phase_rate_rad_s(self) -> float:
+        """How fast the output's phase turns (rad/s): the cycle frequency."""
+
     def start(self, t_s: float) -> DnnOutput: ...
     def advance(self, dt_s: float) -> DnnOutput: ...
+    def desired_at(self, phase_rad: float) -> dict[str, NDArray[np.float64]]:
+        """The ideal curves at a phase (the output's ``desired``)."""
+
     def statistics(self) -> dict[str, Any]: ...
 
 
@@ -56,6 +63,13 @@ class DnnSource:
         self.steps += 1
         return self.dnn.step(dt_s)
 
+    @property
+    def phase_rate_rad_s(self) -> float:
+        return self.dnn.cycle_omega_rad_s
+
+    def desired_at(self, phase_rad: float) -> dict[str, NDArray[np.float64]]:
+        return {task.name: task.curve.value_at(phase_rad) for task in self.dnn.tasks}
+
     def statistics(self) -> dict[str, Any]:
         return {"dnn_load_or_train_s": self.load_s, "dnn_steps": self.steps}
 
@@ -76,6 +90,14 @@ class AnalyticSource:
     def advance(self, dt_s: float) -> DnnOutput:
         self.t_s += dt_s
         return self._output()
+
+    @property
+    def phase_rate_rad_s(self) -> float:
+        return self.omega
+
+    def desired_at(self, phase_rad: float) -> dict[str, NDArray[np.float64]]:
+        return {task.name: np.asarray(task.curve.value_at(phase_rad), dtype=float).reshape(-1)
+                for task in self.spec.tasks}
 
     def _output(self) -> DnnOutput:
         theta = self.omega * self.t_s
