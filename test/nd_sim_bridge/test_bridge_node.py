@@ -102,6 +102,26 @@ def test_bad_commands_are_rejected_counted_and_never_applied(ros, tmp_path):
         assert np.array_equal(reference[stamp], states[stamp])
 
 
+def test_physics_substeps_per_tick_hold_the_command_and_advance_the_clock(ros, tmp_path):
+    """control.period_steps = 4: each tick steps the physics 4 times with the command held and stamps
+    4 ms later; the states are those of a 1-step-per-tick run fed the same command, bit for bit."""
+    def constant(state, tick):
+        return [command(JOINTS, [20.0, -10.0, 2.0])]
+
+    (tmp_path / "one").mkdir()
+    code, every_step, stats = run_bridge(ros, tmp_path / "one", constant, "one")
+    assert code == 0 and stats["ticks"] == 200
+    (tmp_path / "four").mkdir()
+    code, every_fourth, stats = run_bridge(ros, tmp_path / "four", constant, "four", **{"control.period_steps": 4})
+    assert code == 0 and stats["ticks"] == 50
+    stamps = sorted(every_fourth)
+    assert np.diff(stamps).tolist() == [4_000_000] * (len(stamps) - 1)
+    assert set(stamps) <= set(every_step)
+    assert not np.array_equal(every_fourth[stamps[0]], every_fourth[stamps[-1]])  # it moved
+    for stamp in stamps:
+        assert np.array_equal(every_step[stamp], every_fourth[stamp])
+
+
 def test_array_commands_of_the_wrong_length_are_rejected(ros, tmp_path):
     def answer(state, tick):
         return [Float64MultiArray(data=[1.0, 2.0])]  # every state, re-sent ones too: a rejected array is no answer
