@@ -1,8 +1,9 @@
 """The largest push Atlas survives standing (the README's push table): ``atlas_push`` with one 0.1 s push
 on the pelvis at 5.5 s, a coarse bisection over its impulse per direction and controller.
 
-Each probe is one lock-step ``nd run atlas_push --composed`` of 8 s (2.4 s after the push); survival is
-``metrics.json``'s ``pushes[0].survived`` (no fall within 2 s after the push). The search starts at
+Each probe is one lock-step ``nd run atlas_push --composed`` of 8 s (2.4 s after the push); survived =
+``metrics.json``'s ``pushes[0].survived`` (no fall within 2 s after the push) and no fall later in the
+run either (``walking.falls`` = 0: computed torque collapses slowly, 2.3 s after a 20 N s push). The search starts at
 ``--start`` N s, doubles while the robot stays up and halves the bracket once it falls, ``--probes``
 runs per direction. Usage:
 
@@ -39,11 +40,16 @@ def probe(out: Path, controller: str, direction: str, impulse_n_s: float, extra:
     metrics_path = folder / "metrics.json"
     if not metrics_path.is_file():
         raise RuntimeError(f"{' '.join(command)} wrote no metrics (exit {result.returncode}): {result.stderr[-2000:]}")
-    pushes = json.loads(metrics_path.read_text()).get("pushes") or []
+    metrics = json.loads(metrics_path.read_text())
+    pushes = metrics.get("pushes") or []
     if len(pushes) != 1:
         raise RuntimeError(f"{folder}: expected one push in metrics.json, got {pushes}")
+    # survived: no fall within the metrics' window after the push, nor later in the run (a slow collapse)
+    falls_in_run = (metrics.get("walking") or {}).get("falls")
+    survived = pushes[0]["survived"] and falls_in_run == 0
     return {"controller": controller, "direction": direction, "impulse_n_s": pushes[0]["impulse_n_s"],
-            "survived": pushes[0]["survived"], "fall_s": pushes[0].get("fall", {}).get("first_s"),
+            "survived": survived, "survived_window": pushes[0]["survived"], "falls_in_run": falls_in_run,
+            "fall_s": pushes[0].get("fall", {}).get("first_s"),
             "zmp_min_margin_m": pushes[0].get("zmp_min_margin_m"), "exit_code": result.returncode, "run": str(folder)}
 
 
