@@ -8,7 +8,8 @@
 #   nd run atlas_push --duration 8 -p nd_sim_bridge.perturbation.push.lateral.time_s:=100
 #     -p nd_sim_bridge.perturbation.push.sagittal.time_s:=5.5
 #     -p nd_sim_bridge.perturbation.push.sagittal.force_n:=[300.0,0.0,0.0]
-# Baselines: -p nd_control.controller.type:=pd (PD + gravity) or :=computed_torque.
+# Baselines: -p nd_control.controller.type:=pd (PD + gravity), or :=computed_torque with
+#   -p nd_control.computed_torque.gravity_model:=load_shared (README: the push table, bench/atlas_push.py).
 nd_run:
   ros__parameters:
     extends: atlas_stand
