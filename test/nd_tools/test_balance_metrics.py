@@ -134,7 +134,9 @@ def test_pushes_impulse_and_survival(tmp_path, feet_urdf):
     write_stand(tmp_path / "fall", fall_at_ms=40)
     fallen = metrics.push_metrics(analysis.load_run(tmp_path / "fall"), window_s=0.03)[0]
     assert fallen["survived"] is False and fallen["fall"]["first_s"] == pytest.approx(0.040)
-    assert metrics.push_metrics(analysis.load_run(tmp_path / "fall"), window_s=0.02)[0]["survived"] is True
+    # a fall later in the run, with no other push before it, counts against the push (not only within the window)
+    late = metrics.push_metrics(analysis.load_run(tmp_path / "fall"), window_s=0.02)[0]
+    assert late["survived"] is False and late["fall"]["first_s"] == pytest.approx(0.040)
 
 
 def test_the_run_metrics_and_plots_show_pushes_and_zmp(tmp_path, feet_urdf):

@@ -668,7 +668,7 @@ def _near_switches(t: np.ndarray, value: np.ndarray, switches: Sequence[float], 
 
 
 # -- pushes and the measured ZMP --------------------------------------------------------------------------------
-PUSH_SURVIVAL_WINDOW_S = 2.0  # a push is survived when no fall follows within this time after its end
+PUSH_SURVIVAL_WINDOW_S = 2.0  # a push is judged once the run went on this long after its end
 ZMP_STRIDE = 10  # every 10th joint state (100 Hz at 1 ms): the support polygon costs a model evaluation
 
 
@@ -767,15 +767,19 @@ def push_metrics(data: RunData, fall_height_m: float | None = None, window_s: fl
                  margins: ZmpMargins | None = None) -> list[dict[str, Any]] | None:
     """Per push (from the recording): link, start, duration, force and impulse (N s, the force times the
     duration), and whether the robot survived it: no fall (``detect_fall``, as the walking metrics) from
-    its start to ``window_s`` after its end; None when the recording ends before that without a fall.
-    With ``margins``, the smallest ZMP margin in that window."""
+    its start to the next push that starts after its end, or to the end of the recording; None when the
+    recording ends less than ``window_s`` after the push without a fall. With ``margins``, the smallest
+    ZMP margin from its start to ``window_s`` after its end (the response to it)."""
     if data.pushes is None or not len(data.pushes.t):
         return None
     contacts = data.contacts
     result = []
-    for event in push_events(data.pushes, tick_s(data)):
+    events = push_events(data.pushes, tick_s(data))
+    recording_end_s = float(data.base_pose.t[-1]) if data.base_pose is not None and len(data.base_pose.t) else None
+    for event in events:
         start, end = event["start_s"], event["end_s"]
-        until = end + window_s
+        later_starts = [e["start_s"] for e in events if e["start_s"] >= end]
+        until = min(later_starts) if later_starts else (recording_end_s if recording_end_s is not None else end)
         impulse = event["force_n"] * (end - start)
         entry: dict[str, Any] = {"link": event["link"], "start_s": _f(start), "duration_s": _f(end - start),
                                  "force_n": [_f(v) for v in event["force_n"]], "impulse_n_s": _f(np.linalg.norm(impulse)),
@@ -787,10 +791,10 @@ def push_metrics(data: RunData, fall_height_m: float | None = None, window_s: fl
                 other_t = contacts.t[touching & (contacts.t >= start) & (contacts.t <= until)]
             fall = detect_fall(data.base_pose, other_t, start, fall_height_m, until)
             fell = fall["base_low"] or fall["other_link_contact"]
-            observed = float(data.base_pose.t[-1]) >= until - 1e-9
+            observed = float(data.base_pose.t[-1]) >= end + window_s - 1e-9
             entry.update({"fall": fall, "survived": False if fell else (True if observed else None)})
         if margins is not None:
-            inside = (margins.t >= start) & (margins.t <= until) & np.isfinite(margins.margin_m)
+            inside = (margins.t >= start) & (margins.t <= end + window_s) & np.isfinite(margins.margin_m)
             entry["zmp_min_margin_m"] = _f(np.min(margins.margin_m[inside])) if inside.any() else None
         result.append(entry)
     return result
