@@ -145,6 +145,7 @@ class SimWorld:
         self.time_s = 0.0
         self.steps = 0
         self._contact_ids = [self.link_index(name) for name in spec.contact_links]
+        self._contact_points: list[tuple[Any, ...]] | None = None  # this step's, once asked (_link_contact_points)
         local = self._call(p.getDynamicsInfo, self.robot, -1)
         self._base_inertial_in_link = (local[3], local[4])
         self._harness_id: int | None = None
@@ -297,6 +298,7 @@ class SimWorld:
         self._update_harness()
         self._apply_pushes()
         self._call(p.stepSimulation)
+        self._contact_points = None
         self.steps += 1
         self.time_s = self.steps * self.spec.time_step_s
 
@@ -339,9 +341,8 @@ class SimWorld:
     def contacts(self) -> list[ContactState]:
         """Per configured contact link: total normal force from the ground and slip speed."""
         states = []
-        for name, index in zip(self.spec.contact_links, self._contact_ids, strict=True):
-            points = self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane, linkIndexA=index) \
-                if self.plane >= 0 else ()
+        for name, index, points in zip(self.spec.contact_links, self._contact_ids, self._link_contact_points(),
+                                       strict=True):
             force = float(sum(pt[9] for pt in points))
             slip = 0.0
             if points:
@@ -350,18 +351,24 @@ class SimWorld:
             states.append(ContactState(name, force > self.spec.contact_threshold_n, force, slip))
         if self.spec.report_other_contacts and self.plane >= 0:
             listed = set(self._contact_ids)
-            points = [pt for pt in self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane) if pt[3] not in listed]
-            force = float(sum(pt[9] for pt in points))
+            others = [pt for pt in self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane) if pt[3] not in listed]
+            force = float(sum(pt[9] for pt in others))
             states.append(ContactState("other", force > self.spec.contact_threshold_n, force, 0.0))
         return states
+
+    def _link_contact_points(self) -> list[tuple[Any, ...]]:
+        """PyBullet's ground contact points of each configured contact link, queried once per step
+        (PyBullet itself updates them only in stepSimulation): /nd_sim/contacts and the COP share them."""
+        if self._contact_points is None:
+            self._contact_points = [
+                tuple(self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane, linkIndexA=index))
+                if self.plane >= 0 else () for index in self._contact_ids]
+        return self._contact_points
 
     def foot_contact_points(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The ground contact points of the configured contact links: positions on the ground (N, 3,
         world frame) and normal forces (N,)."""
-        if self.plane < 0:
-            return np.zeros((0, 3)), np.zeros(0)
-        points = [pt for index in self._contact_ids
-                  for pt in self._call(p.getContactPoints, bodyA=self.robot, bodyB=self.plane, linkIndexA=index)]
+        points = [pt for link_points in self._link_contact_points() for pt in link_points]
         return np.array([pt[6] for pt in points]).reshape(-1, 3), np.array([pt[9] for pt in points], dtype=float)
 
     def center_of_pressure(self) -> NDArray[np.float64] | None:
