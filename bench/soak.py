@@ -1,11 +1,11 @@
 """`make soak`: long runs that show nothing leaks, nothing is lost and nothing slows down.
 
-    python bench/soak.py [--minutes 30] [--out runs/soak-TIME]
+    python bench/soak.py [--minutes 30] [--only SCENARIO] [--out runs/soak-TIME]
 
 Runs ``three_link_neuro`` in lock-step and ``atlas_stand`` in realtime, each for the given wall-clock
-minutes (the lock-step run is stopped with Ctrl-C, as a user would; the realtime one runs that many
-simulated seconds). Every 10 s it samples the resident memory (VmRSS, /proc) of every process of the
-run. Checks, per run:
+minutes, then stopped with Ctrl-C as a user would (a realtime run that cannot keep up with the wall
+clock on this machine simulates less than that; a soak is about wall time: leaks and slow-downs).
+Every 10 s it samples the resident memory (VmRSS, /proc) of every process of the run. Checks, per run:
   - memory: each process's RSS at the end within 5 % of its RSS after the warm-up (the first 20 %);
   - nothing lost: the recording holds every message the nodes published (metrics.json ``recording``);
   - no slow-down: each node's tick compute time, p99 over the last window (5 min, or a third of a
@@ -56,22 +56,17 @@ def rss_kib(pid: int) -> int | None:
 def soak_run(scenario: str, mode: str, minutes: float, out: Path) -> dict:
     run_dir = out / f"{scenario}-{mode}"
     wall_s = minutes * 60.0
-    duration = wall_s if mode == "realtime" else 100 * wall_s  # lock-step: stopped by Ctrl-C after wall_s
+    duration = 100 * wall_s  # stopped by Ctrl-C after wall_s
     argv = [sys.executable, "-m", "nd_tools.cli", "run", scenario, "--mode", mode, "--duration", f"{duration:g}",
             "-o", str(run_dir), "-q"]
     log = open(out / f"{scenario}-{mode}.log", "wb")  # noqa: SIM115
     process = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     started = time.monotonic()
     samples: list[dict] = []
-    # lock-step: sample for wall_s, then Ctrl-C; realtime: until the run ends (slower than real time if
-    # the machine cannot keep up)
-    while process.poll() is None and (mode == "realtime" or time.monotonic() - started < wall_s):
+    while process.poll() is None and time.monotonic() - started < wall_s:  # sample for wall_s, then Ctrl-C
         now = time.monotonic() - started
         samples.append({"t_s": now, "rss_kib": {name: rss_kib(pid) for pid, name in children(process.pid).items()}})
-        if mode == "lockstep":
-            time.sleep(min(SAMPLE_PERIOD_S, max(0.0, wall_s - (time.monotonic() - started))))
-        else:
-            time.sleep(SAMPLE_PERIOD_S)
+        time.sleep(min(SAMPLE_PERIOD_S, max(0.0, wall_s - (time.monotonic() - started))))
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
     exit_code = process.wait(timeout=wall_s + 1800)
@@ -156,12 +151,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=30.0, help="wall-clock minutes per run")
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--only", choices=[scenario for scenario, _ in RUNS], default=None, help="one of the runs")
     args = parser.parse_args(argv)
     started = datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.out or Path("runs") / f"soak-{started}"
     out.mkdir(parents=True, exist_ok=True)
     report = {"minutes": args.minutes, "started": started, "runs": []}
     for scenario, mode in RUNS:
+        if args.only not in (None, scenario):
+            continue
         print(f"soak: {scenario} ({mode}) for {args.minutes:g} min ...", file=sys.stderr, flush=True)
         report["runs"].append(soak_run(scenario, mode, args.minutes, out))
         (out / "soak.json").write_text(json.dumps(report, indent=2))
