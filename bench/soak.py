@@ -1,6 +1,6 @@
 """`make soak`: long runs that show nothing leaks, nothing is lost and nothing slows down.
 
-    python bench/soak.py [--minutes 30] [--only SCENARIO] [--out runs/soak-TIME]
+    python bench/soak.py [--minutes 30] [--only SCENARIO] [--rate-factor F] [--out runs/soak-TIME]
 
 Runs ``three_link_neuro`` in lock-step and ``atlas_stand`` in realtime, each for the given wall-clock
 minutes, then stopped with Ctrl-C as a user would (a realtime run that cannot keep up with the wall
@@ -53,12 +53,14 @@ def rss_kib(pid: int) -> int | None:
     return None
 
 
-def soak_run(scenario: str, mode: str, minutes: float, out: Path) -> dict:
+def soak_run(scenario: str, mode: str, minutes: float, out: Path, rate_factor: float = 1.0) -> dict:
     run_dir = out / f"{scenario}-{mode}"
     wall_s = minutes * 60.0
     duration = 100 * wall_s  # stopped by Ctrl-C after wall_s
     argv = [sys.executable, "-m", "nd_tools.cli", "run", scenario, "--mode", mode, "--duration", f"{duration:g}",
             "-o", str(run_dir), "-q"]
+    if mode == "realtime" and rate_factor != 1.0:
+        argv += ["-p", f"nd_sim_bridge.realtime.rate_factor:={rate_factor:g}"]
     log = open(out / f"{scenario}-{mode}.log", "wb")  # noqa: SIM115
     process = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     started = time.monotonic()
@@ -71,7 +73,8 @@ def soak_run(scenario: str, mode: str, minutes: float, out: Path) -> dict:
         process.send_signal(signal.SIGINT)
     exit_code = process.wait(timeout=wall_s + 1800)
     log.close()
-    return {"scenario": scenario, "mode": mode, "wall_s": time.monotonic() - started, "exit_code": exit_code,
+    return {"scenario": scenario, "mode": mode, "rate_factor": rate_factor if mode == "realtime" else None,
+            "wall_s": time.monotonic() - started, "exit_code": exit_code,
             "run_dir": str(run_dir), "rss_samples": samples, **evaluate(run_dir, samples, wall_s)}
 
 
@@ -132,6 +135,7 @@ def markdown(report: dict) -> str:
     for run in report["runs"]:
         lines += [f"## {run['scenario']} ({run['mode']})", "",
                   f"wall {run['wall_s']:.0f} s, simulated {run.get('sim_duration_s') or 0:.1f} s, "
+                  f"rate factor {run.get('rate_factor') or '-'}, "
                   f"real-time factor {run.get('real_time_factor') or 0:.2f}, exit code {run['exit_code']}", "",
                   "| process | RSS after warm-up (MiB) | at the end (MiB) | growth |", "|---|---|---|---|"]
         for name, g in run["rss"].items():
@@ -151,6 +155,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=30.0, help="wall-clock minutes per run")
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--rate-factor", type=float, default=1.0,
+                        help="the realtime run's simulated seconds per wall second (below 1 on a machine that cannot "
+                             "keep up with the scenario)")
     parser.add_argument("--only", choices=[scenario for scenario, _ in RUNS], default=None, help="one of the runs")
     args = parser.parse_args(argv)
     started = datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -161,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.only not in (None, scenario):
             continue
         print(f"soak: {scenario} ({mode}) for {args.minutes:g} min ...", file=sys.stderr, flush=True)
-        report["runs"].append(soak_run(scenario, mode, args.minutes, out))
+        report["runs"].append(soak_run(scenario, mode, args.minutes, out, args.rate_factor))
         (out / "soak.json").write_text(json.dumps(report, indent=2))
     (out / "soak.md").write_text(markdown(report))
     print(markdown(report))
