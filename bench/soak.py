@@ -58,7 +58,7 @@ def soak_run(scenario: str, mode: str, minutes: float, out: Path, rate_factor: f
     wall_s = minutes * 60.0
     duration = 100 * wall_s  # stopped by Ctrl-C after wall_s
     argv = [sys.executable, "-m", "nd_tools.cli", "run", scenario, "--mode", mode, "--duration", f"{duration:g}",
-            "-o", str(run_dir), "-q"]
+            "-p", "nd_run.render:=never", "-o", str(run_dir), "-q"]  # a soak is not about pictures
     if mode == "realtime" and rate_factor != 1.0:
         argv += ["-p", f"nd_sim_bridge.realtime.rate_factor:={rate_factor:g}"]
     log = open(out / f"{scenario}-{mode}.log", "wb")  # noqa: SIM115
