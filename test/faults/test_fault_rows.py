@@ -35,7 +35,9 @@ from nd_tools.bag_reader import BagReader
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 FLOOD_SCRIPT = Path(__file__).resolve().parent / "flood.py"
-FLOOD_S, FLOOD_RATE_HZ = 3.0, 10_000.0
+# long enough that the bridge sees who floods (the flooder's node name arrives with its discovery, and a
+# loaded machine delays both that and the bridge's graph check: 3 s was too short once in CI)
+FLOOD_S, FLOOD_RATE_HZ = 8.0, 10_000.0
 LOCKSTEP_DURATION = ("--duration", "2.0")
 RNG = random.Random("fault rows")  # the ticks at which the faults are injected
 

@@ -90,9 +90,12 @@ def test_metrics_are_dotted_paths_and_failures_keep_the_orchestrators_reason(tmp
 
 # -- sweeps of real runs --------------------------------------------------------------------------------
 
-# 2 x 2: the two controllers, and a start-up timeout the graph cannot meet (0.1 s: those two runs fail)
-GRID = ["-p", "nd_control.controller.type:=pd,computed_torque", "-p", "nd_sim_bridge.lockstep.startup_timeout_s:=0.1,60"]
-RUN = ["--duration", "0.3", "--no-record", "--metric", "node_stats.nd_sim_bridge.ticks"]
+# 2 x 2: the two controllers, and a controller that takes 2 s per tick against the bridge's 1 s
+# lock-step timeout (test-only delay: those two runs fail at their second tick, however fast the
+# machine; a start-up timeout of 0.1 s, used before, was met now and then by a graph already up)
+GRID = ["-p", "nd_control.controller.type:=pd,computed_torque", "-p", "nd_control.debug.compute_delay_s:=2.0,0.0"]
+RUN = ["--duration", "0.3", "--no-record", "--metric", "node_stats.nd_sim_bridge.ticks",
+       "-p", "nd_sim_bridge.lockstep.timeout_s:=1.0"]
 
 
 def nd_sweep(out: Path, *args: str) -> subprocess.Popen:
@@ -155,20 +158,20 @@ def test_a_2x2_sweep_on_a_local_cluster_resumes_after_an_interrupt(tmp_path):
 
     second = nd_sweep(out, *GRID, *RUN, "--jobs", "2")
     output, _ = second.communicate(timeout=300)
-    assert second.returncode == 1, output  # the two impossible start-up timeouts fail, by design
+    assert second.returncode == 1, output  # the two 2-s-per-tick controllers fail, by design
     assert f"{len(done_then)} finished earlier, skipped" in output
     after = finished_runs(out)
     for name, mtime in done_then.items():
         assert after[name] == mtime, f"{name} was run again"
-    rows = {(r["nd_control.controller.type"], r["nd_sim_bridge.lockstep.startup_timeout_s"]): r for r in read_rows(out)}
+    rows = {(r["nd_control.controller.type"], r["nd_control.debug.compute_delay_s"]): r for r in read_rows(out)}
     assert len(rows) == 4
     for controller in ("pd", "computed_torque"):
-        good, bad = rows[(controller, "60")], rows[(controller, "0.1")]
+        good, bad = rows[(controller, "0.0")], rows[(controller, "2.0")]
         assert good["status"] == "ok" and int(good["node_stats.nd_sim_bridge.ticks"]) == 300
         assert bad["status"] == "failed" and bad["exit_code"] == "3" and "lock-step timeout" in bad["reason"]
     assert {rows[k]["resumed"] for k in rows if rows[k]["run"] in done_then} <= {"True"}
     assert (out / "comparison.png").stat().st_size > 10_000
-    assert "| pd | 60 | ok" in (out / "results.md").read_text()
+    assert "| pd | 0.0 | 1.0 | ok" in (out / "results.md").read_text()
 
 
 def _free_port() -> int:
