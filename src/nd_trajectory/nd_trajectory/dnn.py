@@ -248,15 +248,18 @@ class DynamicNeuralNetwork:
         o_acc = np.array([self._o_scale[0] * x_rate[1], self._o_scale[1] * x_rate[0]])
         phase = self.phase_map.phase(o)
         tasks: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
-        desired: dict[str, NDArray[np.float64]] = {}
         for task in self.tasks:
             if task.network is None:
                 value = task.curve.value_at(0.0)
                 tasks[task.name] = (value, np.zeros_like(value), np.zeros_like(value))
             else:
                 tasks[task.name] = task.network.jet1(o, o_rate, o_acc)
-            desired[task.name] = task.curve.value_at(phase)
-        return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase, desired)
+        return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase,
+                         self.desired_at(phase))
+
+    def desired_at(self, phase_rad: float) -> dict[str, NDArray[np.float64]]:
+        """Each task's desired curve at a phase (an output's ``desired``)."""
+        return {task.name: task.curve.value_at(phase_rad) for task in self.tasks}
 
     def _fused_output(self) -> DnnOutput:
         """:meth:`output` from the fused kernel's rows y, y', y'' of all shaping networks."""
@@ -266,15 +269,14 @@ class DynamicNeuralNetwork:
         a, b = self._o_scale
         phase = self.phase_map.phase(np.array([a * state[2], b * state[1]]))
         tasks: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
-        desired: dict[str, NDArray[np.float64]] = {}
         for task, columns in zip(self.tasks, fused.slices, strict=True):
             if columns is None:
                 value = task.curve.value_at(0.0)
                 tasks[task.name] = (value, np.zeros_like(value), np.zeros_like(value))
             else:
                 tasks[task.name] = (jets[0, columns], jets[1, columns], jets[2, columns])
-            desired[task.name] = task.curve.value_at(phase)
-        return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase, desired)
+        return DnnOutput(self.time_s, tasks, state.copy(), e, self.oscillator.relay_input(state), phase,
+                         self.desired_at(phase))
 
     def with_relay(self) -> DynamicNeuralNetwork:
         """The same oscillator and shaping nets driven by the relay (the open-loop DNN of ch. 4.1)."""

@@ -68,7 +68,7 @@ class DnnSource:
         return self.dnn.cycle_omega_rad_s
 
     def desired_at(self, phase_rad: float) -> dict[str, NDArray[np.float64]]:
-        return {task.name: task.curve.value_at(phase_rad) for task in self.dnn.tasks}
+        return self.dnn.desired_at(phase_rad)
 
     def statistics(self) -> dict[str, Any]:
         return {"dnn_load_or_train_s": self.load_s, "dnn_steps": self.steps}
