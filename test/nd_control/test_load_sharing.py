@@ -1,5 +1,7 @@
 """Double-support load-shared gravity on the project's Atlas: statics, load split, and PyBullet."""
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -123,3 +125,23 @@ def test_load_shared_gravity_holds_atlas_in_pybullet_where_plain_gravity_does_no
     drift_plain = _hold_in_pybullet(atlas, atlas.gravity_torques)
     assert drift_shared < 0.01
     assert drift_plain > 10 * drift_shared
+
+
+def resident_kib() -> int:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise AssertionError("no VmRSS in /proc/self/status")
+
+
+def test_gravity_torques_run_in_bounded_native_memory(atlas):
+    # pin.Quaternion(rotation matrix) leaked ~80 B of native memory per call: 60 000 calls (a minute
+    # at 1 kHz) grew the process by ~4.6 MiB; Python's allocations stayed flat, so only RSS shows it
+    gravity = LoadSharedGravity(atlas)
+    q = stance(atlas)
+    for _ in range(2_000):
+        gravity.gravity_torques(q)
+    before = resident_kib()
+    for _ in range(60_000):
+        gravity.gravity_torques(q)
+    assert resident_kib() - before < 1024

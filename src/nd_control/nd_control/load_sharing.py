@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from nd_common.errors import NdError
 from nd_model.robot_model import RobotModel
+from nd_model.rotations import quaternion_xyzw
 
 SIDES = ("left", "right")
 
@@ -126,7 +127,7 @@ class LoadSharedGravity:
             pin.framesForwardKinematics(self.robot.model, self._data, full)
             sole = self._data.oMf[self._sole_ids[self.config.reference_foot]]
             base_rotation = sole.rotation.T
-        full[3:7] = pin.Quaternion(np.asarray(base_rotation, dtype=float)).normalized().coeffs()
+        full[3:7] = quaternion_xyzw(base_rotation)
         return full
 
     def contact_wrenches(self, q: NDArray[np.float64],
