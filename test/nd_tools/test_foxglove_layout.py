@@ -18,7 +18,8 @@ TOPIC_TYPES = {  # docs/ARCHITECTURE.md, Topics
     "/nd_control/filtered_error": "std_msgs/msg/Float64", "/nd_control/weight_norm": "std_msgs/msg/Float64",
     "/nd/markers": "visualization_msgs/msg/MarkerArray", "/nd_trajectory/support_foot": "std_msgs/msg/String",
     "/nd_trajectory/footsteps": "visualization_msgs/msg/MarkerArray", "/nd_sim/base_pose": "geometry_msgs/msg/PoseStamped",
-    "/nd_sim/contacts": "sensor_msgs/msg/JointState",
+    "/nd_sim/contacts": "sensor_msgs/msg/JointState", "/nd_sim/zmp": "geometry_msgs/msg/PointStamped",
+    "/nd_sim/pushes": "geometry_msgs/msg/WrenchStamped",
 }
 
 
@@ -91,3 +92,11 @@ def test_every_plotted_path_exists_and_is_a_number():
     plotted_topics = {next(t for t in TOPIC_TYPES if p.startswith(t + ".")) for p in paths}
     assert {"/nd_trajectory/reference", "/nd_ik/task_state", "/nd_ik/joint_reference", "/joint_states",
             "/nd_ik/condition_number", "/nd_control/filtered_error"} <= plotted_topics
+
+
+def test_the_measured_zmp_and_the_pushes_are_plotted():
+    doc = json.loads(LAYOUT.read_text())
+    plotted = {p["value"] for panel_id, config in doc["configById"].items() if panel_id.startswith("Plot!")
+               for p in config["paths"]}
+    assert {"/nd_sim/zmp.point.x", "/nd_sim/zmp.point.y"} <= plotted
+    assert {f"/nd_sim/pushes.wrench.force.{axis}" for axis in "xyz"} <= plotted
