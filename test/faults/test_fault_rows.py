@@ -129,8 +129,10 @@ def disk_full(tmp):
 
 
 def slow_controller(tmp):
-    """Realtime with a controller that needs 150 ms per tick (1 ms period; command timeout 100 ms)."""
-    run = FaultRun(tmp / "run", "--mode", "realtime", "--duration", "2.0", *FAST_DETECTION,
+    """Realtime with a controller that needs 150 ms per tick (1 ms period; command timeout 100 ms). 6 s, like
+    the other realtime rows: in a 2 s run the IK once answered no state at all (its inputs had not both
+    matched yet), so no command ever came and no miss could be counted (misses count from the first one)."""
+    run = FaultRun(tmp / "run", "--mode", "realtime", "--duration", "6.0", *FAST_DETECTION,
                    "-p", "nd_control.debug.compute_delay_s:=0.15")
     run.finish()
     return run
