@@ -136,7 +136,7 @@ def resident_kib() -> int:
 
 def test_gravity_torques_run_in_bounded_native_memory(atlas):
     # pin.Quaternion(rotation matrix) leaked ~80 B of native memory per call: 60 000 calls (a minute
-    # at 1 kHz) grew the process by ~4.6 MiB; Python's allocations stayed flat, so only RSS shows it
+    # at 1 kHz) grew the process's RSS by 3 MiB; Python's allocations stayed flat, so only RSS shows it
     gravity = LoadSharedGravity(atlas)
     q = stance(atlas)
     for _ in range(2_000):

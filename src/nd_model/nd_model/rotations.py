@@ -1,7 +1,7 @@
 """Rotation conversions that stay in bounded memory in a 1 kHz loop.
 
 ``pin.Quaternion(rotation_matrix)`` (Pinocchio 4.1 / eigenpy) leaks about 80 bytes of native memory
-per call: a controller that builds one every tick grows by about 0.3 MB per simulated second
+per call: a controller that builds one every 1 kHz tick grows by about 80 kB per simulated second
 (measured: the Atlas controller's RSS rose 0.4 MiB per wall-clock minute at 0.1x real time, with
 Python's own allocations flat). A quaternion built from its four coefficients does not leak, so the
 matrix goes through ``SE3ToXYZQUAT`` instead; the result is bit-identical.
