@@ -174,3 +174,103 @@ def test_a_late_touchdown_reaches_down():
     assert walk.samples(_output(walk.theta, gait))["swing_foot"].position[2] == pytest.approx(-0.005)
     walk.decide(1.9, {"left": True, "right": False})
     assert walk.samples(_output(walk.theta, gait))["swing_foot"].position[2] == pytest.approx(-0.01)
+
+
+# -- the dynamic gait: the COM of ZMP preview control ---------------------------------------------------
+DYNAMIC = GaitConfig(step_length_m=0.2, swing_height_m=0.05, step_period_s=1.5, double_support_fraction=1 / 3,
+                     steps=6, com_height_m=0.86, com_model="zmp_preview")
+
+
+def test_the_dynamic_gaits_zmp_stays_on_its_plan_over_the_support_sole():
+    gait = Gait(DYNAMIC)
+    plan = gait.preview_plan(DYNAMIC.steps)
+    assert np.max(np.abs(plan.zmp - plan.zmp_reference)) < 3e-3  # the pendulum's ZMP on the planned one
+    # in single support the planned ZMP is the support sole's centre
+    for step in range(DYNAMIC.steps):
+        theta = step * math.pi + 0.5 * math.pi
+        sole = gait.support_footstep(step).sole_centre
+        assert np.allclose(gait.zmp_reference(np.array([theta]), DYNAMIC.steps)[0], sole[:2], atol=1e-12)
+    # the COM sways less than the feet: it passes inside the support foot, not over it
+    com_y = gait.world("com", np.linspace(0, DYNAMIC.steps * math.pi, 2000))[0][:, 1]
+    assert 0.03 < np.max(np.abs(com_y)) < 0.5 * DYNAMIC.foot_separation_m
+
+
+@pytest.mark.parametrize("name", ["com", "left_foot", "right_foot"])
+def test_the_dynamic_walk_is_its_periodic_part_plus_the_transient(name):
+    gait = Gait(DYNAMIC)
+    omega = DYNAMIC.omega_rad_s
+    for theta in np.linspace(0.0, gait.end_theta, 97):
+        world = gait.world(name, theta)
+        periodic = gait.moving(name, theta)
+        offset, rate, acceleration = gait.transient(name, float(theta))
+        assert np.allclose(world[0], periodic[0] + [gait.drift(theta), 0, 0] + offset, atol=1e-12)
+        assert np.allclose(world[1] * omega, periodic[1] * omega + [DYNAMIC.speed_m_s, 0, 0] + rate, atol=1e-9)
+        assert np.allclose(world[2] * omega**2, periodic[2] * omega**2 + acceleration, atol=1e-7)
+
+
+def test_the_dynamic_transient_is_the_start_and_the_stop_only():
+    gait = Gait(DYNAMIC)
+    start = np.linalg.norm(gait.transient("com", 0.0)[0])
+    middle = max(np.linalg.norm(gait.transient("com", t)[0]) for t in np.linspace(2 * math.pi, 4 * math.pi, 50))
+    assert start > 0.01 and middle < 1e-4
+    end = gait.transient("com", gait.end_theta)
+    assert np.linalg.norm(end[0]) > 0.01  # the COM came to rest while the periodic gait would walk on
+    rest_rate = gait.world("com", gait.end_theta)[1]
+    assert np.linalg.norm(rest_rate) * DYNAMIC.omega_rad_s < 0.02
+    # the periodic cycle is the long walk's steady state: the next cycle repeats it
+    a = gait._preview_com_world(np.linspace(6 * math.pi, 8 * math.pi, 200), 12)[0]
+    b = gait._preview_com_world(np.linspace(8 * math.pi, 10 * math.pi, 200), 12)[0]
+    assert np.allclose(a[:, 1], b[:, 1], atol=1e-6) and np.allclose(a[:, 0] + 0.4, b[:, 0], atol=1e-6)
+
+
+def test_the_dynamic_walk_leads_in_before_its_clock_runs():
+    gait = Gait(DYNAMIC)
+    walk = Walk(DYNAMIC, {"left": "l_foot", "right": "r_foot"})
+    walk.start(_output(0.0, gait))
+    at_rest = walk.samples(_output(0.0, gait))["com"]
+    assert np.allclose(at_rest.position[:2] + walk.support_origin()[:2],
+                       0.5 * (gait.footstep(0).sole_centre + gait.footstep(1).sole_centre)[:2], atol=1e-9)
+    assert np.allclose(at_rest.linear_velocity, 0.0, atol=1e-9)
+    # the lead-in: lead_s of the COM moving while the gait clock waits
+    for t in np.arange(10.0, 10.0 + DYNAMIC.lead_s - 1e-9, 0.1):
+        assert walk.decide(float(t), {"left": True, "right": True}) == (False, False)
+    moving = walk.samples(_output(0.0, gait))["com"]
+    assert np.linalg.norm(moving.linear_velocity) > 0.05
+    assert walk.decide(10.0 + DYNAMIC.lead_s + 0.001, {"left": True, "right": True})[0]  # now the clock runs
+
+
+def test_the_quasi_static_gaits_identity_has_no_dynamic_keys():
+    """The DNN cache key of the thesis's gaits is what it was before the dynamic gait existed."""
+    keys = set(GaitConfig().shape_dict())
+    assert not keys & {"com_model", "preview_s", "preview_dt_s", "preview_jerk_weight", "lead_s", "settle_s"}
+    assert {"com_model", "preview_s"} <= set(DYNAMIC.shape_dict())
+    assert curve_from_dict(curve_to_dict(GaitCurve(DYNAMIC, "com"))).config.shape_dict() == DYNAMIC.shape_dict()
+
+
+def test_the_arc_swing_moves_over_the_whole_single_support_and_is_smooth():
+    config = GaitConfig(step_length_m=0.2, swing_height_m=0.05, step_period_s=1.5, double_support_fraction=1 / 3,
+                        steps=4, swing_profile="arc")
+    gait = Gait(config)
+    theta = np.linspace(0.0, 2 * math.pi, 6001)
+    _value, d1, d2 = gait.moving("right_foot", theta)
+    h = 1e-6
+    inner = theta[1:-1]
+    for derivative, order in ((d1, 0), (d2, 1)):
+        ahead, behind = gait.moving("right_foot", inner + h)[order], gait.moving("right_foot", inner - h)[order]
+        assert np.max(np.abs((ahead - behind) / (2 * h) - derivative[1:-1])) < 1e-4
+    world = gait.world("right_foot", theta)[0]
+    mid = gait.half_ds + 0.5 * (gait.touchdown_phase - gait.half_ds)  # mid swing of step 0 (the right foot)
+    assert abs(gait.world("right_foot", mid)[0][2] - config.ankle_height_m - 0.05) < 1e-12
+    assert abs(gait.world("right_foot", mid)[0][0] - world[0, 0] - 0.2) < 1e-12  # half way: one step of two
+    assert GaitConfig().shape_dict() == {k: v for k, v in GaitConfig().shape_dict().items() if k != "swing_profile"}
+    assert config.shape_dict()["swing_profile"] == "arc"
+
+
+def test_the_dynamic_walks_desired_com_is_the_one_it_publishes_in_the_lead_in():
+    gait = Gait(DYNAMIC)
+    walk = Walk(DYNAMIC, {"left": "l_foot", "right": "r_foot"})
+    walk.start(_output(0.0, gait))
+    for t in (0.0, 0.5, 1.2):
+        walk.decide(10.0 + t, {"left": True, "right": True})
+        published = walk.samples(_output(0.0, gait))["com"].position
+        assert np.allclose(walk.desired()["com"], published, atol=1e-12)

@@ -44,9 +44,16 @@ from numpy.typing import NDArray
 
 from nd_trajectory.curves import Curve
 from nd_trajectory.errors import TrajectoryError
+from nd_trajectory.zmp_preview import PreviewConfig, PreviewTrajectory, preview_com
 
 SIDES = ("left", "right")
 GAIT_CURVES = ("left_foot", "right_foot", "com")
+COM_MODELS = ("quasi_static", "zmp_preview")
+SWING_PROFILES = ("lift_move_lower", "arc")
+#: the dynamic gait's periodic cycle is taken from a walk this long, at cycle PERIODIC_CYCLE (steps 6, 7)
+PERIODIC_PLAN_STEPS = 12
+PERIODIC_CYCLE = 3
+_DYNAMIC_KEYS = ("preview_s", "preview_dt_s", "preview_jerk_weight")
 TWO_PI = 2.0 * math.pi
 
 
@@ -79,8 +86,21 @@ class GaitConfig:
     sole_offset_x_m: float = 0.048
     arm_swing_gain: float = 0.5
     hand_offset_x_m: float = 0.0
+    com_model: str = "quasi_static"  # or zmp_preview: the dynamic gait (module docstring)
+    preview_s: float = 1.6
+    preview_dt_s: float = 0.005
+    preview_jerk_weight: float = 1e-6
+    swing_profile: str = "lift_move_lower"  # or arc: x over the whole single support, z a C² bump
+    lead_s: float = 1.6  # zmp_preview: the COM starts moving this long before the gait clock (the ZMP held)
+    settle_s: float = 1.5  # zmp_preview: the gait clock runs on after the last step while the COM comes to rest
 
     def __post_init__(self) -> None:
+        if self.com_model not in COM_MODELS:
+            raise TrajectoryError("com_model must be quasi_static or zmp_preview", got=self.com_model)
+        if self.swing_profile not in SWING_PROFILES:
+            raise TrajectoryError("swing_profile must be lift_move_lower or arc", got=self.swing_profile)
+        if self.settle_s < 0 or self.lead_s < 0:
+            raise TrajectoryError("lead_s and settle_s must be >= 0", lead_s=self.lead_s, settle_s=self.settle_s)
         if self.first_support not in SIDES:
             raise TrajectoryError("first_support must be left or right", got=self.first_support)
         if not 0.0 < self.double_support_fraction < 1.0:
@@ -102,16 +122,30 @@ class GaitConfig:
 
     @property
     def duration_s(self) -> float:
-        """Planned walking time: ``steps`` steps from the start's mid double support to the last one."""
-        return self.steps * self.step_period_s
+        """Planned walking time: ``steps`` steps from the start's mid double support to the last one (the
+        dynamic gait: with the lead-in and the settle time)."""
+        return self.steps * self.step_period_s + (self.lead_s + self.settle_s if self.dynamic else 0.0)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def shape_dict(self) -> dict[str, Any]:
         """What the curves depend on (not the step count or the arm swing): a curve's identity, the DNN cache key."""
+        skipped = {"steps", "arm_swing_gain", "hand_offset_x_m", "lead_s", "settle_s"}
+        if self.com_model == "quasi_static":  # the thesis gaits' identity as before the dynamic one existed
+            skipped |= {"com_model", *_DYNAMIC_KEYS}
+        if self.swing_profile == "lift_move_lower":
+            skipped.add("swing_profile")
         return {k: (float(v) if isinstance(v, int | float) else v) for k, v in asdict(self).items()
-                if k not in ("steps", "arm_swing_gain", "hand_offset_x_m")}
+                if k not in skipped}
+
+    @property
+    def dynamic(self) -> bool:
+        return self.com_model == "zmp_preview"
+
+    @property
+    def preview(self) -> PreviewConfig:
+        return PreviewConfig(self.com_height_m, self.preview_dt_s, self.preview_s, 1.0, self.preview_jerk_weight)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> GaitConfig:
@@ -143,6 +177,14 @@ class Gait:
         self.lift_end = self.half_ds + c.lift_fraction * single
         self.lower_start = math.pi - self.half_ds - c.lower_fraction * single
         self.touchdown_phase = math.pi - self.half_ds  # within a step
+        self._plans: dict[int, PreviewTrajectory] = {}
+
+    @property
+    def end_theta(self) -> float:
+        """Where the gait clock stops: mid double support after the last touchdown, plus (dynamic gait)
+        ``settle_s`` for the COM to come to rest."""
+        c = self.config
+        return c.steps * math.pi + (c.omega_rad_s * c.settle_s if c.dynamic else 0.0)
 
     # -- the plan -------------------------------------------------------------------------------
     def support_side(self, step: int) -> str:
@@ -184,6 +226,8 @@ class Gait:
         value[:, 0] = x_start
         value[:, 1] = 0.5 * c.foot_separation_m * (1 if side == "left" else -1)
         value[:, 2] = c.ankle_height_m
+        if c.swing_profile == "arc":
+            return self._arc_swing(value, d1, d2, swinging, phi)
         # move: x from its footstep to two steps ahead
         span = self.lower_start - self.lift_end
         s, s1, s2 = smoothstep5((phi - self.lift_end) / span)
@@ -202,7 +246,121 @@ class Gait:
         d2[:, 2] = np.where(swinging, h * (a2 / up**2 - b2 / down**2), 0.0)
         return value, d1, d2
 
+    def _arc_swing(self, value: NDArray[np.float64], d1: NDArray[np.float64], d2: NDArray[np.float64],
+                   swinging: NDArray[np.bool_], phi: NDArray[np.float64]) -> tuple[NDArray[np.float64],
+                   NDArray[np.float64], NDArray[np.float64]]:
+        """The arc swing: x a quintic smoothstep over the whole single support, z = 64 h u³(1 - u)³ (peak h
+        at mid swing, zero rate and acceleration at lift-off and touchdown)."""
+        c = self.config
+        span = self.touchdown_phase - self.half_ds
+        u = np.clip((phi - self.half_ds) / span, 0.0, 1.0)
+        s, s1, s2 = smoothstep5(u)
+        dx = 2 * c.step_length_m
+        value[:, 0] += np.where(swinging, dx * s, 0.0)
+        d1[:, 0] = np.where(swinging, dx * s1 / span, 0.0)
+        d2[:, 0] = np.where(swinging, dx * s2 / span**2, 0.0)
+        h = 64.0 * c.swing_height_m
+        bump = u**3 * (1 - u) ** 3
+        bump1 = 3 * u**2 * (1 - u) ** 2 * (1 - 2 * u)
+        bump2 = 6 * u * (1 - u) * ((1 - 2 * u) ** 2 - u * (1 - u))
+        value[:, 2] += np.where(swinging, h * bump, 0.0)
+        d1[:, 2] = np.where(swinging, h * bump1 / span, 0.0)
+        d2[:, 2] = np.where(swinging, h * bump2 / span**2, 0.0)
+        return value, d1, d2
+
     def _com_world(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        if self.config.dynamic:
+            return self._preview_com_world(theta, self.config.steps)
+        return self._quasi_static_com(theta)
+
+    # -- the dynamic gait: the COM of ZMP preview control -----------------------------------------------
+    def zmp_reference(self, theta: NDArray[np.float64], steps: int) -> NDArray[np.float64]:
+        """The planned ZMP (x, y) of a walk of ``steps`` steps: the quasi-static COM curve (at the support
+        sole's centre in single support, a quintic transfer across double support), held before the
+        start and after the last step."""
+        held = np.clip(np.asarray(theta, dtype=float), 0.0, steps * math.pi)
+        zmp: NDArray[np.float64] = self._quasi_static_com(held)[0][:, :2]
+        return zmp
+
+    def preview_plan(self, steps: int) -> PreviewTrajectory:
+        """Preview control over the ZMP plan of a ``steps``-step walk, from ``lead_s`` before Θ = 0 (the COM
+        at rest over the start's centre, the ZMP held there) to the end of the settle time; time 0 is
+        Θ = 0 (cached per step count)."""
+        if steps not in self._plans:
+            c = self.config
+            end_s = steps * c.step_period_s + c.settle_s + c.preview_s
+            times = np.arange(-c.lead_s, end_s + c.preview_dt_s, c.preview_dt_s)
+            self._plans[steps] = preview_com(self.zmp_reference(c.omega_rad_s * times, steps), c.preview,
+                                             t0_s=-c.lead_s)
+        return self._plans[steps]
+
+    def _preview_com_world(self, theta: NDArray[np.float64], steps: int) -> tuple[NDArray[np.float64],
+                           NDArray[np.float64], NDArray[np.float64]]:
+        """The preview COM at phases Θ (value, d/dΘ, d²/dΘ²)."""
+        omega = self.config.omega_rad_s
+        value, rate, acceleration = self._preview_com_at(np.asarray(theta, dtype=float) / omega, steps)
+        return value, rate / omega, acceleration / omega**2
+
+    def _preview_com_at(self, t_s: NDArray[np.float64], steps: int) -> tuple[NDArray[np.float64],
+                        NDArray[np.float64], NDArray[np.float64]]:
+        """The preview COM at plan times (s from Θ = 0): value, d/dt, d²/dt², each (N, 3), z at the COM height."""
+        position, rate, acceleration = self.preview_plan(steps).at(np.atleast_1d(np.asarray(t_s, dtype=float)))
+        value, d1, d2 = (np.zeros((position.shape[0], 3)) for _ in range(3))
+        value[:, :2], d1[:, :2], d2[:, :2] = position, rate, acceleration
+        value[:, 2] = self.config.com_height_m
+        return value, d1, d2
+
+    def lead_com(self, lead_time_s: float) -> NDArray[np.float64]:
+        """The dynamic gait's COM during the lead-in, ``lead_time_s`` (<= 0) before the gait clock starts."""
+        return self._preview_com_scalar(lead_time_s, self.config.steps)[0]
+
+    def _periodic_theta(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Θ mod 2π moved into the steady cycle of the long plan (the dynamic gait's periodic part)."""
+        shifted: NDArray[np.float64] = np.mod(theta, TWO_PI) + TWO_PI * PERIODIC_CYCLE
+        return shifted
+
+    def transient(self, name: str, theta: float, lead_time_s: float | None = None
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """What the DNN's periodic curves leave out: the world curve minus the periodic part (the
+        moving-frame curve plus the frame's advance), as (offset m, its rate m/s, its acceleration m/s²).
+        The quasi-static gait: zero. The dynamic gait: the COM's start from rest and its stop, the feet held
+        after the last step. ``lead_time_s`` (<= 0, with Θ = 0): the lead-in before the gait clock runs;
+        the periodic part is then held at Θ = 0, so the rate and acceleration are the plan's own."""
+        zeros = np.zeros(3)
+        c = self.config
+        if not c.dynamic or (name != "com" and theta <= c.steps * math.pi):
+            # the feet's world curves are their periodic ones plus the frame's advance until the last step
+            return zeros, zeros.copy(), zeros.copy()
+        if name != "com":
+            value = np.asarray(self.world(name, min(theta, c.steps * math.pi) if lead_time_s is None else 0.0)[0])
+            periodic = np.asarray(self.moving(name, theta)[0], dtype=float)
+            periodic[0] += float(self.drift(theta))
+            rate = zeros.copy()
+            if lead_time_s is None:  # held in the world: minus the periodic curve's motion
+                periodic_rate = np.asarray(self.moving(name, theta)[1], dtype=float)
+                periodic_rate[0] += c.step_length_m / math.pi
+                rate = -c.omega_rad_s * periodic_rate
+                return value - periodic, rate, -c.omega_rad_s**2 * np.asarray(self.moving(name, theta)[2])
+            return value - periodic, rate, zeros.copy()
+        plan_time_s = theta / c.omega_rad_s if lead_time_s is None else lead_time_s
+        world = self._preview_com_scalar(plan_time_s, c.steps)
+        periodic_time_s = (theta % TWO_PI + TWO_PI * PERIODIC_CYCLE) / c.omega_rad_s
+        periodic_com = self._preview_com_scalar(periodic_time_s, PERIODIC_PLAN_STEPS)
+        drift = c.step_length_m * theta / math.pi - c.step_length_m * (periodic_time_s * c.omega_rad_s) / math.pi
+        offset = world[0] - periodic_com[0]
+        offset[0] -= drift
+        if lead_time_s is not None:  # the periodic part is held at Θ = 0: the plan's own rates
+            return offset, world[1], world[2]
+        return offset, world[1] - periodic_com[1], world[2] - periodic_com[2]
+
+    def _preview_com_scalar(self, t_s: float, steps: int) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                            NDArray[np.float64]]:
+        position, rate, acceleration = self.preview_plan(steps).at_time(t_s)
+        value = np.array([position[0], position[1], self.config.com_height_m])
+        return value, np.array([rate[0], rate[1], 0.0]), np.array([acceleration[0], acceleration[1], 0.0])
+
+    def _quasi_static_com(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                          NDArray[np.float64]]:
         c = self.config
         n = np.floor(theta / math.pi).astype(int)
         phi = theta - n * math.pi
@@ -231,6 +389,8 @@ class Gait:
         if name == "com":
             out = self._com_world(th)
         elif name in ("left_foot", "right_foot"):
+            if self.config.dynamic:  # the feet stay put after the last step while the COM settles
+                th = np.minimum(th, self.config.steps * math.pi)
             out = self._foot_world(name.split("_")[0], th)
         else:
             raise TrajectoryError("unknown gait curve", name=name, known=GAIT_CURVES)
@@ -246,7 +406,17 @@ class Gait:
                NDArray[np.float64]]:
         """The periodic curve the DNN learns (Θ taken modulo 2π): world minus the frame's advance."""
         th = np.mod(np.asarray(theta, dtype=float), TWO_PI)
-        value, d1, d2 = self.world(name, th)
+        if self.config.dynamic:  # the steady cycle of a long walk (the start's transient left out)
+            th = self._periodic_theta(th)
+            if name == "com":
+                value, d1, d2 = self._preview_com_world(np.atleast_1d(th), PERIODIC_PLAN_STEPS)
+                if np.ndim(theta) == 0:
+                    value, d1, d2 = value[0], d1[0], d2[0]
+            else:
+                value, d1, d2 = tuple(o[0] for o in self._foot_world(name.split("_")[0], np.atleast_1d(th))) \
+                    if np.ndim(theta) == 0 else self._foot_world(name.split("_")[0], np.atleast_1d(th))
+        else:
+            value, d1, d2 = self.world(name, th)
         value = np.array(value, dtype=float)
         d1 = np.array(d1, dtype=float)
         value[..., 0] -= self.drift(th)
@@ -340,7 +510,7 @@ class SupportStateMachine:
 
     @property
     def end_theta(self) -> float:
-        return self.gait.config.steps * math.pi
+        return self.gait.end_theta
 
     def decide(self, t_s: float, theta: float, contacts: Mapping[str, bool] | None) -> tuple[bool, bool]:
         s = self.state

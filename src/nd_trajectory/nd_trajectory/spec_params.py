@@ -169,6 +169,21 @@ class GaitParams(ConfigRecord):
     arm_swing_gain: float = setting(_GAIT_DEFAULTS.arm_swing_gain, "gait 2: hand x swing per unit of "
                                     "(x_rf - x_lf) / 2")
     hand_offset_x_m: float = setting(_GAIT_DEFAULTS.hand_offset_x_m, "gait 2: the hands' x ahead of the COM at rest")
+    com_model: str = setting(_GAIT_DEFAULTS.com_model, "gait: quasi_static (the COM over the support foot, thesis "
+                             "8.5.2) or zmp_preview (the dynamic gait: the COM of ZMP preview control)",
+                             choices=("quasi_static", "zmp_preview"))
+    swing_profile: str = setting(_GAIT_DEFAULTS.swing_profile, "gait: lift_move_lower (thesis: lift, move, lower in "
+                                 "turn) or arc (moved over the whole single support, lifted in a smooth bump)",
+                                 choices=("lift_move_lower", "arc"))
+    preview_s: float = setting(_GAIT_DEFAULTS.preview_s, "zmp_preview: preview horizon", minimum=0.01)
+    preview_dt_s: float = setting(_GAIT_DEFAULTS.preview_dt_s, "zmp_preview: sample of the preview controller",
+                                  minimum=1e-4)
+    preview_jerk_weight: float = setting(_GAIT_DEFAULTS.preview_jerk_weight, "zmp_preview: the jerk's weight R "
+                                         "against the ZMP error's 1", minimum=1e-12)
+    lead_s: float = setting(_GAIT_DEFAULTS.lead_s, "zmp_preview: the COM starts moving this long before the first "
+                            "step (the ZMP held between the feet)", minimum=0.0)
+    settle_s: float = setting(_GAIT_DEFAULTS.settle_s, "zmp_preview: the gait clock runs on after the last step "
+                              "while the COM comes to rest", minimum=0.0)
 
     def config(self) -> GaitConfig:
         """The walk (a TrajectoryError if its parts do not fit together, e.g. lift + lower >= 1)."""

@@ -70,6 +70,8 @@ class Walk:
         self.reach_down_m_s = float(reach_down_m_s)
         self.reach_down_max_m = float(reach_down_max_m)
         self._t_s = 0.0
+        self._lead_start_s: float | None = None  # the first tick after the hold (dynamic gait)
+        self._lead_over = False
 
     # -- the clock ----------------------------------------------------------------------------------
     @property
@@ -88,7 +90,25 @@ class Walk:
 
     def decide(self, t_s: float, contacts: Mapping[str, bool] | None) -> tuple[bool, bool]:
         self._t_s = t_s
+        if self._lead_start_s is None:
+            self._lead_start_s = t_s
+        if self.lead_time_s() is not None:  # the dynamic gait's lead-in: the COM moves, the gait clock waits
+            return False, False
         return self.machine.decide(t_s, self.theta, contacts)
+
+    def lead_time_s(self) -> float | None:
+        """The dynamic gait's lead-in: its time relative to the gait clock's start (-lead_s during the hold,
+        then up to 0), None once the gait clock runs (and for the quasi-static gait)."""
+        config = self.gait.config
+        if not config.dynamic or self._lead_over:
+            return None
+        if self._lead_start_s is None:
+            return -config.lead_s
+        relative = self._t_s - self._lead_start_s - config.lead_s
+        if relative >= 0.0:
+            self._lead_over = True
+            return None
+        return relative
 
     def reach_down(self) -> tuple[float, float]:
         """While waiting for a late touchdown the swing foot's target keeps going down at ``reach_down_m_s``
@@ -115,7 +135,16 @@ class Walk:
         position, velocity = self.gait.world_from_moving(value, rate, self.theta)
         if held:
             velocity = np.zeros(3)
-        return position, velocity, np.asarray(acc, dtype=float)
+        acceleration = np.asarray(acc, dtype=float)
+        if self.gait.config.dynamic:  # the analytic start and stop around the learned periodic gait
+            lead = self.lead_time_s()
+            offset, rate_offset, acceleration_offset = self.gait.transient(name, self.theta, lead)
+            position = position + offset
+            if lead is not None:  # the gait clock waits: the plan's own motion
+                velocity, acceleration = rate_offset, acceleration_offset
+            elif not held:  # held at a touchdown: the whole reference waits
+                velocity, acceleration = velocity + rate_offset, acceleration + acceleration_offset
+        return position, velocity, acceleration
 
     def support_origin(self) -> NDArray[np.float64]:
         step = min(self.machine.state.step, self.gait.config.steps)
@@ -150,7 +179,9 @@ class Walk:
         """The designed curves at the current phase, in the support frame (for learned-vs-desired)."""
         origin = self.support_origin()
         theta = self.theta
-        com = np.asarray(self.gait.world("com", theta)[0]) - origin
+        lead = self.lead_time_s()
+        com_world = self.gait.world("com", theta)[0] if lead is None else self.gait.lead_com(lead)
+        com = np.asarray(com_world) - origin
         swing = np.asarray(self.gait.world(f"{other(self.support)}_foot", theta)[0]) - origin
         out = {"com": com, "swing_foot": swing}
         if self.arm_swing:
