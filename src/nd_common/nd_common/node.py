@@ -35,9 +35,10 @@ from nd_common.stop_signal import StopFlag, stop_on_signals
 from nd_common.tick_times import TickTimes
 
 #: Latched std_msgs/String, one writer per node: the node's fully qualified name, published once the
-#: node has created every publisher. A recorder is ready only when every node it expects has said so
-#: (a node is in the graph, and looks complete, long before a slow constructor has created its
-#: publishers).
+#: node has created every publisher and each of its required inputs (``subscribe(..., required=True)``)
+#: has a matched publisher. A recorder is ready only when every node it expects has said so (a node is
+#: in the graph, and looks complete, long before a slow constructor has created its publishers; and a
+#: node whose subscriptions have not matched yet would miss the first realtime ticks).
 NODE_READY_TOPIC = "/nd/node_ready"
 
 #: How often a node takes messages whose executor event was missed (s).
@@ -88,6 +89,8 @@ class NdNode(Node):
         self._poll_timer = None
         self.drained_messages = 0  # messages taken by the drain / poll, not by their own executor event
         self._ready_pub: CountedPublisher | None = None
+        self._required_inputs: list[Any] = []  # subscriptions that must have a publisher before "ready"
+        self._ready_wait_started_s: float | None = None
         self.heartbeat = Heartbeat(self.node_config.heartbeat_path, self.node_config.heartbeat_period_s)
         if self.heartbeat.path is not None:  # fires once the executor spins, i.e. after the constructor
             # wall time: a node on sim time waits, with the clock stopped, for its lock-step inputs
@@ -96,9 +99,33 @@ class NdNode(Node):
         if self.node_config.debug.start_delay_s > 0:
             time.sleep(self.node_config.debug.start_delay_s)
 
+    @property
+    def announced(self) -> bool:
+        return self._ready_pub is not None
+
+    def unmatched_inputs(self) -> list[str]:
+        """The required inputs that have no matched publisher yet."""
+        return [sub.topic_name for sub in self._required_inputs if sub.get_publisher_count() == 0]
+
+    def announce_when_inputs_matched(self, now_s: float) -> bool:
+        """Announce ready once every required input has a publisher, or once ``ready.inputs_timeout_s``
+        has passed since the first call (warning which inputs are still unmatched); True once announced."""
+        if self.announced:
+            return True
+        if self._ready_wait_started_s is None:
+            self._ready_wait_started_s = now_s
+        unmatched = self.unmatched_inputs()
+        if unmatched:
+            if now_s - self._ready_wait_started_s < self.node_config.ready_inputs_timeout_s:
+                return False
+            self.get_logger().warning(f"ready without a publisher on {', '.join(unmatched)} after "
+                                      f"{self.node_config.ready_inputs_timeout_s:g} s")
+        self.announce_ready()
+        return True
+
     def announce_ready(self) -> None:
-        """Say on NODE_READY_TOPIC that every publisher of this node exists (called once the node is
-        constructed)."""
+        """Say on NODE_READY_TOPIC that every publisher of this node exists (once the node is constructed
+        and its required inputs matched: :meth:`announce_when_inputs_matched`)."""
         if self._ready_pub is None:
             self._ready_pub = self.counted_publisher(String, NODE_READY_TOPIC, LATCHED_QOS)
             self._ready_pub.publish(String(data=self.get_fully_qualified_name()))
@@ -120,10 +147,12 @@ class NdNode(Node):
         """Compute time per tick: the run's mean / percentiles and per-window percentiles (bounded memory)."""
         return self._tick_times.summary()
 
-    def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos: QoSProfile = DATA_QOS):
+    def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos: QoSProfile = DATA_QOS,
+                  required: bool = False):
         """A subscription whose queue is drained after every callback and polled every
         POLL_PERIOD_S: under load the Jazzy EventsExecutor misses "new message" events and leaves
-        messages in the reader's queue, which would stall a lock-step tick until the bridge re-sends."""
+        messages in the reader's queue, which would stall a lock-step tick until the bridge re-sends.
+        ``required``: the node is not ready (NODE_READY_TOPIC) before this input has a publisher."""
 
         def drained(msg: Any) -> None:
             callback(msg)
@@ -131,6 +160,8 @@ class NdNode(Node):
 
         subscription = self.create_subscription(msg_type, topic, drained, qos)
         self._drained.append((subscription, callback))
+        if required:
+            self._required_inputs.append(subscription)
         if self._poll_timer is None:
             self._poll_timer = self.create_timer(POLL_PERIOD_S, self._poll)
         return subscription
@@ -210,9 +241,12 @@ def run_nodes(factories: Sequence[Callable[[], NdNode]], args: Sequence[str] | N
         with stop_on_signals(stop):
             for node in nodes:
                 executor.add_node(node)
-                node.announce_ready()
+            waiting = list(nodes)  # until each has said it is ready (its required inputs matched)
             while rclpy.ok() and not stop.requested and not any(node.finished for node in nodes):
-                executor.spin_once(timeout_sec=0.05)
+                if waiting:
+                    now_s = time.monotonic()
+                    waiting = [node for node in waiting if not node.announce_when_inputs_matched(now_s)]
+                executor.spin_once(timeout_sec=0.01 if waiting else 0.05)
     except NdError as error:
         failed = factories[len(nodes)] if len(nodes) < len(factories) else None
         name = getattr(failed, "node_name", None) or (nodes[-1].get_name() if nodes else "node")

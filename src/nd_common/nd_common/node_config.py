@@ -28,6 +28,9 @@ class NodeParams(ConfigRecord):
     heartbeat_path: str = setting("", "if set, a file touched while the node makes progress (its executor runs, it "
                                   "computes ticks): a supervisor tells a frozen process from a waiting one by its age")
     heartbeat_period_s: float = setting(0.2, "touch the heartbeat file at most this often (wall time)", minimum=0.01)
+    ready_inputs_timeout_s: float = setting(20.0, "the node says it is ready once every required input has a matched "
+                                            "publisher, or after this long (wall time, with a warning naming them)",
+                                            name="ready.inputs_timeout_s", minimum=0.0)
     debug: DebugParams = nested(DebugParams)
 
 

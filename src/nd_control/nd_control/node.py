@@ -38,8 +38,8 @@ class ControlNode(NdNode):
         self._command = JointStateBuffer(self.controller.joint_names)  # re-filled every tick
         self.filtered_error_pub = self.counted_publisher(Float64, "/nd_control/filtered_error")
         self.weight_norm_pub = self.counted_publisher(Float64, "/nd_control/weight_norm")
-        self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS)
-        self.subscribe(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS)
+        self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS, required=True)
+        self.subscribe(JointTrajectory, "/nd_ik/joint_reference", self._on_reference, DATA_QOS, required=True)
         self.latest_contacts: tuple[dict[str, bool], dict[str, float]] = ({}, {})
         if self.controller.uses_contacts:
             self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)

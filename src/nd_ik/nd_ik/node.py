@@ -95,8 +95,9 @@ class IkNode(NdNode):
         self.residual_pub = self.counted_publisher(Float64, "/nd_ik/mzn_residual")
         self.task_error_pub = self.counted_publisher(Float64, "/nd_ik/task_error")
         self.markers_pub = self.counted_publisher(MarkerArray, "/nd/markers")
-        self.subscribe(MultiDOFJointTrajectory, "/nd_trajectory/reference", self._on_reference, DATA_QOS)
-        self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS)
+        self.subscribe(MultiDOFJointTrajectory, "/nd_trajectory/reference", self._on_reference, DATA_QOS,
+                       required=True)
+        self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS, required=True)
         self.get_logger().info(f"{config.solver} on {self.stack.dim} task rows x {self.robot.n_joints} joints "
                                f"in {self.base_frame}")
 

@@ -116,7 +116,9 @@ class SimBridge(NdNode):
 
         answer_type = ANSWER_TYPES[config.lockstep.answer_type]
         self.answer_topic = config.lockstep.answer_topic
-        self.subscribe(answer_type, self.answer_topic, self._on_answer, DATA_QOS)
+        # with graph nodes to answer, the bridge is ready once their answer topic has a publisher
+        self.subscribe(answer_type, self.answer_topic, self._on_answer, DATA_QOS,
+                       required=bool(_names(config.lockstep.graph_nodes)))
         self.command_topics = [self.answer_topic]
         if self.world is not None:
             self.subscribe(Float64MultiArray, ARRAY_COMMAND_TOPIC, self._on_array_command, DATA_QOS)

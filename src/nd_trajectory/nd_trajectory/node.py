@@ -97,7 +97,7 @@ class TrajectoryNode(NdNode):
         self._effective_hold_s = self.hold_s
         if config.approach_wait:
             self.subscribe(Float64, "/nd_ik/approach", self._on_approach, LATCHED_QOS)
-        self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS)
+        self.subscribe(Clock, "/clock", self._on_clock, CLOCK_QOS, required=True)
         self.get_logger().info(f"{config.source} source, tasks {list(self.task_names)}, "
                                f"period {self.period_s:.3f} s, via points per cycle {self.via_per_cycle}, "
                                f"stepped every {config.rate_divisor} tick(s)")
