@@ -2,8 +2,8 @@
 # task constant) with two scripted pushes on the pelvis (a constant world-frame force at its COM for
 # 0.1 s): lateral (+y, to the left) at 5.5 s and sagittal (+x, forward) at 8.0 s; 2.5 s after each
 # to show whether the robot stays up. Nothing in the graph reacts to a push but the joint-space
-# controller's tracking: no balance or stepping strategy (and walking at a dynamic pace does not exist
-# in the project yet, so pushes while walking are not part of this scenario).
+# controller's tracking: no balance or stepping strategy. Pushes while walking: atlas_walk_dynamic with
+# -p nd_sim_bridge.perturbation.push.<name>.* (README, "Dynamic walking").
 # One push at a time, e.g. the sagittal one alone at 5.5 s with 30 N s:
 #   nd run atlas_push --duration 8 -p nd_sim_bridge.perturbation.push.lateral.time_s:=100
 #     -p nd_sim_bridge.perturbation.push.sagittal.time_s:=5.5
