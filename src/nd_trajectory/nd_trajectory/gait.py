@@ -331,24 +331,18 @@ class Gait:
         if not c.dynamic or (name != "com" and theta <= c.steps * math.pi):
             # the feet's world curves are their periodic ones plus the frame's advance until the last step
             return zeros, zeros.copy(), zeros.copy()
-        if name != "com":
-            value = np.asarray(self.world(name, min(theta, c.steps * math.pi) if lead_time_s is None else 0.0)[0])
-            periodic = np.asarray(self.moving(name, theta)[0], dtype=float)
+        if name != "com":  # after the last step: the foot held where it landed
+            held = np.asarray(self.world(name, theta)[0], dtype=float)
+            periodic, periodic_rate, periodic_acceleration = (np.asarray(v, dtype=float) for v in self.moving(name, theta))
             periodic[0] += float(self.drift(theta))
-            rate = zeros.copy()
-            if lead_time_s is None:  # held in the world: minus the periodic curve's motion
-                periodic_rate = np.asarray(self.moving(name, theta)[1], dtype=float)
-                periodic_rate[0] += c.step_length_m / math.pi
-                rate = -c.omega_rad_s * periodic_rate
-                return value - periodic, rate, -c.omega_rad_s**2 * np.asarray(self.moving(name, theta)[2])
-            return value - periodic, rate, zeros.copy()
+            periodic_rate[0] += c.step_length_m / math.pi
+            return held - periodic, -c.omega_rad_s * periodic_rate, -c.omega_rad_s**2 * periodic_acceleration
         plan_time_s = theta / c.omega_rad_s if lead_time_s is None else lead_time_s
         world = self._preview_com_scalar(plan_time_s, c.steps)
-        periodic_time_s = (theta % TWO_PI + TWO_PI * PERIODIC_CYCLE) / c.omega_rad_s
+        periodic_time_s = float(self._periodic_theta(np.asarray(theta))) / c.omega_rad_s
         periodic_com = self._preview_com_scalar(periodic_time_s, PERIODIC_PLAN_STEPS)
-        drift = c.step_length_m * theta / math.pi - c.step_length_m * (periodic_time_s * c.omega_rad_s) / math.pi
         offset = world[0] - periodic_com[0]
-        offset[0] -= drift
+        offset[0] -= float(self.drift(theta)) - float(self.drift(periodic_time_s * c.omega_rad_s))
         if lead_time_s is not None:  # the periodic part is held at Θ = 0: the plan's own rates
             return offset, world[1], world[2]
         return offset, world[1] - periodic_com[1], world[2] - periodic_com[2]
@@ -408,13 +402,11 @@ class Gait:
         th = np.mod(np.asarray(theta, dtype=float), TWO_PI)
         if self.config.dynamic:  # the steady cycle of a long walk (the start's transient left out)
             th = self._periodic_theta(th)
-            if name == "com":
-                value, d1, d2 = self._preview_com_world(np.atleast_1d(th), PERIODIC_PLAN_STEPS)
-                if np.ndim(theta) == 0:
-                    value, d1, d2 = value[0], d1[0], d2[0]
-            else:
-                value, d1, d2 = tuple(o[0] for o in self._foot_world(name.split("_")[0], np.atleast_1d(th))) \
-                    if np.ndim(theta) == 0 else self._foot_world(name.split("_")[0], np.atleast_1d(th))
+            shifted = np.atleast_1d(th)
+            value, d1, d2 = (self._preview_com_world(shifted, PERIODIC_PLAN_STEPS) if name == "com"
+                             else self._foot_world(name.split("_")[0], shifted))
+            if np.ndim(theta) == 0:
+                value, d1, d2 = value[0], d1[0], d2[0]
         else:
             value, d1, d2 = self.world(name, th)
         value = np.array(value, dtype=float)

@@ -71,7 +71,6 @@ class Walk:
         self.reach_down_max_m = float(reach_down_max_m)
         self._t_s = 0.0
         self._lead_start_s: float | None = None  # the first tick after the hold (dynamic gait)
-        self._lead_over = False
 
     # -- the clock ----------------------------------------------------------------------------------
     @property
@@ -100,15 +99,12 @@ class Walk:
         """The dynamic gait's lead-in: its time relative to the gait clock's start (-lead_s during the hold,
         then up to 0), None once the gait clock runs (and for the quasi-static gait)."""
         config = self.gait.config
-        if not config.dynamic or self._lead_over:
+        if not config.dynamic:
             return None
         if self._lead_start_s is None:
             return -config.lead_s
         relative = self._t_s - self._lead_start_s - config.lead_s
-        if relative >= 0.0:
-            self._lead_over = True
-            return None
-        return relative
+        return relative if relative < 0.0 else None
 
     def reach_down(self) -> tuple[float, float]:
         """While waiting for a late touchdown the swing foot's target keeps going down at ``reach_down_m_s``
