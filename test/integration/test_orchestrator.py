@@ -50,6 +50,20 @@ def test_a_killed_node_stops_the_run_naming_it(tmp_path, wait_for_ticks):
     assert metrics["exit_code"] == process.returncode
 
 
+def test_without_a_recorder_a_realtime_run_starts_with_its_slowest_node(tmp_path):
+    """``--no-record``: the bridge itself waits for every node's ready signal, so a controller that
+    starts 5 s late commands the arm from the first ticks (the wall clock does not start without it:
+    otherwise every tick before it would be in the safe state, and this 2 s run would end before it)."""
+    run_dir = tmp_path / "run"
+    process = nd_run("three_link_linear", "--mode", "realtime", "--duration", "2", "--no-record",
+                     "-p", "nd_control.debug.start_delay_s:=5.0", "-o", str(run_dir), "-q")
+    output, _ = process.communicate(timeout=scaled(120))
+    assert process.returncode == 0, output
+    stats = json.loads((run_dir / "logs" / "nd_sim_bridge.stats.json").read_text())
+    assert stats["ticks"] >= 1000, stats
+    assert stats["accepted_commands"] > stats["ticks"] // 2 and stats["safe_state_ticks"] < stats["ticks"] // 10, stats
+
+
 def test_ctrl_c_stops_every_node_cleanly(tmp_path, wait_for_ticks):
     run_dir = tmp_path / "run"
     process = nd_run("three_link_linear", "--duration", "60", "--no-record", "-o", str(run_dir), "-q")

@@ -46,9 +46,18 @@ def test_the_first_state_waits_for_the_recorder():
     p = protocol(wait_for_recorder=True)
     assert not p.may_publish
     assert p.poll(50.0).waiting_for is WaitingFor.RECORDER_READY
-    assert p.recorder_is_ready() is True  # publish the first state now
+    assert p.start_signal() is True  # publish the first state now
     assert p.may_publish
-    assert p.recorder_is_ready() is False  # a second ready signal changes nothing
+    assert p.start_signal() is False  # a second ready signal changes nothing
+
+
+def test_without_a_recorder_the_first_state_can_wait_for_the_graph():
+    p = protocol(wait_for_graph=True, startup_timeout_s=5.0)
+    assert not p.may_publish
+    assert p.poll(1.0).waiting_for is WaitingFor.GRAPH_READY
+    assert p.poll(5.1).waiting_for is WaitingFor.GRAPH_READY  # the timeout names the graph, not a recorder
+    assert p.start_signal() is True
+    assert p.may_publish
 
 
 def test_no_recorder_signal_is_a_startup_timeout_naming_it():
@@ -140,4 +149,4 @@ def test_nothing_moves_after_a_halt():
     assert p.poll(now + 500.0).action is PollAction.NOTHING
     q = protocol(wait_for_recorder=True)
     q.halt()
-    assert q.recorder_is_ready() is False
+    assert q.start_signal() is False

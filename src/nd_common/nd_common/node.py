@@ -40,6 +40,9 @@ from nd_common.tick_times import TickTimes
 #: in the graph, and looks complete, long before a slow constructor has created its publishers; and a
 #: node whose subscriptions have not matched yet would miss the first realtime ticks).
 NODE_READY_TOPIC = "/nd/node_ready"
+#: A reader of NODE_READY_TOPIC: one sample per node, all on one (keyless) instance, so a depth-1
+#: reader would keep only the last.
+NODE_READY_READER_QOS = QoSProfile(depth=256, reliability=LATCHED_QOS.reliability, durability=LATCHED_QOS.durability)
 
 #: How often a node takes messages whose executor event was missed (s).
 POLL_PERIOD_S = 0.002

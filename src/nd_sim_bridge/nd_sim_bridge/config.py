@@ -152,6 +152,9 @@ class LockstepParams(ConfigRecord):
     wait_for_recorder: bool = setting(False, "do not publish the first state before the recorder is ready (in "
                                       "realtime too: the recorder is ready once every node of the graph is, so the "
                                       "run starts with the graph)")
+    wait_for_graph: bool = setting(False, "without a recorder: do not publish the first state before every node of "
+                                   "graph_nodes said on /nd/node_ready that it is ready (in realtime, the clock "
+                                   "starts with the graph)")
     recorder_window_steps: int = setting(0, "never run more than this many ticks ahead of the recorder; 0 = off", minimum=0)
     graph_nodes: tuple[str, ...] = setting([""], "the other nodes of the graph (the orchestrator sets them): a "
                                            "lock-step timeout names those missing from the ROS graph, and a command "

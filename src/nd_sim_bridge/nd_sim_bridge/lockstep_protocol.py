@@ -4,8 +4,9 @@ One tick (docs/ARCHITECTURE.md, "Lock-step protocol"): the bridge publishes the 
 waits for the graph's answer stamped k; the answer's command is applied for one control period and
 the state k+1 is published. Around that loop:
 
-- **recorder ready**: with ``wait_for_recorder`` no state is published before the recorder said it
-  is ready (every node of the graph is, and each of their topics is matched);
+- **start signal**: with ``wait_for_recorder`` no state is published before the recorder said it
+  is ready (every node of the graph is, and each of their topics is matched); without a recorder,
+  ``wait_for_graph`` waits instead for every node of the graph to say it is ready;
 - **resend**: a state unanswered for ``resend_period_s`` is published again, and again every
   ``resend_period_s`` (a message can be lost while subscriptions are still matching), without
   restarting the timeout;
@@ -38,11 +39,13 @@ class LockstepTiming:
     timeout_s: float
     startup_timeout_s: float
     wait_for_recorder: bool = False
+    wait_for_graph: bool = False  # without a recorder: the graph's nodes give the start signal
     recorder_window_steps: int = 0  # 0 = no backpressure from the recorder
 
 
 class WaitingFor(enum.Enum):
     RECORDER_READY = "the recorder's ready signal"
+    GRAPH_READY = "every graph node's ready signal"
     RECORDER_PROGRESS = "the recorder's progress"
     ANSWER = "an answer"
 
@@ -69,7 +72,7 @@ class LockstepProtocol(Generic[Command]):
     def __init__(self, timing: LockstepTiming, now_s: float) -> None:
         self.timing = timing
         self.tick = 0
-        self.recorder_ready = not timing.wait_for_recorder
+        self.start_signalled = not (timing.wait_for_recorder or timing.wait_for_graph)
         self.recorder_stamp_ns = -1
         self.awaiting_answer = False  # the current state is out and not answered yet
         self.deferred: Command | None = None  # answered, held back by the recorder window
@@ -85,17 +88,18 @@ class LockstepProtocol(Generic[Command]):
 
     @property
     def may_publish(self) -> bool:
-        return self.recorder_ready and not self.halted
+        return self.start_signalled and not self.halted
 
     def halt(self) -> None:
         self.halted = True
 
     # -- events --------------------------------------------------------------------------------
-    def recorder_is_ready(self) -> bool:
-        """The recorder's ready signal; True: publish the first state now."""
-        if self.recorder_ready:
+    def start_signal(self) -> bool:
+        """The recorder's ready signal, or (``wait_for_graph``) every graph node's; True: publish the
+        first state now."""
+        if self.start_signalled:
             return False
-        self.recorder_ready = True
+        self.start_signalled = True
         return not self.halted and self.tick == 0 and not self.awaiting_answer
 
     def published(self, now_s: float, resend: bool = False) -> None:
@@ -149,8 +153,8 @@ class LockstepProtocol(Generic[Command]):
         return window > 0 and self.recorder_stamp_ns < self.stamp_ns - window * self.timing.tick_ns
 
     def waiting_for(self) -> WaitingFor:
-        if not self.recorder_ready:
-            return WaitingFor.RECORDER_READY
+        if not self.start_signalled:
+            return WaitingFor.RECORDER_READY if self.timing.wait_for_recorder else WaitingFor.GRAPH_READY
         if self.deferred is not None:
             return WaitingFor.RECORDER_PROGRESS
         return WaitingFor.ANSWER

@@ -33,11 +33,11 @@ import numpy as np
 from geometry_msgs.msg import PointStamped, PoseStamped, WrenchStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from nd_common.msgs import JointStateBuffer
-from nd_common.node import EXIT_FAILURE, EXIT_OK, NdNode, main_for
+from nd_common.node import EXIT_FAILURE, EXIT_OK, NODE_READY_READER_QOS, NODE_READY_TOPIC, NdNode, main_for
 from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.stamps import from_ns, seconds, to_ns
 from nd_model.perturbation import PlantPerturbation, write_perturbed_urdf
@@ -86,6 +86,7 @@ class SimBridge(NdNode):
             tick_ns=self.tick_ns, resend_period_s=config.lockstep.resend_period_s,
             timeout_s=config.lockstep.timeout_s, startup_timeout_s=config.lockstep.startup_timeout_s,
             wait_for_recorder=config.lockstep.wait_for_recorder,
+            wait_for_graph=config.lockstep.wait_for_graph and not config.lockstep.wait_for_recorder,
             recorder_window_steps=config.lockstep.recorder_window_steps), time.monotonic())
         self.last_command = np.zeros(len(joint_names))
         self.last_command_wall = -np.inf
@@ -126,11 +127,17 @@ class SimBridge(NdNode):
         # this graph's nodes: only they may publish the command topics ([] = only a second one of a name is foreign)
         others = _names(config.lockstep.graph_nodes)
         self.graph_nodes = [self.get_name(), *others] if others else []
+        self._graph_not_ready: set[str] = set()  # wait_for_graph: the graph's nodes not ready yet
         self._refusal: tuple[float, str] | None = None  # (since, message): a foreign publisher was seen
         if config.graph_check_period_s > 0:
             self.create_timer(config.graph_check_period_s, self._check_graph)
         if config.lockstep.wait_for_recorder:
             self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
+        elif config.lockstep.wait_for_graph and others:
+            self._graph_not_ready = set(others)
+            self.create_subscription(String, NODE_READY_TOPIC, self._on_node_ready, NODE_READY_READER_QOS)
+        elif config.lockstep.wait_for_graph:
+            self.protocol.start_signal()  # no other node: nothing to wait for
         if config.lockstep.recorder_window_steps > 0:
             # latched: a progress report sent before this subscription matched is not lost
             self.subscribe(Clock, RECORDER_PROGRESS_TOPIC, self._on_recorder_progress, LATCHED_QOS)
@@ -338,10 +345,19 @@ class SimBridge(NdNode):
             self._lockstep_answer(None, efforts)
 
     def _on_recorder_ready(self, msg: Bool) -> None:
-        if msg.data and not self.protocol.recorder_ready:
+        if msg.data and not self.protocol.start_signalled:
             self.get_logger().info("recorder ready: starting")
-            if self.protocol.recorder_is_ready() and self.lockstep:
-                self._publish_state()
+            self._start()
+
+    def _on_node_ready(self, msg: String) -> None:
+        self._graph_not_ready.discard(msg.data.rsplit("/", 1)[-1])
+        if not self._graph_not_ready and not self.protocol.start_signalled:
+            self.get_logger().info("every node of the graph is ready: starting")
+            self._start()
+
+    def _start(self) -> None:
+        if self.protocol.start_signal() and self.lockstep:
+            self._publish_state()
 
     def _on_recorder_progress(self, msg: Clock) -> None:
         command = self.protocol.recorder_progressed(to_ns(msg.clock))
@@ -393,6 +409,8 @@ class SimBridge(NdNode):
         elif poll.action is PollAction.TIMEOUT:
             if poll.waiting_for is WaitingFor.RECORDER_READY:
                 what = "the recorder's ready signal on /nd_record/ready"
+            elif poll.waiting_for is WaitingFor.GRAPH_READY:
+                what = f"the ready signal on {NODE_READY_TOPIC} of {', '.join(sorted(self._graph_not_ready))}"
             elif poll.waiting_for is WaitingFor.RECORDER_PROGRESS:
                 nodes = sorted(set(self._publisher_nodes(RECORDER_PROGRESS_TOPIC)))
                 what = f"the recorder's progress on {RECORDER_PROGRESS_TOPIC} from {', '.join(nodes) or 'the recorder'}"

@@ -153,6 +153,7 @@ class Orchestrator:
                               "run.status_path": str(self.logs_dir / "bridge_status.json"),
                               "run.gui": self.options.gui,
                               "lockstep.wait_for_recorder": self.record,  # realtime too: start with the graph
+                              "lockstep.wait_for_graph": True,  # without a recorder, the nodes give the start
                               # composed: the recorder batches its takes for 1 ms, so allow a longer window
                               "lockstep.recorder_window_steps": (run["recorder_window_steps"] * (4 if self.options.composed
                                                                  else 1)) if self.record else 0})

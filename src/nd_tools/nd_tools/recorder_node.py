@@ -70,7 +70,6 @@ from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool, String
@@ -80,7 +79,15 @@ from nd_common.env import ensure_loopback_discovery
 from nd_common.errors import ConfigError, NdError
 from nd_common.fastdds import use_project_profile
 from nd_common.liveness import die_with_parent
-from nd_common.node import EXIT_CONFIG, EXIT_FAILURE, EXIT_OK, NODE_READY_TOPIC, NdNode, finish_node
+from nd_common.node import (
+    EXIT_CONFIG,
+    EXIT_FAILURE,
+    EXIT_OK,
+    NODE_READY_READER_QOS,
+    NODE_READY_TOPIC,
+    NdNode,
+    finish_node,
+)
 from nd_common.qos import LATCHED_QOS
 from nd_common.stop_signal import StopFlag, stop_on_signals
 from nd_tools import msgdefs
@@ -210,10 +217,7 @@ class RecorderNode(NdNode):
         self._ready_pub = self.create_publisher(Bool, p.ready_topic, LATCHED_QOS)
         self._progress_pub = self.create_publisher(Clock, p.progress_topic, LATCHED_QOS)
         self.announced_nodes: set[str] = set()
-        # one sample per node, all on one (keyless) instance: a depth-1 reader would keep only the last
-        self.create_subscription(String, NODE_READY_TOPIC, self._on_node_ready,
-                                 QoSProfile(depth=256, reliability=LATCHED_QOS.reliability,
-                                            durability=LATCHED_QOS.durability))
+        self.create_subscription(String, NODE_READY_TOPIC, self._on_node_ready, NODE_READY_READER_QOS)
         self._discovery_timer = self.create_timer(0.05, self._discover_and_check)
         self._slow_timer = self.create_timer(0.1, self._housekeeping)
         self._discover_and_check()
