@@ -2,6 +2,7 @@
 readable by both independent readers, for a robot-less DNN scenario and a full graph."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -97,6 +98,39 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     assert rendered["video_frames"] == 19 and len(rendered["filmstrip_times_s"]) >= 4, rendered
 
 
+SHORT_HARNESS = ("-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
+                 "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
+                 "-p", "nd_trajectory.hold_until_s:=1.5")
+SMALL_DNN = ("-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40")
+
+
+def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path):
+    """The dynamic gait in the graph (atlas_walk_dynamic, 2 of its 10 steps): the COM from ZMP preview
+    control, learned by small, quickly trained networks, 1.5 s per step, a support-foot switch at each
+    confirmed touchdown (trajectory node, IK base foot, controller gravity prior), PD at K_p 5000.
+    Measured on the simulated robot: two touchdowns that moved each foot two step lengths (0.4 m), no
+    fall, the stance feet hold (the 10-step walk's worst is 74 mm: README), no spike of |q_d'| at the
+    switches, and the learned COM within 0.5 mm of the designed one (start and stop added analytically)."""
+    metrics, _out = recorded_run(
+        tmp_path, "atlas_walk_dynamic", None, "-p", "nd_trajectory.gait.steps:=2", *SMALL_DNN, *SHORT_HARNESS,
+        "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never", "--composed")
+    assert metrics["duration_s"] == pytest.approx(1.5 + 1.6 + 2 * 1.5 + 1.5 + 1.0)  # hold, lead, steps, settle, after
+    assert metrics["recording"]["complete"], metrics["recording"]
+    walk = metrics["walk"]
+    assert not walk["fell"], walk["fall"]
+    assert walk["switches"] == 2 and walk["steps_completed"] == 2, walk["touchdowns"]
+    for touchdown in walk["touchdowns"]:
+        assert touchdown["moved_m"] == pytest.approx(0.4, abs=0.05), touchdown
+    first_touchdown_s = walk["touchdowns"][0]["t_s"]
+    walking = [s for s in walk["stance_slip_m"] if s["from_s"] >= first_touchdown_s - 0.05]
+    assert walking and max(s["slip_m"] for s in walking) < 0.03, walk["stance_slip_m"]
+    spikes = walk["at_switches"]["joint_reference_speed_step_rad_s"]
+    assert spikes["max_near_switches"] <= 2.0 * spikes["max_elsewhere"], spikes
+    assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < 5e-4
+
+
+@pytest.mark.skipif(os.environ.get("ND_TEST_QUASI_STATIC_WALK") != "1",
+                    reason="opt-in (ND_TEST_QUASI_STATIC_WALK=1): 18.5 s of Atlas, about 5 min")
 def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
     """Issue 11 in the graph: the DNN gait (small, quickly trained networks) at 8 s per step, two steps with
     a support-foot switch at each confirmed touchdown (trajectory node, IK base foot, controller gravity);
@@ -104,11 +138,7 @@ def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
     stance feet hold, and no spike of |q_d'| at the switches (the default controller: NAC + gravity prior)."""
     metrics, _out = recorded_run(
         tmp_path, "atlas_walk_gait1", None, "-p", "nd_trajectory.gait.step_period_s:=8.0", "-p", "nd_trajectory.gait.steps:=2",
-        "-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40",
-        "-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
-        "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
-        "-p", "nd_trajectory.hold_until_s:=1.5", "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never",
-        "--composed")
+        *SMALL_DNN, *SHORT_HARNESS, "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never", "--composed")
     assert metrics["duration_s"] == pytest.approx(1.5 + 2 * 8.0 + 1.0)
     assert metrics["recording"]["complete"], metrics["recording"]
     walk = metrics["walk"]
