@@ -98,6 +98,28 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     assert rendered["video_frames"] == 19 and len(rendered["filmstrip_times_s"]) >= 4, rendered
 
 
+def test_talos_in_the_graph_stands_after_a_short_harness(tmp_path):
+    """A second humanoid with no code of its own: Talos (example-robot-data, found by package://, meshes
+    and all; 32 joints) through the same four nodes, configured by config/talos_stand.yaml alone;
+    harness released at 1 s, PD + the load-shared gravity prior on its own sole frames."""
+    metrics, _out = recorded_run(
+        tmp_path, "talos_stand", "2.0", "-p", "nd_sim_bridge.harness.lower_start_s:=0.1",
+        "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3", "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
+        "-p", "nd_sim_bridge.harness.release_time_s:=1.0", "-p", "nd_trajectory.hold_until_s:=2.0",
+        "-p", "nd_run.render:=never", "--composed")
+    recording = metrics["recording"]
+    assert recording["complete"] and recording["lost"] == 0, recording
+    assert len(metrics["joints"]["names"]) == 32 and metrics["rejected_commands"] == 0
+    stance = metrics["stance"]
+    assert stance["from_s"] == 1.0
+    for foot in ("leg_left_6_link", "leg_right_6_link"):
+        assert stance["feet"][foot]["lift_off_samples"] == 0, stance
+        assert stance["foot_displacement"][foot]["max_horizontal_m"] < 2e-3, stance
+    assert stance["base_height_drift_m"] < 0.01, stance
+    assert metrics["tasks"]["com"]["position_max_m"] < 5e-3, metrics["tasks"]["com"]
+    assert metrics["effort"]["controller_clamped_samples"] == 0
+
+
 SHORT_HARNESS = ("-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
                  "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
                  "-p", "nd_trajectory.hold_until_s:=1.5")

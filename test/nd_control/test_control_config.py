@@ -154,3 +154,21 @@ def test_a_plain_dict_without_some_keys_uses_the_defaults(model):
 def test_every_parameter_is_described():
     assert all(p.description for p in CONTROL_PARAMS)
     assert len({p.name for p in CONTROL_PARAMS}) == len(CONTROL_PARAMS)
+
+
+def test_the_load_shared_prior_on_another_humanoid_by_its_feet_parameters():
+    """Talos (example-robot-data): feet.* name its sole frames and contact links; the defaults (Atlas's
+    names) are a config error naming the key, not a crash."""
+    from nd_model.robots import resolve_urdf
+
+    talos = RobotModel(resolve_urdf("package://example-robot-data/robots/talos_data/robots/talos_reduced.urdf"),
+                       floating_base=True)
+    values = {"controller.type": "pd", "pd.gravity_compensation": True, "pd.gravity_model": "load_shared",
+              "pd.kp": [0.0], "pd.kd": [1.0]}
+    feet = {"feet.left_sole_frame": "left_sole_link", "feet.right_sole_frame": "right_sole_link",
+            "feet.left_contact": "leg_left_6_link", "feet.right_contact": "leg_right_6_link"}
+    controller = make_controller(ControlParams.from_params({**values, **feet}), talos, talos.joint_names)
+    assert controller.contact_gravity.contact_names == {"leg_left_6_link": "left", "leg_right_6_link": "right"}
+    with pytest.raises(ConfigError) as error:
+        make_controller(ControlParams.from_params(values), talos, talos.joint_names)
+    assert error.value.key.removeprefix("nd_control.") == "feet.left_sole_frame"

@@ -14,7 +14,7 @@ from nd_ik.humanoid import (
     rpy_rate_matrix,
 )
 from nd_ik.jacobian_rate import jacobian_rate_directional
-from nd_model.robot_model import RobotModel
+from nd_model.robot_model import ModelError, RobotModel
 from nd_model.robots.atlas import ATLAS_URDF, STANCE_RAD
 
 STANCE = STANCE_RAD
@@ -141,3 +141,31 @@ def test_config_errors_name_the_key(atlas):
     assert config.hands == ("left",) and config.swing_foot == "left"
     with pytest.raises(ConfigError, match="joint_weights"):
         JointWeights(np.zeros(28))
+
+
+def test_another_humanoid_by_its_frame_names():
+    """Talos (example-robot-data) through nd_ik's parameters: the same task vector on its own frames,
+    its Jacobian against finite differences of the task error."""
+    from nd_ik.config import IkConfig
+    from nd_model.robots import resolve_urdf
+
+    talos = RobotModel(resolve_urdf("package://example-robot-data/robots/talos_data/robots/talos_reduced.urdf"),
+                       floating_base=True)
+    config = IkConfig.from_params({"humanoid.left_foot_frame": "leg_left_6_link",
+                                   "humanoid.right_foot_frame": "leg_right_6_link",
+                                   "humanoid.torso_frame": "torso_2_link"}).humanoid_tasks()
+    tasks = HumanoidTasks(talos, config)
+    assert tasks.base_frame == "leg_left_6_link" and tasks.swing_frame == "leg_right_6_link" and tasks.dim == 12
+    q = np.clip(np.random.default_rng(5).uniform(-0.3, 0.3, 32), talos.lower, talos.upper)
+    targets = {"com": TaskSample("com"), "torso": TaskSample("torso"), "swing_foot": TaskSample("swing_foot")}
+    jac = tasks.jacobian(talos.configuration(q))
+    assert jac.shape == (12, 32)
+    h = 1e-6
+    for j in range(0, 32, 5):
+        dq = np.zeros(32)
+        dq[j] = h
+        minus, plus = (tasks.error(talos.configuration(q + sign * dq), targets) for sign in (-1, 1))
+        numeric = (minus - plus) / (2 * h)
+        assert np.allclose(numeric[:3], jac[:3, j], atol=1e-6) and np.allclose(numeric[6:9], jac[6:9, j], atol=1e-6)
+    with pytest.raises(ModelError, match="unknown frame"):
+        HumanoidTasks(talos)  # Atlas's default frame names are not Talos's

@@ -197,6 +197,16 @@ class StanceDampingParams(ConfigRecord):
 
 
 @dataclass(frozen=True)
+class FeetParams(ConfigRecord):
+    """``feet.*``: a humanoid's foot frames, for the load-shared gravity prior (nd_control.load_sharing)."""
+
+    left_sole_frame: str = setting("l_foot_sole", "the left sole's frame (its origin the sole's centre, z up)")
+    right_sole_frame: str = setting("r_foot_sole", "the right sole's frame")
+    left_contact: str = setting("l_foot", "the left foot's contact link (/nd_sim/contacts)")
+    right_contact: str = setting("r_foot", "the right foot's contact link (/nd_sim/contacts)")
+
+
+@dataclass(frozen=True)
 class ControlParams(ConfigRecord):
     """The controller's parameters (every key of the node but the model's)."""
 
@@ -209,6 +219,7 @@ class ControlParams(ConfigRecord):
     computed_torque: ComputedTorqueParams = nested(ComputedTorqueParams)
     nac: NacParams = nested(NacParams)
     stance_damping: StanceDampingParams = nested(StanceDampingParams)
+    feet: FeetParams = nested(FeetParams)
 
 
 @dataclass(frozen=True)
@@ -227,13 +238,24 @@ PARAMS = ControlConfig.params()
 CONTROL_PARAMS = ControlParams.params()
 
 
-def _gravity_model(kind: str, pd: PdParams, robot_model: RobotModel, joint_names: tuple[str, ...]) -> Any:
-    """g(q) in the node's joint order: ``fixed_base`` from the model, ``load_shared`` between the feet."""
+def _gravity_model(kind: str, config: ControlParams, robot_model: RobotModel, joint_names: tuple[str, ...]) -> Any:
+    """g(q) in the node's joint order: ``fixed_base`` from the model, ``load_shared`` between the feet
+    (``feet.*`` name their frames and contact links)."""
     if kind == "load_shared":
-        from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity
+        from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity, LoadSharingConfig
+        from nd_model.robot_model import ModelError
 
-        return ContactRampedGravity(LoadSharedGravity(robot_model, joint_names), pd.load_ramp_s,
-                                    follow_contacts=pd.load_follows_contacts, contact_ramp_s=pd.contact_ramp_s)
+        pd, feet = config.pd, config.feet
+        for key in ("left_sole_frame", "right_sole_frame"):
+            try:
+                robot_model.frame_id(getattr(feet, key))
+            except ModelError as error:
+                raise ConfigError(f"feet.{key}", "no such frame in the robot model", got=getattr(feet, key)) from error
+        shared = LoadSharedGravity(robot_model, joint_names, LoadSharingConfig(
+            left_sole_frame=feet.left_sole_frame, right_sole_frame=feet.right_sole_frame))
+        return ContactRampedGravity(shared, pd.load_ramp_s, follow_contacts=pd.load_follows_contacts,
+                                    contact_ramp_s=pd.contact_ramp_s,
+                                    contact_names={feet.left_contact: "left", feet.right_contact: "right"})
     return JointOrderedModel(robot_model, robot_model.joint_names, joint_names)
 
 
@@ -256,7 +278,7 @@ def _computed_torque(config: ControlParams, robot_model: RobotModel, joint_names
         raise ConfigError("computed_torque.model_urdf", str(error)) from error
     contact_gravity = None
     if ct.gravity_model == "load_shared":
-        contact_gravity = _gravity_model("load_shared", config.pd, robot_model, joint_names)
+        contact_gravity = _gravity_model("load_shared", config, robot_model, joint_names)
     return ComputedTorqueController(joint_names, limits, ordered, ct.kp.for_joints(joint_names),
                                     ct.kd.for_joints(joint_names), contact_gravity)
 
@@ -264,7 +286,7 @@ def _computed_torque(config: ControlParams, robot_model: RobotModel, joint_names
 def _nac(config: ControlParams, robot_model: RobotModel, joint_names: tuple[str, ...],
          limits: Any) -> NeuroAdaptiveController:
     nac = config.nac
-    prior = None if nac.prior == "none" else _gravity_model(nac.prior, config.pd, robot_model, joint_names)
+    prior = None if nac.prior == "none" else _gravity_model(nac.prior, config, robot_model, joint_names)
     try:
         return NeuroAdaptiveController(
             joint_names, limits, nac.network_groups(joint_names), nac.gains(joint_names), seed=nac.seed,
@@ -299,7 +321,7 @@ def _control_law(config: ControlParams, robot_model: RobotModel, joint_names: Se
     if config.type == "pd":
         gravity = None
         if config.pd.gravity_compensation:
-            gravity = _gravity_model(config.pd.gravity_model, config.pd, robot_model, joint_names)
+            gravity = _gravity_model(config.pd.gravity_model, config, robot_model, joint_names)
         return PDController(joint_names, limits, config.pd.kp.for_joints(joint_names),
                             config.pd.kd.for_joints(joint_names), gravity)
     if config.type == "computed_torque":

@@ -29,6 +29,10 @@ class HumanoidParams(ConfigRecord):
 
     support_foot: str = setting("left", "support (base) foot", choices=("left", "right"))
     torso_frame: str = setting("utorso", "frame whose orientation is the torso task")
+    left_foot_frame: str = setting("l_foot", "the left foot's frame (the tasks' frame while it supports)")
+    right_foot_frame: str = setting("r_foot", "the right foot's frame")
+    left_hand_frame: str = setting("l_hand", "the left hand's frame (hands: [left])")
+    right_hand_frame: str = setting("r_hand", "the right hand's frame (hands: [right])")
     hands: tuple[str, ...] = setting([""], "sides whose hand x is a task (gait 2: [left, right]); [''] = none")
     hand_rows: tuple[str, ...] = setting(["x"], "rows of the hand tasks")
 
@@ -112,8 +116,10 @@ class IkConfig(ConfigRecord):
     def humanoid_tasks(self) -> HumanoidTaskConfig:
         """The humanoid task vector's configuration (``humanoid.*``)."""
         h = self.humanoid
-        return HumanoidTaskConfig.from_params({"support_foot": h.support_foot, "torso_frame": h.torso_frame,
-                                               "hands": tuple(s for s in h.hands if s), "hand_rows": h.hand_rows})
+        return HumanoidTaskConfig.from_params({
+            "support_foot": h.support_foot, "torso_frame": h.torso_frame, "left_foot_frame": h.left_foot_frame,
+            "right_foot_frame": h.right_foot_frame, "left_hand_frame": h.left_hand_frame,
+            "right_hand_frame": h.right_hand_frame, "hands": tuple(s for s in h.hands if s), "hand_rows": h.hand_rows})
 
     def task_rows(self) -> dict[str, tuple[str, ...]]:
         """Rows of every task (for the run's metrics)."""

@@ -101,9 +101,14 @@ def perturb_urdf_tree(root: ET.Element, perturbation: PlantPerturbation) -> None
 
 
 def _absolute_meshes(root: ET.Element, source_dir: Path) -> None:
+    """Relative and ``package://`` mesh paths made absolute: the copy lives in another folder."""
+    from nd_model.robots import PACKAGE_SCHEME, resolve_package_uri
+
     for mesh in root.iter("mesh"):
         filename = mesh.get("filename", "")
-        if filename and "://" not in filename and not os.path.isabs(filename):
+        if filename.startswith(PACKAGE_SCHEME):
+            mesh.set("filename", str(resolve_package_uri(filename, "robot.urdf")))
+        elif filename and "://" not in filename and not os.path.isabs(filename):
             mesh.set("filename", str((source_dir / filename).resolve()))
 
 

@@ -19,7 +19,8 @@ import numpy as np
 import pybullet as p
 from numpy.typing import ArrayLike, NDArray
 
-from nd_common.errors import NdError
+from nd_common.errors import ConfigError, NdError
+from nd_model.robots import mesh_search_root
 from nd_sim_bridge.cop import center_of_pressure
 from nd_sim_bridge.pushes import Push, PushSchedule
 
@@ -122,6 +123,12 @@ class SimWorld:
             shape = self._call(p.createCollisionShape, p.GEOM_PLANE)
             self.plane = self._call(p.createMultiBody, 0, shape)
             self._call(p.changeDynamics, self.plane, -1, lateralFriction=spec.ground_friction)
+        try:
+            meshes = mesh_search_root(path)  # package:// meshes (e.g. example-robot-data's Talos)
+        except ConfigError as error:
+            raise SimError(str(error), path=str(path)) from error
+        if meshes is not None:
+            self._call(p.setAdditionalSearchPath, str(meshes))
         # (URDF_MAINTAIN_LINK_ORDER crashes PyBullet 3.2.7 on the Atlas URDF; joints are mapped by name.)
         flags = p.URDF_USE_INERTIA_FROM_FILE
         try:

@@ -1,0 +1,84 @@
+"""Start stance and gains of a humanoid standing scenario from a named posture (e.g. config/talos_stand.yaml).
+
+Takes a posture (an SRDF ``group_state``, e.g. Talos's ``half_sitting`` from example-robot-data),
+puts the base so that the left sole is level and ``--clearance`` above the ground, and prints the
+YAML of the scenario: robot.base_position_m / base_orientation_xyzw / initial positions, the
+standing tasks in the left foot's frame (COM, torso orientation, right foot pose) and the
+inertia-capped PD gains (K_d dt / I <= 0.5, K_p <= (0.5 / dt)^2 I; nd_control.joint_gains).
+
+    python bench/humanoid_stand_start.py \\
+        --urdf package://example-robot-data/robots/talos_data/robots/talos_reduced.urdf \\
+        --srdf package://example-robot-data/robots/talos_data/srdf/talos.srdf --posture half_sitting \\
+        --left-foot leg_left_6_link --right-foot leg_right_6_link --left-sole left_sole_link --torso torso_2_link
+"""
+
+from __future__ import annotations
+
+import argparse
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+
+from nd_control.joint_gains import capped_pd_gains, effective_joint_inertia
+from nd_model.robot_model import RobotModel
+from nd_model.robots import resolve_package_uri, resolve_urdf
+
+
+def srdf_posture(path: str, name: str) -> dict[str, float]:
+    """The one-value joints of an SRDF ``group_state`` (the root joint's pose is left out)."""
+    file = resolve_package_uri(path, "--srdf") if path.startswith("package://") else path
+    root = ET.parse(file).getroot()
+    state = next((g for g in root.iter("group_state") if g.get("name") == name), None)
+    if state is None:
+        raise SystemExit(f"no group_state {name!r} in {file}")
+    return {j.get("name", ""): float(j.get("value", "0")) for j in state.iter("joint")
+            if len(j.get("value", "").split()) == 1}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--urdf", required=True)
+    parser.add_argument("--srdf", required=True)
+    parser.add_argument("--posture", default="half_sitting")
+    parser.add_argument("--left-foot", required=True, help="the left foot's frame (the tasks' frame)")
+    parser.add_argument("--right-foot", required=True)
+    parser.add_argument("--left-sole", required=True, help="the left sole's frame (levelled, --clearance up)")
+    parser.add_argument("--torso", required=True)
+    parser.add_argument("--clearance", type=float, default=0.01)
+    parser.add_argument("--kp-legs", type=float, default=1000.0, help="nominal K_p of the legs and torso")
+    parser.add_argument("--kp", type=float, default=300.0, help="nominal K_p of the other joints")
+    parser.add_argument("--kd", type=float, default=30.0, help="nominal K_d")
+    parser.add_argument("--dt", type=float, default=0.001)
+    args = parser.parse_args()
+    robot = RobotModel(resolve_urdf(args.urdf, "--urdf"), floating_base=True)
+    names = robot.joint_names
+    posture = srdf_posture(args.srdf, args.posture)
+    q = np.clip(np.array([posture.get(n, 0.0) for n in names]), robot.lower, robot.upper)
+    sole_in_base = robot.configuration(q).frame_pose(args.left_sole)
+    level = pin.SE3(np.eye(3), np.array([0.0, 0.0, args.clearance]))  # the left sole level, above the origin
+    base = level * sole_in_base.inverse()
+    world = robot.configuration(q, base_pose=base)
+    left = world.frame_pose(args.left_foot)
+    com_in_left_foot = left.inverse().act(world.com())
+    right_in_left = left.inverse() * world.frame_pose(args.right_foot)
+    torso_in_left = left.inverse() * world.frame_pose(args.torso)
+    rpy = lambda rotation: pin.rpy.matrixToRpy(rotation).round(6).tolist()  # noqa: E731
+    inertia = effective_joint_inertia(robot, q)
+    kp, kd = capped_pd_gains(names, inertia, args.dt, kp_nominal={"leg_*": args.kp_legs, "torso_*": args.kp_legs,
+                                                                  "*": args.kp}, kd_nominal=args.kd)
+    print(f"# COM in the world {np.round(world.com(), 4).tolist()}; right sole height "
+          f"{world.frame_pose(args.left_sole.replace('left', 'right')).translation[2]:.4f} m")
+    print(f"robot.base_position_m: {base.translation.tolist()}")
+    print(f"robot.base_orientation_xyzw: {pin.Quaternion(base.rotation).coeffs().tolist()}")
+    print("robot.initial_positions: {" + ", ".join(f"{n}: {round(float(v), 6)}" for n, v in zip(names, q, strict=True))
+          + "}")
+    print(f"task.com.value: {np.round(com_in_left_foot, 6).tolist()}")
+    print(f"task.torso.value: {rpy(torso_in_left.rotation)}")
+    print(f"task.swing_foot.value: {[*np.round(right_in_left.translation, 6).tolist(), *rpy(right_in_left.rotation)]}")
+    for key, values in (("pd.kp", kp), ("pd.kd", kd), ("nac.kv", kd), ("nac.lambda", kp / kd)):
+        print(f"{key}: {{" + ", ".join(f"{n}: {round(float(v), 3)}" for n, v in zip(names, values, strict=True)) + "}")
+
+
+if __name__ == "__main__":
+    main()
