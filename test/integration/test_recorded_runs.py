@@ -126,6 +126,27 @@ SHORT_HARNESS = ("-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim
 SMALL_DNN = ("-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40")
 
 
+def assert_walked(metrics: dict, steps: int, moved_m: float, moved_tolerance_m: float, slip_m: float,
+                  learned_com_max_m: float) -> None:
+    """A walk measured on the simulated robot: complete recording, no fall, ``steps`` support switches and
+    touchdowns that each moved the foot ``moved_m`` (two step lengths), the stances of the walk holding
+    within ``slip_m``, no spike of |q_d'| at the switches, the DNN's COM within ``learned_com_max_m``."""
+    assert metrics["recording"]["complete"], metrics["recording"]
+    walk = metrics["walk"]
+    assert not walk["fell"], walk["fall"]
+    assert walk["switches"] == steps and walk["steps_completed"] == steps, walk["touchdowns"]
+    for touchdown in walk["touchdowns"]:
+        assert touchdown["moved_m"] == pytest.approx(moved_m, abs=moved_tolerance_m), touchdown
+    # the first stance includes the settling after a short harness (it can slide by a few cm); the
+    # stances of the walk itself hold
+    first_touchdown_s = walk["touchdowns"][0]["t_s"]
+    walking = [s for s in walk["stance_slip_m"] if s["from_s"] >= first_touchdown_s - 0.05]
+    assert walking and max(s["slip_m"] for s in walking) < slip_m, walk["stance_slip_m"]
+    spikes = walk["at_switches"]["joint_reference_speed_step_rad_s"]
+    assert spikes["max_near_switches"] <= 2.0 * spikes["max_elsewhere"], spikes
+    assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < learned_com_max_m
+
+
 def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path):
     """The dynamic gait in the graph (atlas_walk_dynamic, 2 of its 10 steps): the COM from ZMP preview
     control, learned by small, quickly trained networks, 1.5 s per step, a support-foot switch at each
@@ -137,18 +158,7 @@ def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path):
         tmp_path, "atlas_walk_dynamic", None, "-p", "nd_trajectory.gait.steps:=2", *SMALL_DNN, *SHORT_HARNESS,
         "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never", "--composed")
     assert metrics["duration_s"] == pytest.approx(1.5 + 1.6 + 2 * 1.5 + 1.5 + 1.0)  # hold, lead, steps, settle, after
-    assert metrics["recording"]["complete"], metrics["recording"]
-    walk = metrics["walk"]
-    assert not walk["fell"], walk["fall"]
-    assert walk["switches"] == 2 and walk["steps_completed"] == 2, walk["touchdowns"]
-    for touchdown in walk["touchdowns"]:
-        assert touchdown["moved_m"] == pytest.approx(0.4, abs=0.05), touchdown
-    first_touchdown_s = walk["touchdowns"][0]["t_s"]
-    walking = [s for s in walk["stance_slip_m"] if s["from_s"] >= first_touchdown_s - 0.05]
-    assert walking and max(s["slip_m"] for s in walking) < 0.03, walk["stance_slip_m"]
-    spikes = walk["at_switches"]["joint_reference_speed_step_rad_s"]
-    assert spikes["max_near_switches"] <= 2.0 * spikes["max_elsewhere"], spikes
-    assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < 5e-4
+    assert_walked(metrics, steps=2, moved_m=0.4, moved_tolerance_m=0.05, slip_m=0.03, learned_com_max_m=5e-4)
 
 
 @pytest.mark.skipif(os.environ.get("ND_TEST_QUASI_STATIC_WALK") != "1",
@@ -162,17 +172,4 @@ def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
         tmp_path, "atlas_walk_gait1", None, "-p", "nd_trajectory.gait.step_period_s:=8.0", "-p", "nd_trajectory.gait.steps:=2",
         *SMALL_DNN, *SHORT_HARNESS, "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never", "--composed")
     assert metrics["duration_s"] == pytest.approx(1.5 + 2 * 8.0 + 1.0)
-    assert metrics["recording"]["complete"], metrics["recording"]
-    walk = metrics["walk"]
-    assert not walk["fell"], walk["fall"]
-    assert walk["switches"] == 2 and walk["steps_completed"] == 2, walk["touchdowns"]
-    for touchdown in walk["touchdowns"]:
-        assert touchdown["moved_m"] == pytest.approx(0.7, abs=0.1), touchdown
-    # the first stance includes the settling after this test's short harness (it slides by a few cm); the
-    # stances of the walk itself hold
-    first_touchdown_s = walk["touchdowns"][0]["t_s"]
-    walking = [s for s in walk["stance_slip_m"] if s["from_s"] >= first_touchdown_s - 0.05]
-    assert walking and max(s["slip_m"] for s in walking) < 0.015, walk["stance_slip_m"]
-    spikes = walk["at_switches"]["joint_reference_speed_step_rad_s"]
-    assert spikes["max_near_switches"] <= 2.0 * spikes["max_elsewhere"], spikes
-    assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < 5e-3
+    assert_walked(metrics, steps=2, moved_m=0.7, moved_tolerance_m=0.1, slip_m=0.015, learned_com_max_m=5e-3)

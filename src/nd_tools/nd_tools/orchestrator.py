@@ -515,8 +515,11 @@ class Orchestrator:
         trajectory = self.scenario.config("nd_trajectory")
         if not trajectory.walk.enabled:
             return None
-        return {"urdf": model[0], "walk_start_s": float(trajectory.hold_until_s), "feet": model[1],
+        walk = {"urdf": model[0], "walk_start_s": float(trajectory.hold_until_s), "feet": model[1],
                 "step_length_m": float(trajectory.gait().step_length_m)}
+        if "nd_ik" in self.scenario.nodes and self.scenario.config("nd_ik").task_set == "humanoid":
+            walk["torso_frame"] = self.scenario.config("nd_ik").humanoid.torso_frame  # the robot's, not Atlas's
+        return walk
 
     def _analyse(self, exit_code: int) -> None:
         """metrics.json and plots from the recording and the nodes' stats files; then the render
