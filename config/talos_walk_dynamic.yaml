@@ -1,10 +1,11 @@
 # Talos walks dynamically: atlas_walk_dynamic's gait (COM from ZMP preview control over the footsteps,
 # the DNN learns the steady cycle, start and stop analytic; 1.0 s single + 0.5 s double support) on
-# Talos, 0.1 m steps, 5 cm lift, through the same four nodes; talos_stand (which this extends) with the
-# gait's start stance and stiffer legs, from
+# Talos, 4 steps of 0.1 m, 5 cm lift, through the same four nodes; talos_stand (which this extends) with
+# the gait's start stance and stiffer legs (K_p 5000, capped by each joint's inertia; at 3000 it falls
+# after the 4th step), from
 #   python bench/humanoid_stand_start.py --urdf package://example-robot-data/robots/talos_data/robots/talos_reduced.urdf \
 #     --srdf package://example-robot-data/robots/talos_data/srdf/talos.srdf --left-foot leg_left_6_link \
-#     --right-foot leg_right_6_link --left-sole left_sole_link --torso torso_2_link --walk-step 0.1 --kp-legs 3000
+#     --right-foot leg_right_6_link --left-sole left_sole_link --torso torso_2_link --walk-step 0.1 --kp-legs 5000
 nd_run:
   ros__parameters:
     extends: talos_stand
@@ -79,10 +80,10 @@ nd_ik:
     limits.enforce: false
 nd_control:
   ros__parameters:
-    pd.kp: {leg_left_1_joint: 3000.0, leg_left_2_joint: 3000.0, leg_left_3_joint: 3000.0, leg_left_4_joint:
-           3000.0, leg_left_5_joint: 3000.0, leg_left_6_joint: 1679.398, leg_right_1_joint: 3000.0,
-           leg_right_2_joint: 3000.0, leg_right_3_joint: 3000.0, leg_right_4_joint: 3000.0, leg_right_5_joint:
-           3000.0, leg_right_6_joint: 1722.52, torso_1_joint: 3000.0, torso_2_joint: 3000.0, arm_left_1_joint:
+    pd.kp: {leg_left_1_joint: 5000.0, leg_left_2_joint: 5000.0, leg_left_3_joint: 5000.0, leg_left_4_joint:
+           5000.0, leg_left_5_joint: 5000.0, leg_left_6_joint: 1679.398, leg_right_1_joint: 5000.0,
+           leg_right_2_joint: 5000.0, leg_right_3_joint: 5000.0, leg_right_4_joint: 5000.0, leg_right_5_joint:
+           5000.0, leg_right_6_joint: 1722.52, torso_1_joint: 5000.0, torso_2_joint: 5000.0, arm_left_1_joint:
            300.0, arm_left_2_joint: 300.0, arm_left_3_joint: 300.0, arm_left_4_joint: 300.0, arm_left_5_joint:
            300.0, arm_left_6_joint: 300.0, arm_left_7_joint: 300.0, gripper_left_joint: 276.69,
            arm_right_1_joint: 300.0, arm_right_2_joint: 300.0, arm_right_3_joint: 300.0, arm_right_4_joint:

@@ -161,6 +161,18 @@ def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path):
     assert_walked(metrics, steps=2, moved_m=0.4, moved_tolerance_m=0.05, slip_m=0.03, learned_com_max_m=5e-4)
 
 
+@pytest.mark.skipif(os.environ.get("ND_TEST_TALOS_WALK") != "1",
+                    reason="opt-in (ND_TEST_TALOS_WALK=1): 11.6 s of Talos, about 4 min")
+def test_talos_walks_four_dynamic_steps(tmp_path):
+    """The second humanoid walks with the same nodes, from config alone (talos_walk_dynamic: 4 steps of
+    0.1 m at 1.5 s per step, the ZMP-preview gait learned by the DNN, PD + the gravity prior)."""
+    metrics, _out = recorded_run(tmp_path, "talos_walk_dynamic", None, *SHORT_HARNESS, "-p", "nd_run.render:=never",
+                                 "--composed")
+    assert metrics["duration_s"] == pytest.approx(1.5 + 1.6 + 4 * 1.5 + 1.5 + 1.0)
+    assert_walked(metrics, steps=4, moved_m=0.21, moved_tolerance_m=0.03, slip_m=0.015, learned_com_max_m=5e-4)
+    assert metrics["effort"]["controller_clamped_samples"] < 100
+
+
 @pytest.mark.skipif(os.environ.get("ND_TEST_QUASI_STATIC_WALK") != "1",
                     reason="opt-in (ND_TEST_QUASI_STATIC_WALK=1): 18.5 s of Atlas, about 5 min")
 def test_atlas_walks_two_steps_switching_the_support_foot(tmp_path):
