@@ -66,7 +66,8 @@ def walking_start(robot: RobotModel, posture: np.ndarray, args: argparse.Namespa
                "swing_foot": TaskSample("swing_foot", back.position - support.position)}
     q = clik.solve_static(start, targets, 5000)
     print(f"# static IK error {clik.task_error_norm:.2e}; support foot at {np.round(support.position, 4).tolist()}")
-    sole_in_foot = robot.configuration(q).frame_pose(args.left_foot).inverse() * robot.configuration(q).frame_pose(args.left_sole)
+    configuration = robot.configuration(q)
+    sole_in_foot = configuration.frame_pose(args.left_foot).inverse() * configuration.frame_pose(args.left_sole)
     return q, support.position + sole_in_foot.translation + np.array([0.0, 0.0, args.clearance])
 
 
@@ -109,8 +110,7 @@ def main() -> None:
     inertia = effective_joint_inertia(robot, q)
     kp, kd = capped_pd_gains(names, inertia, args.dt, kp_nominal={"leg_*": args.kp_legs, "torso_*": args.kp_legs,
                                                                   "*": args.kp}, kd_nominal=args.kd)
-    print(f"# COM in the world {np.round(world.com(), 4).tolist()}; right sole height "
-          f"{world.frame_pose(args.left_sole.replace('left', 'right')).translation[2]:.4f} m")
+    print(f"# COM in the world {np.round(world.com(), 4).tolist()}")
     print(f"robot.base_position_m: {base.translation.tolist()}")
     print(f"robot.base_orientation_xyzw: {pin.Quaternion(base.rotation).coeffs().tolist()}")
     print("robot.initial_positions: {" + ", ".join(f"{n}: {round(float(v), 6)}" for n, v in zip(names, q, strict=True))

@@ -46,6 +46,12 @@ def test_the_recording_holds_every_published_message(tmp_path, scenario, duratio
     assert (out / "plots").is_dir() and list((out / "plots").glob("*.png"))
 
 
+#: A humanoid's harness lowered at 0.1-0.4 s, unloaded over 0.5 s, released at 1 s (the scenarios: 4.5 s).
+HARNESS_RELEASED_AT_1_S = ("-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
+                           "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
+                           "-p", "nd_sim_bridge.harness.release_time_s:=1.0")
+
+
 def assert_complete_from_the_first_tick(metrics: dict, out, topic: str) -> None:
     recording = metrics["recording"]
     assert recording["finished_cleanly"] and recording["complete"], recording
@@ -80,9 +86,7 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     come from them (both feet on the ground after the release, nothing clamped or rejected); the run
     folder gets the robot's filmstrip and video (nd render, on by default for a floating base)."""
     metrics, out = recorded_run(
-        tmp_path, "atlas_stand", "1.5", "-p", "nd_sim_bridge.harness.lower_start_s:=0.1",
-        "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3", "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
-        "-p", "nd_sim_bridge.harness.release_time_s:=1.0", "-p", "nd_trajectory.hold_until_s:=1.5")
+        tmp_path, "atlas_stand", "1.5", *HARNESS_RELEASED_AT_1_S, "-p", "nd_trajectory.hold_until_s:=1.5")
     recording = metrics["recording"]
     assert recording["complete"] and recording["lost"] == 0, recording
     assert len(metrics["joints"]["names"]) == 28 and metrics["rejected_commands"] == 0
@@ -103,9 +107,7 @@ def test_talos_in_the_graph_stands_after_a_short_harness(tmp_path):
     and all; 32 joints) through the same four nodes, configured by config/talos_stand.yaml alone;
     harness released at 1 s, PD + the load-shared gravity prior on its own sole frames."""
     metrics, _out = recorded_run(
-        tmp_path, "talos_stand", "2.0", "-p", "nd_sim_bridge.harness.lower_start_s:=0.1",
-        "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3", "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5",
-        "-p", "nd_sim_bridge.harness.release_time_s:=1.0", "-p", "nd_trajectory.hold_until_s:=2.0",
+        tmp_path, "talos_stand", "2.0", *HARNESS_RELEASED_AT_1_S, "-p", "nd_trajectory.hold_until_s:=2.0",
         "-p", "nd_run.render:=never", "--composed")
     recording = metrics["recording"]
     assert recording["complete"] and recording["lost"] == 0, recording
@@ -120,9 +122,7 @@ def test_talos_in_the_graph_stands_after_a_short_harness(tmp_path):
     assert metrics["effort"]["controller_clamped_samples"] == 0
 
 
-SHORT_HARNESS = ("-p", "nd_sim_bridge.harness.lower_start_s:=0.1", "-p", "nd_sim_bridge.harness.lower_duration_s:=0.3",
-                 "-p", "nd_sim_bridge.harness.unload_duration_s:=0.5", "-p", "nd_sim_bridge.harness.release_time_s:=1.0",
-                 "-p", "nd_trajectory.hold_until_s:=1.5")
+SHORT_HARNESS = (*HARNESS_RELEASED_AT_1_S, "-p", "nd_trajectory.hold_until_s:=1.5")
 SMALL_DNN = ("-p", "nd_trajectory.training.samples_per_cycle:=120", "-p", "nd_trajectory.training.max_iterations:=40")
 
 

@@ -86,7 +86,9 @@ class SimBridge(NdNode):
             tick_ns=self.tick_ns, resend_period_s=config.lockstep.resend_period_s,
             timeout_s=config.lockstep.timeout_s, startup_timeout_s=config.lockstep.startup_timeout_s,
             wait_for_recorder=config.lockstep.wait_for_recorder,
-            wait_for_graph=config.lockstep.wait_for_graph and not config.lockstep.wait_for_recorder,
+            # without a recorder, the graph's nodes give the start signal (none to wait for: start at once)
+            wait_for_graph=(config.lockstep.wait_for_graph and not config.lockstep.wait_for_recorder
+                            and bool(_names(config.lockstep.graph_nodes))),
             recorder_window_steps=config.lockstep.recorder_window_steps), time.monotonic())
         self.last_command = np.zeros(len(joint_names))
         self.last_command_wall = -np.inf
@@ -133,11 +135,9 @@ class SimBridge(NdNode):
             self.create_timer(config.graph_check_period_s, self._check_graph)
         if config.lockstep.wait_for_recorder:
             self.subscribe(Bool, "/nd_record/ready", self._on_recorder_ready, LATCHED_QOS)
-        elif config.lockstep.wait_for_graph and others:
+        elif self.protocol.timing.wait_for_graph:
             self._graph_not_ready = set(others)
             self.create_subscription(String, NODE_READY_TOPIC, self._on_node_ready, NODE_READY_READER_QOS)
-        elif config.lockstep.wait_for_graph:
-            self.protocol.start_signal()  # no other node: nothing to wait for
         if config.lockstep.recorder_window_steps > 0:
             # latched: a progress report sent before this subscription matched is not lost
             self.subscribe(Clock, RECORDER_PROGRESS_TOPIC, self._on_recorder_progress, LATCHED_QOS)

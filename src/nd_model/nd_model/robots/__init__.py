@@ -72,12 +72,10 @@ def resolve_urdf(value: str, key: str = "robot.urdf") -> Path:
     directory (e.g. ``three_link/three_link.urdf``). ``key`` names the parameter in the error."""
     if value.startswith(PACKAGE_SCHEME):
         path = resolve_package_uri(value, key)
-        if not path.is_file():
-            raise ConfigError(key, "URDF file not found", path=str(path))
-        return path
-    path = Path(os.path.expandvars(os.path.expanduser(value)))
-    if not path.is_file() and not path.is_absolute():
-        path = ROBOTS_DIR / value
+    else:
+        path = Path(os.path.expandvars(os.path.expanduser(value)))
+        if not path.is_file() and not path.is_absolute():
+            path = ROBOTS_DIR / value
     if not value or not path.is_file():
         raise ConfigError(key, "URDF file not found", path=str(path))
     return path
