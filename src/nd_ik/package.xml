@@ -9,6 +9,7 @@
 
   <exec_depend>nd_common</exec_depend>
   <exec_depend>nd_model</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>

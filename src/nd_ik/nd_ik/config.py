@@ -14,6 +14,7 @@ import numpy as np
 
 from nd_common.config_records import ConfigRecord, JointValues, joint_values, named_groups, nested, setting
 from nd_common.errors import ConfigError, NdError
+from nd_ik.balance import DcmFeedbackConfig
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import ClikParams, InverseParams, ViaParams
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
@@ -86,6 +87,29 @@ class LimitsParams(ConfigRecord):
 
 
 @dataclass(frozen=True)
+class BalanceParams(ConfigRecord):
+    """``balance.*``: the COM target corrected by the measured DCM (``nd_ik.balance``; task_set humanoid)."""
+
+    enabled: bool = setting(False, "move the COM target against the measured DCM's error (humanoid tasks only)")
+    measurement: str = setting("base_pose", "the measured COM: base_pose (joints + /nd_sim/base_pose, in the support "
+                               "foot's level frame) or joints (relative to the support foot, as if it lay flat)",
+                               choices=("base_pose", "joints"))
+    gain: float = setting(1.0, "k_xi: COM target offset per metre of DCM error", minimum=0.0)
+    com_height_m: float = setting(0.80, "the pendulum's COM height above the ground (m; the gait's com_height_m)",
+                                  minimum=1e-3)
+    max_offset_m: float = setting(0.03, "bound on the horizontal offset of the COM target (m)", minimum=0.0)
+    time_constant_s: float = setting(0.02, "low-pass time constant of the offset (s); 0 = none", minimum=0.0)
+    velocity_time_constant_s: float = setting(0.0, "low-pass time constant of the measured COM velocity (s); 0 = none",
+                                              minimum=0.0)
+    start_s: float = setting(0.0, "simulated time from which the feedback acts (s; after the harness lets go)",
+                             minimum=0.0)
+
+    def feedback_config(self) -> DcmFeedbackConfig:
+        return DcmFeedbackConfig(self.gain, self.com_height_m, self.max_offset_m, self.time_constant_s,
+                                 self.velocity_time_constant_s)
+
+
+@dataclass(frozen=True)
 class IkConfig(ConfigRecord):
     """The IK node's configuration; the solvers' records (``inverse``, ``clik``, ``via``) are
     ``nd_ik.ik_params``'s, read by the solver factories."""
@@ -98,6 +122,7 @@ class IkConfig(ConfigRecord):
                             "vector (COM, torso, swing foot [, hands]) in the support foot's frame (nd_ik.humanoid)",
                             choices=("tasks", "humanoid"))
     humanoid: HumanoidParams = nested(HumanoidParams)
+    balance: BalanceParams = nested(BalanceParams)
     joint_weights: JointWeightsParams = nested(JointWeightsParams)
     tasks: tuple[str, ...] = setting(["ee"], "task names, in the order of the task vector")
     task: Mapping[str, TaskParams] = named_groups(TaskParams)
@@ -188,6 +213,9 @@ def preflight(config: IkConfig) -> None:
     """The orchestrator's check before any process starts: the model, its frames and tasks, and every
     list that must have one entry per joint or per task row."""
     robot = config.model.load("nd_ik")
+    if config.balance.enabled and config.task_set != "humanoid":
+        raise ConfigError("nd_ik.balance.enabled", "balance feedback needs task_set humanoid (a COM task)",
+                          got=config.task_set)
     if config.task_set == "humanoid":
         stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, config.humanoid_tasks()).stack)
     else:

@@ -18,7 +18,11 @@ limiter (``limits.*``), counted in the statistics.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
+import pinocchio as pin
+from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
@@ -30,14 +34,17 @@ from nd_common.lockstep import LockstepInputs
 from nd_common.msgs import JointIndex, joint_reference_to_msg, joint_state_to_sample, msg_to_task_reference, task_reference_to_msg
 from nd_common.node import NdNode, main_for
 from nd_common.qos import DATA_QOS, LATCHED_QOS
-from nd_common.records import JointReference, JointSample, TaskReference
-from nd_common.stamps import from_ns, ns_from_seconds, seconds
+from nd_common.records import JointReference, JointSample, TaskReference, TaskSample
+from nd_common.stamps import from_ns, ns_from_seconds, seconds, to_ns
 from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
+from nd_ik.balance import DcmFeedback, DifferencedVelocity, point_in_level_frame
 from nd_ik.clik import ClikResult, ClikSolver, IkDiagnostics, make_inverse
 from nd_ik.config import IkConfig, acceleration_limit, build_tasks, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
 from nd_ik.via_points import ViaPointPlanner
+
+BASE_POSES_KEPT = 8  # measured base poses kept by stamp, to pair each with the joint state of its tick
 
 
 class IkNode(NdNode):
@@ -49,8 +56,14 @@ class IkNode(NdNode):
         self.robot = config.model.load("nd_ik")
         self.humanoid: HumanoidTasks | None = None
         self.switches: list[dict] = []
+        self.balance: DcmFeedback | None = None
+        if config.balance.enabled and config.task_set != "humanoid":
+            raise ConfigError("nd_ik.balance.enabled", "balance feedback needs task_set humanoid (a COM task)",
+                              got=config.task_set)
         if config.task_set == "humanoid":
             self.humanoid = HumanoidTasks(self.robot, config.humanoid_tasks())
+            if config.balance.enabled:
+                self.balance = DcmFeedback(config.balance.feedback_config())
             self.stack = self.humanoid.stack
             self.base_frame = self.humanoid.base_frame
         else:
@@ -98,6 +111,11 @@ class IkNode(NdNode):
         self.subscribe(MultiDOFJointTrajectory, "/nd_trajectory/reference", self._on_reference, DATA_QOS,
                        required=True)
         self.subscribe(JointState, "/joint_states", self._on_state, DATA_QOS, required=True)
+        self.base_poses: OrderedDict[int, pin.SE3] = OrderedDict()  # by stamp, the latest few
+        self.com_rate = DifferencedVelocity()
+        self.balance_counts = {"without_base_pose": 0, "stale_base_pose": 0}
+        if self.balance is not None and config.balance.measurement == "base_pose":
+            self.subscribe(PoseStamped, "/nd_sim/base_pose", self._on_base_pose, DATA_QOS, required=True)
         self.get_logger().info(f"{config.solver} on {self.stack.dim} task rows x {self.robot.n_joints} joints "
                                f"in {self.base_frame}")
 
@@ -117,6 +135,12 @@ class IkNode(NdNode):
             return
         self.inputs.offer("state", state.stamp_ns, state)
 
+    def _on_base_pose(self, msg: PoseStamped) -> None:
+        p, q = msg.pose.position, msg.pose.orientation
+        self.base_poses[to_ns(msg.header.stamp)] = pin.XYZQUATToSE3(np.array([p.x, p.y, p.z, q.x, q.y, q.z, q.w]))
+        while len(self.base_poses) > BASE_POSES_KEPT:
+            self.base_poses.popitem(last=False)
+
     # -- the step -------------------------------------------------------------------------------
     def _answer(self, reference: TaskReference, state: JointSample) -> None:
         with self.timed():
@@ -131,13 +155,18 @@ class IkNode(NdNode):
             self._decide_approach(q_measured, reference, t_s)
         if reference.stamp_ns < self.approach_end_ns:
             self.approach_ticks += 1
-            self._publish(reference, self._approach_result(reference, t_s), q_measured, qdot_measured)
+            self._publish(reference, self._approach_result(reference, t_s),
+                          self.stack.measure(self.robot.configuration(q_measured, qdot_measured)))
             return
         if self.last_result is not None and (self.ticks - 1 - self.approach_ticks) % self.rate_divisor:
             self._publish_extrapolated(reference.stamp_ns)
             return
         if reference.frame_id != self.base_frame and self.humanoid is not None:
             self._switch_support(reference, t_s)
+        measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
+        if self.balance is not None:
+            reference = self._balanced(reference, self._balance_com(measured["com"], q_measured, state.stamp_ns, t_s),
+                                       t_s)
         if self.previous is None:
             start = self.approach.q1 if self.approach is not None else q_measured
             result = self.solver.start(start, reference, t_s)
@@ -150,7 +179,37 @@ class IkNode(NdNode):
         self.solved_ticks += 1
         self.last_result = JointReference(reference.stamp_ns, self.robot.joint_names, result.q, result.qdot,
                                           result.qddot)
-        self._publish(reference, result, q_measured, qdot_measured)
+        self._publish(reference, result, measured)
+
+    def _balance_com(self, com_from_joints: TaskSample, q_measured: np.ndarray, stamp_ns: int,
+                     t_s: float) -> TaskSample | None:
+        """The measured COM the balance feedback uses (``balance.measurement``; None: no base pose yet)."""
+        if self.config.balance.measurement == "joints":
+            return com_from_joints
+        pose = self.base_poses.get(stamp_ns)
+        if pose is None:
+            if not self.base_poses:
+                self.balance_counts["without_base_pose"] += 1
+                return None
+            self.balance_counts["stale_base_pose"] += 1
+            pose = next(reversed(self.base_poses.values()))
+        configuration = self.robot.configuration(q_measured, None, pose)
+        support = configuration.frame_pose(self.base_frame)
+        position = point_in_level_frame(configuration.com(), support.rotation, support.translation)
+        dt_s = t_s - seconds(self.previous.stamp_ns) if self.previous is not None else 0.0
+        velocity = self.com_rate.update(position, dt_s)
+        if velocity is None:  # the first sample on this foot: the filtered rate carries on
+            velocity = self.balance.com_velocity_m_s if self.balance.com_velocity_m_s is not None else np.zeros(3)
+        return TaskSample("com", position, linear_velocity=velocity)
+
+    def _balanced(self, reference: TaskReference, measured: TaskSample | None, t_s: float) -> TaskReference:
+        """The reference with its COM target corrected by the measured DCM (``nd_ik.balance``)."""
+        dt_s = t_s - seconds(self.previous.stamp_ns) if self.previous is not None else 0.0
+        if measured is None:
+            return reference
+        tasks = dict(reference.tasks)
+        tasks["com"] = self.balance.correct(tasks["com"], measured, dt_s, engaged=t_s >= self.config.balance.start_s)
+        return TaskReference(reference.stamp_ns, reference.frame_id, tasks)
 
     # -- the safe start (nd_ik.approach) ------------------------------------------------------------
     def _decide_approach(self, q_measured: np.ndarray, reference: TaskReference, t_s: float) -> None:
@@ -194,12 +253,10 @@ class IkNode(NdNode):
             return joint_reference
         return JointReference(joint_reference.stamp_ns, joint_reference.names, q, qdot, qddot)
 
-    def _publish(self, reference: TaskReference, result: ClikResult, q_measured: np.ndarray,
-                 qdot_measured: np.ndarray) -> None:
+    def _publish(self, reference: TaskReference, result: ClikResult, measured: dict[str, TaskSample]) -> None:
         stamp = from_ns(reference.stamp_ns)
         joint_reference = self._limited(JointReference(reference.stamp_ns, self.robot.joint_names, result.q,
                                                        result.qdot, result.qddot))
-        measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         diagnostics = result.diagnostics
         # diagnostics first: the joint reference lets the graph move on to the next tick, and unstamped
         # samples get the time of the latest /clock
@@ -231,6 +288,9 @@ class IkNode(NdNode):
             previous = humanoid.switch_support(self.previous.tasks, configuration)
         else:
             humanoid.switch_support({"swing_foot": reference.tasks["swing_foot"]}, configuration)
+        if self.balance is not None and configuration is not None:
+            self.balance.rebase(configuration.relative_pose(humanoid.swing_frame, humanoid.base_frame).rotation)
+            self.com_rate.reset()
         report = self.solver.rebase(humanoid.stack) if hasattr(self.solver, "rebase") else {}
         self.stack = humanoid.stack
         self.base_frame = humanoid.base_frame
@@ -275,6 +335,8 @@ class IkNode(NdNode):
         return {"solver": self.config.solver, "ticks": self.ticks, "solved_ticks": self.solved_ticks,
                 "support_switches": self.switches, **self.solver.statistics(),
                 "approach": {**self.approach_report, "ticks": self.approach_ticks},
+                **({"balance": {**self.balance.statistics(), "measurement": self.config.balance.measurement,
+                                **self.balance_counts}} if self.balance is not None else {}),
                 "limits": {**self.limiter.statistics(), "joints": list(self.robot.joint_names),
                            "velocity_limit_rad_s": self.limiter.velocity_limit.tolist(),
                            "acceleration_limit_rad_s2": self.limiter.acceleration_limit.tolist()}}
