@@ -88,6 +88,21 @@ def test_metrics_are_dotted_paths_and_failures_keep_the_orchestrators_reason(tmp
     assert (tmp_path / "r.png").stat().st_size > 10_000
 
 
+def test_keys_given_one_value_are_named_once_and_the_axes_are_the_swept_keys(tmp_path):
+    grid = parse_grid(["a.on:=true", "b.gain:=0.4,0.6", "c.bound:=0.03"])
+    table = SweepTable("s", grid, ["real_time_factor"])
+    assert [k for k, _ in table.swept] == ["b.gain"]
+    assert table.fixed == [("a.on", "true"), ("c.bound", "0.03")]
+    for point in grid_points(grid):
+        table.add(point, {"status": "ok", "exit_code": 0, "wall_s": 1.0, "metrics": {"real_time_factor": 0.5}})
+    text = table.write_markdown(tmp_path / "r.md").read_text()
+    assert "Every run with `a.on:=true`, `c.bound:=0.03`." in text
+    assert "| b.gain | status |" in text and "| a.on" not in text
+    assert "a.on" in (table.write_csv(tmp_path / "r.csv")).read_text().splitlines()[0]  # the CSV keeps every key
+    only_fixed = SweepTable("s", parse_grid(["a.on:=true"]), ["real_time_factor"])
+    assert [k for k, _ in only_fixed.swept] == ["a.on"] and only_fixed.fixed == []
+
+
 # -- sweeps of real runs --------------------------------------------------------------------------------
 
 # 2 x 2: the two controllers, and a controller that takes 2 s per tick against the bridge's 1 s
@@ -171,7 +186,8 @@ def test_a_2x2_sweep_on_a_local_cluster_resumes_after_an_interrupt(tmp_path):
         assert bad["status"] == "failed" and bad["exit_code"] == "3" and "lock-step timeout" in bad["reason"]
     assert {rows[k]["resumed"] for k in rows if rows[k]["run"] in done_then} <= {"True"}
     assert (out / "comparison.png").stat().st_size > 10_000
-    assert "| pd | 0.0 | 1.0 | ok" in (out / "results.md").read_text()
+    results_md = (out / "results.md").read_text()
+    assert "| pd | 0.0 | ok" in results_md and "Every run with `nd_sim_bridge.lockstep.timeout_s:=1.0`." in results_md
 
 
 def _free_port() -> int:

@@ -273,6 +273,17 @@ class SweepTable:
         self.rows.append(row)
 
     @property
+    def swept(self) -> list[tuple[str, list[str]]]:
+        """The keys given more than one value (all of them when none is): the table's and plot's axes."""
+        return [(k, v) for k, v in self.grid if len(v) > 1] or self.grid
+
+    @property
+    def fixed(self) -> list[tuple[str, str]]:
+        """The keys given one value while others vary: named once above the table, not in every row."""
+        swept = {k for k, _ in self.swept}
+        return [(k, v[0]) for k, v in self.grid if k not in swept]
+
+    @property
     def columns(self) -> list[str]:
         return ["run", *(k for k, _ in self.grid), "repeat", "status", "exit_code", "wall_s", "resumed",
                 *self.metrics, "reason"]
@@ -286,11 +297,12 @@ class SweepTable:
         return path
 
     def write_markdown(self, path: Path, header: Sequence[str] = ()) -> Path:
-        keys = [k for k, _ in self.grid]
+        keys = [k for k, _ in self.swept]
         columns = [*keys, *(["repeat"] if any(r["repeat"] for r in self.rows) else []), "status", "wall (s)",
                    *self.metrics]
-        lines = [f"# nd sweep {self.scenario}", "", *header, "", "| " + " | ".join(columns) + " |",
-                 "|" + "---|" * len(columns)]
+        fixed = ["Every run with " + ", ".join(f"`{k}:={v}`" for k, v in self.fixed) + "."] if self.fixed else []
+        lines = [f"# nd sweep {self.scenario}", "", *header, *(["", *fixed] if fixed else []), "",
+                 "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
         for row in self.rows:
             status = row["status"] + (" (earlier)" if row["resumed"] else "")
             if row["status"] != "ok":
@@ -308,7 +320,7 @@ class SweepTable:
     def summary_lines(self) -> list[str]:
         if not any(r["repeat"] for r in self.rows):
             return []
-        keys = [k for k, _ in self.grid]
+        keys = [k for k, _ in self.swept]
         lines = ["| " + " | ".join([*keys, "runs ok", *self.metrics]) + " |", "|" + "---|" * (len(keys) + 1 + len(self.metrics))]
         groups: dict[tuple[str, ...], list[dict[str, Any]]] = {}
         for row in self.rows:
@@ -328,14 +340,14 @@ class SweepTable:
         return lines
 
     def plot(self, path: Path) -> Path:
-        """One panel per metric: the metric against the first swept key, one line per combination of the
-        other keys (the mean over repeats; each finished run a dot)."""
+        """One panel per metric: the metric against the first key with several values, one line per
+        combination of the other such keys (the mean over repeats; each finished run a dot)."""
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        first, others = self.grid[0], [k for k, _ in self.grid[1:]]
+        first, others = self.swept[0], [k for k, _ in self.swept[1:]]
         x_values = first[1]
         numeric = all(_is_number(v) for v in x_values)
         positions = [float(v) for v in x_values] if numeric else list(range(len(x_values)))
