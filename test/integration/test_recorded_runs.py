@@ -80,6 +80,20 @@ def test_a_node_that_starts_5_s_late_is_recorded_from_the_first_tick(tmp_path):
     assert_complete_from_the_first_tick(metrics, out, "/nd_ik/joint_reference")
 
 
+def assert_stood(metrics: dict, joints: int, feet: tuple[str, ...], foot_moved_max_m: float) -> None:
+    """A humanoid that stood after the harness let go at 1 s: complete recording, every command
+    accepted, both feet on the ground and in place, the base at its height."""
+    recording = metrics["recording"]
+    assert recording["complete"] and recording["lost"] == 0, recording
+    assert len(metrics["joints"]["names"]) == joints and metrics["rejected_commands"] == 0
+    stance = metrics["stance"]
+    assert stance["from_s"] == 1.0
+    for foot in feet:
+        assert stance["feet"][foot]["lift_off_samples"] == 0, stance
+        assert stance["foot_displacement"][foot]["max_horizontal_m"] < foot_moved_max_m, stance
+    assert stance["base_height_drift_m"] < 0.01, stance
+
+
 def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     """The floating-base graph end to end: 28 joints, harness lowered, paid out and released at 1 s, the
     NAC with its gravity prior; the recording holds the base pose and contacts, and the stance metrics
@@ -87,15 +101,7 @@ def test_atlas_in_the_graph_stands_after_a_short_harness(tmp_path):
     folder gets the robot's filmstrip and video (nd render, on by default for a floating base)."""
     metrics, out = recorded_run(
         tmp_path, "atlas_stand", "1.5", *HARNESS_RELEASED_AT_1_S, "-p", "nd_trajectory.hold_until_s:=1.5")
-    recording = metrics["recording"]
-    assert recording["complete"] and recording["lost"] == 0, recording
-    assert len(metrics["joints"]["names"]) == 28 and metrics["rejected_commands"] == 0
-    stance = metrics["stance"]
-    assert stance["from_s"] == 1.0
-    for foot in ("l_foot", "r_foot"):
-        assert stance["feet"][foot]["lift_off_samples"] == 0, stance
-        assert stance["foot_displacement"][foot]["max_horizontal_m"] < 5e-3, stance
-    assert stance["base_height_drift_m"] < 0.01, stance
+    assert_stood(metrics, 28, ("l_foot", "r_foot"), 5e-3)
     assert metrics["effort"]["controller_clamped_samples"] == 0
     rendered = metrics["render"]
     assert rendered["filmstrip"] == str(out / "render" / "filmstrip.png") and (out / "render" / "video.mp4").is_file()
@@ -109,15 +115,7 @@ def test_talos_in_the_graph_stands_after_a_short_harness(tmp_path):
     metrics, _out = recorded_run(
         tmp_path, "talos_stand", "2.0", *HARNESS_RELEASED_AT_1_S, "-p", "nd_trajectory.hold_until_s:=2.0",
         "-p", "nd_run.render:=never", "--composed")
-    recording = metrics["recording"]
-    assert recording["complete"] and recording["lost"] == 0, recording
-    assert len(metrics["joints"]["names"]) == 32 and metrics["rejected_commands"] == 0
-    stance = metrics["stance"]
-    assert stance["from_s"] == 1.0
-    for foot in ("leg_left_6_link", "leg_right_6_link"):
-        assert stance["feet"][foot]["lift_off_samples"] == 0, stance
-        assert stance["foot_displacement"][foot]["max_horizontal_m"] < 2e-3, stance
-    assert stance["base_height_drift_m"] < 0.01, stance
+    assert_stood(metrics, 32, ("leg_left_6_link", "leg_right_6_link"), 2e-3)
     assert metrics["tasks"]["com"]["position_max_m"] < 5e-3, metrics["tasks"]["com"]
     assert metrics["effort"]["controller_clamped_samples"] == 0
 
@@ -135,9 +133,7 @@ def test_atlas_stands_with_the_balance_feedback_on_the_measured_base_pose(tmp_pa
     assert balance["samples"] >= 150, balance  # 1 s engaged, a solve every 5 ms
     assert balance["without_base_pose"] == 0 and balance["stale_base_pose"] == 0, balance
     assert balance["dcm_error_max_m"] < 0.02 and balance["saturated_samples"] == 0, balance
-    stance = metrics["stance"]
-    for foot in ("l_foot", "r_foot"):
-        assert stance["feet"][foot]["lift_off_samples"] == 0, stance
+    assert_stood(metrics, 28, ("l_foot", "r_foot"), 5e-3)
     assert metrics["tasks"]["com"]["position_max_m"] < 0.01, metrics["tasks"]["com"]
 
 
