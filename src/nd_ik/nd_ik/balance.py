@@ -28,6 +28,14 @@ Both DCMs are in the support foot's frame (the IK's base). The measured one (``m
   right while that foot rolls on a sole edge, which the joints alone cannot see;
 * ``joints``: the COM and its rate from the joints and joint rates relative to the support foot,
   exact only while that foot lies flat (a rocking foot's ankle rate reads as a fast COM).
+
+Level targets (``level_tasks``, base_pose only). The trajectory's targets are in the support foot's
+frame, which presumes that foot flat on the ground. A foot that rolls by T (its rotation in its own
+level frame, R_foot = yaw(R_foot) T) takes every target with it: the torso and the swing foot tilt by
+T in the world and the COM target swings sideways by about T's angle times the COM height, outward
+when the foot rolls outward, which loads that edge further. Read as given in the level frame instead,
+a target is expressed in the tilted foot by T^T (``in_tilted_frame``): p_foot = T^T p_level,
+R_foot = T^T R_level, rates alike.
 """
 
 from __future__ import annotations
@@ -40,6 +48,7 @@ from numpy.typing import NDArray
 
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
+from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix
 
 GRAVITY_M_S2 = 9.81
 HORIZONTAL = slice(0, 2)
@@ -87,6 +96,44 @@ def point_in_level_frame(point_world: NDArray[np.float64], frame_rotation: NDArr
     """A world point in the frame at ``frame_origin`` with the yaw of ``frame_rotation`` and a vertical z."""
     point: NDArray[np.float64] = yaw_rotation(frame_rotation).T @ (np.asarray(point_world, dtype=float) - frame_origin)
     return point
+
+
+def tilt_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A frame's roll and pitch: its rotation in its own level frame (R = yaw(R) T; T = I when level)."""
+    tilt: NDArray[np.float64] = yaw_rotation(rotation).T @ rotation
+    return tilt
+
+
+def in_tilted_frame(target: TaskSample, tilt: NDArray[np.float64]) -> TaskSample:
+    """A target given in a frame's level frame, expressed in the frame itself tilted by ``tilt`` (T^T)."""
+    back = np.asarray(tilt, dtype=float).T
+    orientation = back @ matrix_from_quaternion(target.quaternion_xyzw)
+    return TaskSample(target.name, back @ target.position, quaternion_from_matrix(orientation),
+                      back @ target.linear_velocity, back @ target.angular_velocity,
+                      back @ target.linear_acceleration, back @ target.angular_acceleration)
+
+
+def tilt_angle_rad(tilt: NDArray[np.float64]) -> float:
+    """The angle of a tilt rotation (rad)."""
+    return float(np.arccos(np.clip((np.trace(tilt) - 1.0) / 2.0, -1.0, 1.0)))
+
+
+@dataclass
+class TiltStatistics:
+    """RMS and largest of the support foot's measured tilt angle."""
+
+    samples: int = 0
+    square_sum_rad2: float = 0.0
+    max_rad: float = 0.0
+
+    def add(self, angle_rad: float) -> None:
+        self.samples += 1
+        self.square_sum_rad2 += angle_rad ** 2
+        self.max_rad = max(self.max_rad, angle_rad)
+
+    def statistics(self) -> dict[str, float]:
+        rms = math.sqrt(self.square_sum_rad2 / self.samples) if self.samples else 0.0
+        return {"support_tilt_rms_deg": math.degrees(rms), "support_tilt_max_deg": math.degrees(self.max_rad)}
 
 
 @dataclass

@@ -37,12 +37,21 @@ from nd_common.qos import DATA_QOS, LATCHED_QOS
 from nd_common.records import JointReference, JointSample, TaskReference, TaskSample
 from nd_common.stamps import from_ns, ns_from_seconds, seconds, to_ns
 from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
-from nd_ik.balance import DcmFeedback, DifferencedVelocity, point_in_level_frame
+from nd_ik.balance import (
+    DcmFeedback,
+    DifferencedVelocity,
+    TiltStatistics,
+    in_tilted_frame,
+    point_in_level_frame,
+    tilt_angle_rad,
+    tilt_of,
+)
 from nd_ik.clik import ClikResult, ClikSolver, IkDiagnostics, make_inverse
 from nd_ik.config import IkConfig, acceleration_limit, build_tasks, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
 from nd_ik.via_points import ViaPointPlanner
+from nd_model.robot_model import Configuration
 
 BASE_POSES_KEPT = 8  # measured base poses kept by stamp, to pair each with the joint state of its tick
 
@@ -57,11 +66,10 @@ class IkNode(NdNode):
         self.humanoid: HumanoidTasks | None = None
         self.switches: list[dict] = []
         self.balance: DcmFeedback | None = None
-        if config.balance.enabled and config.task_set != "humanoid":
-            raise ConfigError("nd_ik.balance.enabled", "balance feedback needs task_set humanoid (a COM task)",
-                              got=config.task_set)
+        config.balance.check(config.task_set)
         if config.task_set == "humanoid":
             self.humanoid = HumanoidTasks(self.robot, config.humanoid_tasks())
+            config.balance.check(config.task_set, self.humanoid.names)
             if config.balance.enabled:
                 self.balance = DcmFeedback(config.balance.feedback_config())
             self.stack = self.humanoid.stack
@@ -114,6 +122,7 @@ class IkNode(NdNode):
         self.base_poses: OrderedDict[int, pin.SE3] = OrderedDict()  # by stamp, the latest few
         self.com_rate = DifferencedVelocity()
         self.balance_counts = {"without_base_pose": 0, "stale_base_pose": 0}
+        self.support_tilt = TiltStatistics()  # measurement base_pose
         if self.balance is not None and config.balance.measurement == "base_pose":
             self.subscribe(PoseStamped, "/nd_sim/base_pose", self._on_base_pose, DATA_QOS, required=True)
         self.get_logger().info(f"{config.solver} on {self.stack.dim} task rows x {self.robot.n_joints} joints "
@@ -165,8 +174,7 @@ class IkNode(NdNode):
             self._switch_support(reference, t_s)
         measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         if self.balance is not None:
-            reference = self._balanced(reference, self._balance_com(measured["com"], q_measured, state.stamp_ns, t_s),
-                                       t_s)
+            reference = self._balanced(reference, measured["com"], q_measured, state.stamp_ns, t_s)
         if self.previous is None:
             start = self.approach.q1 if self.approach is not None else q_measured
             result = self.solver.start(start, reference, t_s)
@@ -181,11 +189,9 @@ class IkNode(NdNode):
                                           result.qddot)
         self._publish(reference, result, measured)
 
-    def _balance_com(self, com_from_joints: TaskSample, q_measured: np.ndarray, stamp_ns: int,
-                     t_s: float) -> TaskSample | None:
-        """The measured COM the balance feedback uses (``balance.measurement``; None: no base pose yet)."""
-        if self.config.balance.measurement == "joints":
-            return com_from_joints
+    def _measured_support(self, q_measured: np.ndarray, stamp_ns: int) -> tuple[Configuration, pin.SE3] | None:
+        """The configuration with the base pose of this tick (the latest if it has none yet; counted) and
+        the support foot's pose in the world; None before the first base pose."""
         pose = self.base_poses.get(stamp_ns)
         if pose is None:
             if not self.base_poses:
@@ -194,22 +200,41 @@ class IkNode(NdNode):
             self.balance_counts["stale_base_pose"] += 1
             pose = next(reversed(self.base_poses.values()))
         configuration = self.robot.configuration(q_measured, None, pose)
-        support = configuration.frame_pose(self.base_frame)
-        position = point_in_level_frame(configuration.com(), support.rotation, support.translation)
+        return configuration, configuration.frame_pose(self.base_frame)
+
+    def _balanced(self, reference: TaskReference, com_from_joints: TaskSample, q_measured: np.ndarray,
+                  stamp_ns: int, t_s: float) -> TaskReference:
+        """The reference with its COM target corrected by the measured DCM and the targets of the
+        ``level_tasks`` turned into the support foot's measured tilt (``nd_ik.balance``)."""
+        assert self.balance is not None
         dt_s = t_s - seconds(self.previous.stamp_ns) if self.previous is not None else 0.0
+        engaged = t_s >= self.config.balance.start_s
+        tilt = None
+        if self.config.balance.measurement == "joints":
+            measured = com_from_joints
+        else:
+            support = self._measured_support(q_measured, stamp_ns)
+            if support is None:
+                return reference
+            configuration, foot = support
+            measured = self._com_in_level_frame(configuration, foot, dt_s)
+            tilt = tilt_of(foot.rotation)
+            self.support_tilt.add(tilt_angle_rad(tilt))
+        tasks = dict(reference.tasks)
+        tasks["com"] = self.balance.correct(tasks["com"], measured, dt_s, engaged=engaged)
+        if engaged and tilt is not None:
+            for name in self.config.balance.level_task_names:
+                tasks[name] = in_tilted_frame(tasks[name], tilt)
+        return TaskReference(reference.stamp_ns, reference.frame_id, tasks)
+
+    def _com_in_level_frame(self, configuration: Configuration, foot: pin.SE3, dt_s: float) -> TaskSample:
+        """The measured COM in the support foot's level frame, its rate differenced between solves."""
+        assert self.balance is not None
+        position = point_in_level_frame(configuration.com(), foot.rotation, foot.translation)
         velocity = self.com_rate.update(position, dt_s)
         if velocity is None:  # the first sample on this foot: the filtered rate carries on
             velocity = self.balance.com_velocity_m_s if self.balance.com_velocity_m_s is not None else np.zeros(3)
         return TaskSample("com", position, linear_velocity=velocity)
-
-    def _balanced(self, reference: TaskReference, measured: TaskSample | None, t_s: float) -> TaskReference:
-        """The reference with its COM target corrected by the measured DCM (``nd_ik.balance``)."""
-        dt_s = t_s - seconds(self.previous.stamp_ns) if self.previous is not None else 0.0
-        if measured is None:
-            return reference
-        tasks = dict(reference.tasks)
-        tasks["com"] = self.balance.correct(tasks["com"], measured, dt_s, engaged=t_s >= self.config.balance.start_s)
-        return TaskReference(reference.stamp_ns, reference.frame_id, tasks)
 
     # -- the safe start (nd_ik.approach) ------------------------------------------------------------
     def _decide_approach(self, q_measured: np.ndarray, reference: TaskReference, t_s: float) -> None:
@@ -336,7 +361,8 @@ class IkNode(NdNode):
                 "support_switches": self.switches, **self.solver.statistics(),
                 "approach": {**self.approach_report, "ticks": self.approach_ticks},
                 **({"balance": {**self.balance.statistics(), "measurement": self.config.balance.measurement,
-                                **self.balance_counts}} if self.balance is not None else {}),
+                                "level_tasks": list(self.config.balance.level_task_names), **self.balance_counts,
+                                **self.support_tilt.statistics()}} if self.balance is not None else {}),
                 "limits": {**self.limiter.statistics(), "joints": list(self.robot.joint_names),
                            "velocity_limit_rad_s": self.limiter.velocity_limit.tolist(),
                            "acceleration_limit_rad_s2": self.limiter.acceleration_limit.tolist()}}
