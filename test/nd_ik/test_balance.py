@@ -7,14 +7,12 @@ import pytest
 
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
-from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix
 from nd_ik.balance import (
     DcmFeedback,
     DcmFeedbackConfig,
     DifferencedVelocity,
     TiltStatistics,
     divergent_component,
-    in_tilted_frame,
     point_in_level_frame,
     tilt_angle_rad,
     tilt_of,
@@ -143,14 +141,6 @@ def test_the_node_parameters_build_the_feedback_and_reject_a_robot_without_a_com
     with pytest.raises(ConfigError) as caught:
         preflight(config)  # the default task set is a plain task list, no COM
     assert caught.value.key == "nd_ik.balance.enabled"
-    for params in ({"balance.level_tasks": ["swing_foot"]},  # the tilt needs the base pose: feedback on, base_pose
-                   {"balance.enabled": True, "balance.measurement": "joints", "balance.level_tasks": ["swing_foot"]},
-                   {"balance.enabled": True, "balance.level_tasks": ["swing_fot"]}):
-        with pytest.raises(ConfigError) as caught:
-            IkConfig.from_params({"task_set": "humanoid", **params}).balance.check("humanoid", ("com", "swing_foot"))
-        assert caught.value.key == "nd_ik.balance.level_tasks"
-    IkConfig.from_params({"balance.enabled": True, "balance.level_tasks": ["swing_foot"]}).balance.check(
-        "humanoid", ("com", "swing_foot"))
 
 
 def rotation_xyz(roll, pitch, yaw):
@@ -178,25 +168,13 @@ def test_the_differenced_velocity_needs_two_samples_and_restarts_after_a_reset()
     assert rate.update(np.array([0.5, 0.0, 0.8]), 5e-3) is None
 
 
-def test_a_target_given_level_is_the_same_world_pose_from_the_tilted_foot():
+def test_the_tilt_is_the_foot_rotation_without_its_heading():
     heading, tilt_rotation = rotation_xyz(0.0, 0.0, 0.7), rotation_xyz(0.05, -0.03, 0.0)
     foot = heading @ tilt_rotation  # a foot rolled and pitched on a sole edge
     np.testing.assert_allclose(tilt_of(foot), tilt_rotation, atol=1e-12)
     assert tilt_angle_rad(tilt_of(heading)) == pytest.approx(0.0, abs=1e-7)
-    angle = tilt_angle_rad(tilt_rotation)
-    assert angle == pytest.approx(math.acos((np.trace(tilt_rotation) - 1) / 2)) and 0.05 < angle < 0.06
-    upright = rotation_xyz(0.0, 0.0, 0.1)  # a torso target in the level frame: upright, turned 0.1 rad
-    target = TaskSample("torso", np.array([0.02, 0.01, 0.85]), quaternion_from_matrix(upright),
-                        np.array([0.1, 0.0, 0.0]), np.array([0.0, 0.0, 0.3]))
-    in_foot = in_tilted_frame(target, tilt_of(foot))
-    # the world pose through the tilted foot equals the world pose through its level frame
-    np.testing.assert_allclose(foot @ in_foot.position, heading @ target.position, atol=1e-12)
-    np.testing.assert_allclose(foot @ matrix_from_quaternion(in_foot.quaternion_xyzw), heading @ upright, atol=1e-12)
-    np.testing.assert_allclose(foot @ in_foot.linear_velocity, heading @ target.linear_velocity, atol=1e-12)
-    np.testing.assert_allclose(foot @ in_foot.angular_velocity, heading @ target.angular_velocity, atol=1e-12)
-    # a level foot leaves the target as it is
-    level = in_tilted_frame(target, tilt_of(heading))
-    np.testing.assert_allclose(level.position, target.position, atol=1e-12)
+    roll_only = rotation_xyz(0.05, 0.0, 0.0)
+    assert tilt_angle_rad(tilt_of(heading @ roll_only)) == pytest.approx(0.05, abs=1e-9)
 
 
 def test_the_tilt_statistics_are_in_degrees():

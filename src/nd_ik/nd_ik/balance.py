@@ -29,13 +29,10 @@ Both DCMs are in the support foot's frame (the IK's base). The measured one (``m
 * ``joints``: the COM and its rate from the joints and joint rates relative to the support foot,
   exact only while that foot lies flat (a rocking foot's ankle rate reads as a fast COM).
 
-Level targets (``level_tasks``, base_pose only). The trajectory's targets are in the support foot's
-frame, which presumes that foot flat on the ground. A foot that rolls by T (its rotation in its own
-level frame, R_foot = yaw(R_foot) T) takes every target with it: the torso and the swing foot tilt by
-T in the world and the COM target swings sideways by about T's angle times the COM height, outward
-when the foot rolls outward, which loads that edge further. Read as given in the level frame instead,
-a target is expressed in the tilted foot by T^T (``in_tilted_frame``): p_foot = T^T p_level,
-R_foot = T^T R_level, rates alike.
+The support foot's tilt (``tilt_of``: its roll and pitch, R_foot = yaw(R_foot) T) is measured with
+the base pose and reported (``TiltStatistics``). Re-expressing the torso, swing-foot or all targets
+through T, so that they hold in the level frame while the foot rolls, was tried and fell in every
+variant (src/nd_ik/README.md, "Balance feedback").
 """
 
 from __future__ import annotations
@@ -48,7 +45,6 @@ from numpy.typing import NDArray
 
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
-from nd_common.rotations import matrix_from_quaternion, quaternion_from_matrix
 
 GRAVITY_M_S2 = 9.81
 HORIZONTAL = slice(0, 2)
@@ -102,15 +98,6 @@ def tilt_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     """A frame's roll and pitch: its rotation in its own level frame (R = yaw(R) T; T = I when level)."""
     tilt: NDArray[np.float64] = yaw_rotation(rotation).T @ rotation
     return tilt
-
-
-def in_tilted_frame(target: TaskSample, tilt: NDArray[np.float64]) -> TaskSample:
-    """A target given in a frame's level frame, expressed in the frame itself tilted by ``tilt`` (T^T)."""
-    back = np.asarray(tilt, dtype=float).T
-    orientation = back @ matrix_from_quaternion(target.quaternion_xyzw)
-    return TaskSample(target.name, back @ target.position, quaternion_from_matrix(orientation),
-                      back @ target.linear_velocity, back @ target.angular_velocity,
-                      back @ target.linear_acceleration, back @ target.angular_acceleration)
 
 
 def tilt_angle_rad(tilt: NDArray[np.float64]) -> float:

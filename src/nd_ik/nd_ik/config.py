@@ -103,26 +103,11 @@ class BalanceParams(ConfigRecord):
                                               minimum=0.0)
     start_s: float = setting(0.0, "simulated time from which the feedback acts (s; after the harness lets go)",
                              minimum=0.0)
-    level_tasks: tuple[str, ...] = setting([""], "tasks whose targets are read as given in the support foot's level "
-                                           "frame and turned into the foot's measured tilt (measurement base_pose; "
-                                           "e.g. [swing_foot]); [''] = none")
-
-    @property
-    def level_task_names(self) -> tuple[str, ...]:
-        return tuple(name for name in self.level_tasks if name)
-
-    def check(self, task_set: str, task_names: tuple[str, ...] = ()) -> None:
+    def check(self, task_set: str) -> None:
         """The combinations the fields cannot check alone (ConfigError naming the key)."""
         if self.enabled and task_set != "humanoid":
             raise ConfigError("nd_ik.balance.enabled", "balance feedback needs task_set humanoid (a COM task)",
                               got=task_set)
-        if self.level_task_names and not (self.enabled and self.measurement == "base_pose"):
-            raise ConfigError("nd_ik.balance.level_tasks", "needs balance.enabled with measurement base_pose "
-                              "(the support foot's tilt comes from the base pose)", got=self.measurement)
-        unknown = [name for name in self.level_task_names if task_names and name not in task_names]
-        if unknown:
-            raise ConfigError("nd_ik.balance.level_tasks", f"unknown task {unknown[0]!r}; the tasks: "
-                              f"{', '.join(task_names)}", got=list(self.level_tasks))
 
     def feedback_config(self) -> DcmFeedbackConfig:
         return DcmFeedbackConfig(self.gain, self.com_height_m, self.max_offset_m, self.time_constant_s,
@@ -236,7 +221,6 @@ def preflight(config: IkConfig) -> None:
     config.balance.check(config.task_set)
     if config.task_set == "humanoid":
         stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, config.humanoid_tasks()).stack)
-        config.balance.check(config.task_set, stack.names)
     else:
         _as_config_error("nd_ik.base_frame", lambda: robot.frame_id(config.base_frame))
         for name in config.tasks:

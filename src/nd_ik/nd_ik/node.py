@@ -41,7 +41,6 @@ from nd_ik.balance import (
     DcmFeedback,
     DifferencedVelocity,
     TiltStatistics,
-    in_tilted_frame,
     point_in_level_frame,
     tilt_angle_rad,
     tilt_of,
@@ -69,7 +68,6 @@ class IkNode(NdNode):
         config.balance.check(config.task_set)
         if config.task_set == "humanoid":
             self.humanoid = HumanoidTasks(self.robot, config.humanoid_tasks())
-            config.balance.check(config.task_set, self.humanoid.names)
             if config.balance.enabled:
                 self.balance = DcmFeedback(config.balance.feedback_config())
             self.stack = self.humanoid.stack
@@ -204,12 +202,11 @@ class IkNode(NdNode):
 
     def _balanced(self, reference: TaskReference, com_from_joints: TaskSample, q_measured: np.ndarray,
                   stamp_ns: int, t_s: float) -> TaskReference:
-        """The reference with its COM target corrected by the measured DCM and the targets of the
-        ``level_tasks`` turned into the support foot's measured tilt (``nd_ik.balance``)."""
+        """The reference with its COM target corrected by the measured DCM (``nd_ik.balance``); with the
+        base pose, the support foot's tilt is measured too (statistics)."""
         assert self.balance is not None
         dt_s = t_s - seconds(self.previous.stamp_ns) if self.previous is not None else 0.0
         engaged = t_s >= self.config.balance.start_s
-        tilt = None
         if self.config.balance.measurement == "joints":
             measured = com_from_joints
         else:
@@ -218,13 +215,9 @@ class IkNode(NdNode):
                 return reference
             configuration, foot = support
             measured = self._com_in_level_frame(configuration, foot, dt_s)
-            tilt = tilt_of(foot.rotation)
-            self.support_tilt.add(tilt_angle_rad(tilt))
+            self.support_tilt.add(tilt_angle_rad(tilt_of(foot.rotation)))
         tasks = dict(reference.tasks)
         tasks["com"] = self.balance.correct(tasks["com"], measured, dt_s, engaged=engaged)
-        if engaged and tilt is not None:
-            for name in self.config.balance.level_task_names:
-                tasks[name] = in_tilted_frame(tasks[name], tilt)
         return TaskReference(reference.stamp_ns, reference.frame_id, tasks)
 
     def _com_in_level_frame(self, configuration: Configuration, foot: pin.SE3, dt_s: float) -> TaskSample:
@@ -361,7 +354,7 @@ class IkNode(NdNode):
                 "support_switches": self.switches, **self.solver.statistics(),
                 "approach": {**self.approach_report, "ticks": self.approach_ticks},
                 **({"balance": {**self.balance.statistics(), "measurement": self.config.balance.measurement,
-                                "level_tasks": list(self.config.balance.level_task_names), **self.balance_counts,
+                                **self.balance_counts,
                                 **self.support_tilt.statistics()}} if self.balance is not None else {}),
                 "limits": {**self.limiter.statistics(), "joints": list(self.robot.joint_names),
                            "velocity_limit_rad_s": self.limiter.velocity_limit.tolist(),
