@@ -133,6 +133,7 @@ def test_atlas_stands_with_the_balance_feedback_on_the_measured_base_pose(tmp_pa
     assert balance["samples"] >= 150, balance  # 1 s engaged, a solve every 5 ms
     assert balance["without_base_pose"] == 0 and balance["stale_base_pose"] == 0, balance
     assert balance["dcm_error_max_m"] < 0.02 and balance["saturated_samples"] == 0, balance
+    assert 0.0 < balance["support_tilt_max_deg"] < 0.5, balance  # standing: the foot lies flat, measured
     assert_stood(metrics, 28, ("l_foot", "r_foot"), 5e-3)
     assert metrics["tasks"]["com"]["position_max_m"] < 0.01, metrics["tasks"]["com"]
 
