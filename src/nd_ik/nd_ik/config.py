@@ -103,6 +103,7 @@ class BalanceParams(ConfigRecord):
                                               minimum=0.0)
     start_s: float = setting(0.0, "simulated time from which the feedback acts (s; after the harness lets go)",
                              minimum=0.0)
+
     def check(self, task_set: str) -> None:
         """The combinations the fields cannot check alone (ConfigError naming the key)."""
         if self.enabled and task_set != "humanoid":
