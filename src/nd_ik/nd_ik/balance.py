@@ -41,6 +41,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import NDArray
 
 from nd_common.errors import ConfigError
@@ -101,26 +102,33 @@ def tilt_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def tilt_angle_rad(tilt: NDArray[np.float64]) -> float:
-    """The angle of a tilt rotation (rad)."""
-    return float(np.arccos(np.clip((np.trace(tilt) - 1.0) / 2.0, -1.0, 1.0)))
+    """The angle of a tilt rotation (rad): |log(T)|."""
+    return float(np.linalg.norm(pin.log3(tilt)))
 
 
 @dataclass
-class TiltStatistics:
-    """RMS and largest of the support foot's measured tilt angle."""
+class RmsMax:
+    """Running RMS and largest of a non-negative quantity."""
 
     samples: int = 0
-    square_sum_rad2: float = 0.0
-    max_rad: float = 0.0
+    square_sum: float = 0.0
+    max: float = 0.0
 
-    def add(self, angle_rad: float) -> None:
+    def add(self, value: float) -> None:
         self.samples += 1
-        self.square_sum_rad2 += angle_rad ** 2
-        self.max_rad = max(self.max_rad, angle_rad)
+        self.square_sum += value ** 2
+        self.max = max(self.max, value)
+
+    @property
+    def rms(self) -> float:
+        return math.sqrt(self.square_sum / self.samples) if self.samples else 0.0
+
+
+class TiltStatistics(RmsMax):
+    """RMS and largest of the support foot's measured tilt angle (added in rad, reported in degrees)."""
 
     def statistics(self) -> dict[str, float]:
-        rms = math.sqrt(self.square_sum_rad2 / self.samples) if self.samples else 0.0
-        return {"support_tilt_rms_deg": math.degrees(rms), "support_tilt_max_deg": math.degrees(self.max_rad)}
+        return {"support_tilt_rms_deg": math.degrees(self.rms), "support_tilt_max_deg": math.degrees(self.max)}
 
 
 @dataclass
@@ -146,11 +154,9 @@ class DcmFeedback:
     config: DcmFeedbackConfig
     offset_m: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     com_velocity_m_s: NDArray[np.float64] | None = None  # the low-passed measured COM velocity
-    samples: int = 0
     saturated: int = 0
     max_offset_seen_m: float = 0.0
-    _error_square_sum: float = 0.0
-    _max_error_m: float = 0.0
+    error_m: RmsMax = field(default_factory=RmsMax)  # the horizontal DCM error
 
     def correct(self, reference: TaskSample, measured: TaskSample, dt_s: float, engaged: bool = True) -> TaskSample:
         """The COM target ``reference`` moved against the DCM error of ``measured`` (both in one frame).
@@ -198,13 +204,10 @@ class DcmFeedback:
             self.com_velocity_m_s = rotation_new_from_old @ self.com_velocity_m_s
 
     def _record(self, error_m: float) -> None:
-        self.samples += 1
-        self._error_square_sum += error_m ** 2
-        self._max_error_m = max(self._max_error_m, error_m)
+        self.error_m.add(error_m)
         self.max_offset_seen_m = max(self.max_offset_seen_m, float(np.linalg.norm(self.offset_m[HORIZONTAL])))
 
     def statistics(self) -> dict[str, float | int]:
-        rms = math.sqrt(self._error_square_sum / self.samples) if self.samples else 0.0
-        return {"gain": self.config.gain, "omega_per_s": self.config.omega_per_s, "samples": self.samples,
-                "dcm_error_rms_m": rms, "dcm_error_max_m": self._max_error_m,
+        return {"gain": self.config.gain, "omega_per_s": self.config.omega_per_s, "samples": self.error_m.samples,
+                "dcm_error_rms_m": self.error_m.rms, "dcm_error_max_m": self.error_m.max,
                 "offset_max_m": self.max_offset_seen_m, "saturated_samples": self.saturated}
