@@ -124,6 +124,40 @@ def test_pose_places_a_recorded_state_without_physics(tmp_path):
     world.close()
 
 
+SLAB_URDF = """<?xml version="1.0"?>
+<robot name="slab">
+  <link name="slab"><inertial><mass value="5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial><collision><geometry><box size="0.4 0.4 0.04"/></geometry></collision></link>
+  <joint name="hinge" type="revolute"><parent link="slab"/><child link="flap"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="5"/></joint>
+  <link name="flap"><inertial><mass value="0.01"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/>
+    </inertial></link>
+</robot>"""
+
+
+@pytest.mark.parametrize(("robot_friction", "slides"), [(0.5, True), (1.0, False)])
+def test_the_contact_friction_is_ground_times_robot(tmp_path, robot_friction, slides):
+    """Bullet multiplies the two bodies' friction coefficients: on ground of friction 1.0 a flat slab
+    under a horizontal load of 0.61 g (a 31 deg incline) slides with the links' default 0.5 and holds
+    with 1.0."""
+    path = tmp_path / "slab.urdf"
+    path.write_text(SLAB_URDF)
+    world = SimWorld(WorldSpec(str(path), fixed_base=False, base_position_m=(0.0, 0.0, 0.02),
+                               gravity_m_s2=(6.0, 0.0, -9.81), ground_plane=True, ground_friction=1.0,
+                               robot_friction=robot_friction))
+    for _ in range(100):  # settle on the ground
+        world.apply_efforts(np.zeros(1))
+        world.step()
+    start_m = world.base_pose()[0][0]
+    for _ in range(500):
+        world.apply_efforts(np.zeros(1))
+        world.step()
+    moved_m = world.base_pose()[0][0] - start_m
+    # sliding: a = (0.61 - 0.5) g = 1.1 m/s^2, so over 10 cm in 0.5 s; held: under 1 mm
+    assert (moved_m > 0.1) if slides else (abs(moved_m) < 1e-3), moved_m
+    world.close()
+
+
 def test_harness_holds_lowers_and_releases(tmp_path):
     path = floating_urdf(tmp_path)
     harness = HarnessSpec(enabled=True, lower_start_s=0.1, lower_duration_s=0.2, lower_by_m=0.1, release_time_s=0.5)

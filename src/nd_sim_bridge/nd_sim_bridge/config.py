@@ -55,6 +55,9 @@ class WorldParams(ConfigRecord):
 
     ground_plane: bool = setting(False, "add a ground plane at z = 0")
     ground_friction: float = setting(1.0, "lateral friction of the ground", minimum=0.0)
+    robot_friction: float = setting(0.5, "lateral friction of every robot link (PyBullet's default 0.5); Bullet "
+                                    "multiplies the two: a foot's friction coefficient is ground_friction x this",
+                                    minimum=0.0)
 
 
 @dataclass(frozen=True)

@@ -178,6 +178,7 @@ class SimBridge(NdNode):
             initial_velocities=initial_velocities,
             ground_plane=config.world.ground_plane,
             ground_friction=config.world.ground_friction,
+            robot_friction=config.world.robot_friction,
             solver_iterations=config.physics.solver_iterations,
             contact_links=_names(config.contacts.links),
             contact_threshold_n=config.contacts.threshold_n,

@@ -75,6 +75,7 @@ class WorldSpec:
     initial_velocities: Mapping[str, float] = field(default_factory=dict)
     ground_plane: bool = False
     ground_friction: float = 1.0
+    robot_friction: float = 0.5  # every robot link's; the contact's coefficient is ground_friction * robot_friction
     solver_iterations: int = 50
     contact_links: tuple[str, ...] = ()
     contact_threshold_n: float = 5.0
@@ -144,6 +145,8 @@ class SimWorld:
         for link in range(-1, self._call(p.getNumJoints, self.robot)):
             # PyBullet damps every link by default (0.04); the URDF's physics has no such term.
             self._call(p.changeDynamics, self.robot, link, linearDamping=0.0, angularDamping=0.0)
+            if self._call(p.getDynamicsInfo, self.robot, link)[1] != spec.robot_friction:
+                self._call(p.changeDynamics, self.robot, link, lateralFriction=spec.robot_friction)
         ids = [j.index for j in self.joints]
         self._call(p.setJointMotorControlArray, self.robot, ids, p.VELOCITY_CONTROL, forces=[0.0] * len(ids))
         self.effort_limit = np.array([j.effort_limit for j in self.joints])
