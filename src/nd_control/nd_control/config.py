@@ -196,6 +196,43 @@ class StanceDampingParams(ConfigRecord):
             raise ConfigError("stance_damping", str(error)) from error
 
 
+def _two_joints(values: list[str]) -> str | None:
+    if not values:
+        return None
+    return None if len(values) == 2 and all(values) else "needs [pitch_joint, roll_joint] (or [] for none)"
+
+
+@dataclass(frozen=True)
+class CopLimitParams(ConfigRecord):
+    """``cop_limit.*``: a loaded foot's ankle torques bounded to keep its centre of pressure inside the
+    sole (nd_control.cop_limit); no joints listed: off."""
+
+    left_joints: tuple[str, ...] = setting([], "the left ankle's [pitch, roll] joints", kind="str[]",
+                                           check=_two_joints)
+    right_joints: tuple[str, ...] = setting([], "the right ankle's [pitch, roll] joints", kind="str[]",
+                                            check=_two_joints)
+    left_link: str = setting("l_foot", "the left foot's contact link (/nd_sim/contacts)")
+    right_link: str = setting("r_foot", "the right foot's contact link (/nd_sim/contacts)")
+    sole_x_m: tuple[float, ...] = setting([-0.1, 0.1], "the sole's [rear, front] edge along the foot's x from "
+                                          "the ankle (m)", kind="float[]", length=2)
+    sole_half_width_m: float = setting(0.06, "half the sole's width about the ankle (m)", minimum=0.0)
+    margin_m: float = setting(0.01, "the COP is kept this far inside the sole's edges (m)", minimum=0.0)
+
+    def build(self, joint_names: Sequence[str]) -> Any:
+        """The CopLimit term, or None when no joints are listed."""
+        from nd_control.cop_limit import CopLimit, SoleSpec
+
+        soles = [SoleSpec(link, joints[0], joints[1], self.sole_x_m[0], self.sole_x_m[1], self.sole_half_width_m)
+                 for link, joints in ((self.left_link, self.left_joints), (self.right_link, self.right_joints))
+                 if joints]
+        if not soles:
+            return None
+        try:
+            return CopLimit(joint_names, soles, self.margin_m)
+        except ControlError as error:
+            raise ConfigError("cop_limit", str(error)) from error
+
+
 @dataclass(frozen=True)
 class FeetParams(ConfigRecord):
     """``feet.*``: a humanoid's foot frames, for the load-shared gravity prior (nd_control.load_sharing)."""
@@ -219,6 +256,7 @@ class ControlParams(ConfigRecord):
     computed_torque: ComputedTorqueParams = nested(ComputedTorqueParams)
     nac: NacParams = nested(NacParams)
     stance_damping: StanceDampingParams = nested(StanceDampingParams)
+    cop_limit: CopLimitParams = nested(CopLimitParams)
     feet: FeetParams = nested(FeetParams)
 
 
@@ -303,6 +341,9 @@ def make_controller(config: ControlParams, robot_model: RobotModel, joint_names:
     damping = config.stance_damping.build(tuple(joint_names))
     if damping is not None:
         controller.attach_stance_damping(damping)
+    cop_limit = config.cop_limit.build(tuple(joint_names))
+    if cop_limit is not None:
+        controller.attach_cop_limit(cop_limit)
     return controller
 
 

@@ -123,13 +123,22 @@ class Controller(ABC):
         self.stance_damping = damping
         self.uses_contacts = True
 
+    #: optional bound on the loaded feet's ankle torques (nd_control.cop_limit)
+    cop_limit: CopLimitTerm | None = None
+
+    def attach_cop_limit(self, limit: CopLimitTerm) -> None:
+        """Bound the efforts with ``limit.bound`` (after the stance damping, before the torque limits)."""
+        self.cop_limit = limit
+        self.uses_contacts = True
+
     #: a contact-aware gravity model (the load-shared prior) that update_contacts feeds
     contact_gravity: ContactGravityModel | None = None
 
     def follow_gravity_contacts(self, gravity_model: GravityModel | None) -> None:
         """Feed ``gravity_model``'s contact ramps from update_contacts when it follows the contacts."""
         self.contact_gravity = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
-        self.uses_contacts = self.contact_gravity is not None or self.stance_damping is not None
+        self.uses_contacts = (self.contact_gravity is not None or self.stance_damping is not None
+                              or self.cop_limit is not None)
 
     def update_contacts(self, t_s: float, in_contact: dict[str, bool],
                         normal_force_n: Mapping[str, float] | None = None) -> None:
@@ -137,6 +146,8 @@ class Controller(ABC):
         to the stance damping and (the flags) to the contact-aware gravity model."""
         if self.stance_damping is not None:
             self.stance_damping.update_contacts(t_s, in_contact, normal_force_n)
+        if self.cop_limit is not None:
+            self.cop_limit.update_contacts(t_s, in_contact, normal_force_n)
         if self.contact_gravity is not None:
             self.contact_gravity.update_contacts(t_s, in_contact)
 
@@ -157,6 +168,8 @@ class Controller(ABC):
         effort = self._efforts(float(t_s), *vectors)
         if self.stance_damping is not None:
             effort = effort + self.stance_damping.torques(vectors[1], vectors[3])
+        if self.cop_limit is not None:
+            effort = self.cop_limit.bound(effort)
         return self.limiter.clamp(effort)
 
     @abstractmethod
@@ -190,6 +203,17 @@ class StanceDampingTerm(Protocol):
                         normal_force_n: Mapping[str, float] | None = None) -> None: ...
 
     def torques(self, qdot: NDArray[np.float64], qdot_d: NDArray[np.float64]) -> NDArray[np.float64]: ...
+
+
+class CopLimitTerm(Protocol):
+    """A bound on the efforts that follows the contacts (nd_control.cop_limit.CopLimit)."""
+
+    limited_samples: int
+
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool],
+                        normal_force_n: Mapping[str, float] | None = None) -> None: ...
+
+    def bound(self, effort: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 
 class GravityModel(Protocol):

@@ -97,7 +97,10 @@ class ControlNode(NdNode):
         self.cache.send(self.command_pub.publish, command)
 
     def statistics(self) -> dict:
-        return {"controller": type(self.controller).__name__, **self.controller.diagnostics().as_dict()}
+        statistics = {"controller": type(self.controller).__name__, **self.controller.diagnostics().as_dict()}
+        if self.controller.cop_limit is not None:
+            statistics["cop_limited_samples"] = self.controller.cop_limit.limited_samples
+        return statistics
 
 
 NODE_CLASS = ControlNode
