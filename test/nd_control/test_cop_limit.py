@@ -87,3 +87,14 @@ def test_the_factory_attaches_it_after_the_control_law():
     free, held = plain.compute(*args), bounded.compute(*args)
     assert held[0] == pytest.approx(min(free[0], 10.0)) and held[1] == pytest.approx(max(free[1], -5.0))
     assert held[2] == pytest.approx(free[2]) and bounded.cop_limit.limited_samples >= 1
+
+
+def test_the_walking_scenario_sole_is_the_urdf_sole():
+    """atlas_walk_dynamic_cop's cop_limit sole (config numbers) is the URDF's collision box around each ankle."""
+    from nd_tools.scenario import load_scenario
+
+    control = load_scenario("atlas_walk_dynamic_cop").sections["nd_control"]
+    for foot in ("l_foot", "r_foot"):
+        (cx, cy, _), (length, width) = sole_box(ATLAS_URDF, foot)
+        assert control["cop_limit.sole_x_m"] == pytest.approx([cx - length / 2, cx + length / 2], abs=1e-3)
+        assert control["cop_limit.sole_half_width_m"] == pytest.approx(width / 2, abs=1e-3) and abs(cy) < 1e-9

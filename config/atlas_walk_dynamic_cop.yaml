@@ -1,0 +1,16 @@
+# atlas_walk_dynamic with each loaded foot's ankle torques bounded to keep its centre of pressure 1 cm
+# inside the sole (nd_control.cop_limit): a stiffer ankle torque only rolls the foot onto its edge. The
+# sole is the URDF's collision box around the ankle: x from -0.082 to 0.178 m, y +-0.0624 m. Unpushed it
+# walks with smaller errors (torso, swing foot, slip, ZMP at the edge); it survives no larger pushes
+# (README, "Dynamic walking": the COP limit).
+nd_run:
+  ros__parameters:
+    extends: atlas_walk_dynamic
+    description: "atlas_walk_dynamic with the ankle torques bounded by the sole (COP 1 cm inside it)"
+nd_control:
+  ros__parameters:
+    cop_limit.left_joints: [l_leg_aky, l_leg_akx]
+    cop_limit.right_joints: [r_leg_aky, r_leg_akx]
+    cop_limit.sole_x_m: [-0.082, 0.178]
+    cop_limit.sole_half_width_m: 0.0624
+    cop_limit.margin_m: 0.01
