@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import re
 import resource
 import signal
 import subprocess
@@ -212,7 +213,10 @@ def test_a_second_nd_run_on_the_domain_of_a_run_is_refused(outcomes):
 def test_a_second_simulator_on_the_domain_stops_the_run_not_mixed(outcomes):
     run, bridge_code, bridge_output = outcomes["second_bridge"].result()
     report("second_bridge", run, second_bridge_exit_code=bridge_code)
-    assert_ended_naming(run, "nd_sim_bridge", "publishers of /clock", "a second graph or player is running")
+    assert_ended_naming(run, "nd_sim_bridge", "a second graph or player is running")
+    # the second simulator publishes both; which of the two the bridge counts first depends on discovery
+    # order (a stress round, two CPU burners beside it, saw /joint_states first)
+    assert re.search(r"\d+ publishers of /(clock|joint_states) on this ROS domain", run.output), run.output
     assert bridge_code not in (None, 0), bridge_output  # the second simulator refuses too (or finds no graph)
     assert_bag_readable_up_to_the_fault(run)
 
