@@ -38,11 +38,15 @@ def test_the_ankle_torques_of_a_cop_are_its_moment_arm_times_the_load():
         assert tau[roll] == pytest.approx(-cop[1] * force_n, abs=1e-9)
 
 
-def atlas_sole() -> SoleSpec:
-    """Atlas's left sole around its ankle, from the URDF's collision box."""
-    (cx, cy, _), (length, width) = sole_box(ATLAS_URDF, "l_foot")
+def urdf_sole(foot: str) -> tuple[float, float, float]:
+    """Atlas's sole around that ankle from the URDF's collision box: (x_min, x_max, half width) (m)."""
+    (cx, cy, _), (length, width) = sole_box(ATLAS_URDF, foot)
     assert abs(cy) < 1e-9
-    return SoleSpec("l_foot", "joint1", "joint2", cx - length / 2, cx + length / 2, width / 2)
+    return cx - length / 2, cx + length / 2, width / 2
+
+
+def atlas_sole() -> SoleSpec:
+    return SoleSpec("l_foot", "joint1", "joint2", *urdf_sole("l_foot"))
 
 
 def test_a_loaded_foot_is_bounded_and_a_lifted_one_is_not():
@@ -95,6 +99,6 @@ def test_the_walking_scenario_sole_is_the_urdf_sole():
 
     control = load_scenario("atlas_walk_dynamic_cop").sections["nd_control"]
     for foot in ("l_foot", "r_foot"):
-        (cx, cy, _), (length, width) = sole_box(ATLAS_URDF, foot)
-        assert control["cop_limit.sole_x_m"] == pytest.approx([cx - length / 2, cx + length / 2], abs=1e-3)
-        assert control["cop_limit.sole_half_width_m"] == pytest.approx(width / 2, abs=1e-3) and abs(cy) < 1e-9
+        x_min_m, x_max_m, half_width_m = urdf_sole(foot)
+        assert control["cop_limit.sole_x_m"] == pytest.approx([x_min_m, x_max_m], abs=1e-3)
+        assert control["cop_limit.sole_half_width_m"] == pytest.approx(half_width_m, abs=1e-3)

@@ -114,14 +114,12 @@ class Controller(ABC):
         self._error_norm = 0.0
         self._filtered_error_norm = 0.0
 
-    uses_contacts = False
     #: optional extra damping on the joints of the feet on the ground (nd_control.stance_damping)
     stance_damping: StanceDampingTerm | None = None
 
     def attach_stance_damping(self, damping: StanceDampingTerm) -> None:
         """Add ``damping.torques(q', q_d')`` to the control law, its contact ramps fed by update_contacts."""
         self.stance_damping = damping
-        self.uses_contacts = True
 
     #: optional bound on the loaded feet's ankle torques (nd_control.cop_limit)
     cop_limit: CopLimitTerm | None = None
@@ -129,7 +127,6 @@ class Controller(ABC):
     def attach_cop_limit(self, limit: CopLimitTerm) -> None:
         """Bound the efforts with ``limit.bound`` (after the stance damping, before the torque limits)."""
         self.cop_limit = limit
-        self.uses_contacts = True
 
     #: a contact-aware gravity model (the load-shared prior) that update_contacts feeds
     contact_gravity: ContactGravityModel | None = None
@@ -137,8 +134,11 @@ class Controller(ABC):
     def follow_gravity_contacts(self, gravity_model: GravityModel | None) -> None:
         """Feed ``gravity_model``'s contact ramps from update_contacts when it follows the contacts."""
         self.contact_gravity = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
-        self.uses_contacts = (self.contact_gravity is not None or self.stance_damping is not None
-                              or self.cop_limit is not None)
+
+    @property
+    def uses_contacts(self) -> bool:
+        """Whether a term follows the contacts (the node then subscribes /nd_sim/contacts)."""
+        return self.stance_damping is not None or self.cop_limit is not None or self.contact_gravity is not None
 
     def update_contacts(self, t_s: float, in_contact: dict[str, bool],
                         normal_force_n: Mapping[str, float] | None = None) -> None:
