@@ -146,3 +146,22 @@ def test_the_run_metrics_and_plots_show_pushes_and_zmp(tmp_path, feet_urdf):
     assert result["zmp"]["margin"]["all"]["samples"] == 5  # every 10th state
     figures = plots.plot_run(tmp_path / "stand", tmp_path / "plots")
     assert tmp_path / "plots" / "balance.png" in figures
+
+
+def test_support_slip_is_the_support_foots_drift_between_its_switches():
+    """Per support interval (switch to switch), the drift from where the foot was 50 ms in; the left foot's
+    drag after the switch away from it (it is then the swing foot) is not its support slip; the walk's start
+    and a fall clip the intervals."""
+    times = np.arange(0.0, 3.0, 0.01)
+    left = np.zeros((len(times), 3))
+    right = np.zeros((len(times), 3))
+    left[:, 0] = np.where(times < 1.2, 0.002 * times, 0.0024 + 0.05 * (times - 1.2))  # dragged after 1.2 s
+    right[:, 1] = np.where(times > 2.0, 0.01 * (times - 2.0), 0.0)
+    support = [(0.0, "l_foot"), (1.2, "r_foot"), (2.5, "l_foot")]
+    slips = metrics.support_slips(times, {"l_foot": left, "r_foot": right}, support, from_s=0.5, until_s=2.8)
+    assert [(s["foot"], s["from_s"], s["to_s"]) for s in slips] == [("l_foot", 0.5, 1.2), ("r_foot", 1.2, 2.5),
+                                                                     ("l_foot", 2.5, 2.8)]
+    assert slips[0]["slip_m"] == pytest.approx(0.002 * (1.2 - 0.55), abs=1e-9)
+    assert slips[1]["slip_m"] == pytest.approx(0.005, abs=1e-9)
+    assert slips[2]["slip_m"] == pytest.approx(0.05 * (2.8 - 2.55), abs=0.0006)  # to a sample (0.5 mm)
+    assert metrics.support_slips(times, {"l_foot": left}, [(0.0, "leg_left_6_link")], 0.0, 3.0) == []

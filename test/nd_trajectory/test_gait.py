@@ -8,6 +8,7 @@ import pytest
 
 from nd_trajectory.curves import curve_from_dict, curve_to_dict
 from nd_trajectory.dnn import DnnOutput
+from nd_trajectory.errors import TrajectoryError
 from nd_trajectory.gait import Gait, GaitConfig, GaitCurve, SupportStateMachine
 from nd_trajectory.spec import DnnSpec
 from nd_trajectory.walk import Walk
@@ -108,6 +109,20 @@ def test_early_contact_does_not_switch_and_timeout_forces():
     assert machine.state.forced_switches == 1
 
 
+def test_with_the_swing_foot_waiting_the_gait_clock_goes_on_and_the_switch_waits():
+    gait = Gait(CONFIG)
+    machine = SupportStateMachine(gait, touchdown_timeout_s=0.5, wait="swing_foot")
+    td = machine.touchdown_theta(0)
+    assert machine.decide(1.0, td, {"left": True, "right": False}) == (True, False)
+    assert machine.decide(1.2, td + 0.01, {"left": True, "right": False}) == (True, False)
+    assert machine.support == "left" and machine.state.waiting_since_s == 1.0
+    assert machine.decide(1.3, td + 0.02, {"left": True, "right": True}) == (True, True)
+    assert machine.support == "right" and machine.state.switches[0]["waited_s"] == pytest.approx(0.3)
+    assert machine.state.forced_switches == 0
+    with pytest.raises(TrajectoryError, match="touchdown wait"):
+        SupportStateMachine(gait, wait="com")
+
+
 def test_walk_ends_after_the_last_step():
     gait = Gait(GaitConfig(step_period_s=6.0, steps=2))
     machine = SupportStateMachine(gait)
@@ -174,6 +189,31 @@ def test_a_late_touchdown_reaches_down():
     assert walk.samples(_output(walk.theta, gait))["swing_foot"].position[2] == pytest.approx(-0.005)
     walk.decide(1.9, {"left": True, "right": False})
     assert walk.samples(_output(walk.theta, gait))["swing_foot"].position[2] == pytest.approx(-0.01)
+
+
+def test_with_the_swing_foot_waiting_the_com_goes_on_and_the_swing_target_holds():
+    """touchdown_wait swing_foot: while the switch waits, the COM follows the running gait clock (its rate
+    not zero), the swing foot's target stays where the wait began (at rest), reaching down from there; after
+    the switch the new swing foot follows its curve again."""
+    config = GaitConfig(step_period_s=6.0, steps=4)
+    gait = Gait(config)
+    walk = Walk(config, {"left": "l_foot", "right": "r_foot"}, touchdown_wait="swing_foot", reach_down_m_s=0.02)
+    walk.start(_output(walk.machine.touchdown_theta(0), gait))
+    assert walk.decide(1.0, {"left": True, "right": False}) == (True, False)
+    first = walk.samples(walk.advanced(_output(walk.theta, gait)))
+    later_theta = walk.theta + 0.05
+    assert walk.decide(1.5, {"left": True, "right": False}) == (True, False)
+    later = walk.samples(walk.advanced(_output(later_theta, gait)))
+    assert walk.theta == pytest.approx(later_theta)
+    assert np.linalg.norm(later["com"].linear_velocity) > 0.0
+    assert not np.allclose(later["com"].position, first["com"].position)
+    assert np.allclose(later["swing_foot"].position[:2], first["swing_foot"].position[:2], atol=1e-12)
+    assert later["swing_foot"].position[2] == pytest.approx(first["swing_foot"].position[2] - 0.01)
+    assert np.allclose(later["swing_foot"].linear_velocity, [0.0, 0.0, -0.02])
+    assert walk.decide(1.6, {"left": True, "right": True}) == (True, True)
+    after = walk.samples(walk.advanced(_output(later_theta + 0.01, gait)))
+    expected = np.asarray(gait.world("left_foot", later_theta + 0.01)[0]) - walk.support_origin()
+    assert np.allclose(after["swing_foot"].position, expected, atol=1e-9)
 
 
 # -- the dynamic gait: the COM of ZMP preview control ---------------------------------------------------

@@ -605,6 +605,10 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
             slips.append({"foot": foot, "from_s": _f(start_s), "to_s": _f(end_s), "slip_m": _f(np.max(drift))})
     result["stance_slip_max_m"] = _f(max((s["slip_m"] for s in slips), default=math.nan))
     result["stance_slip_m"] = slips
+    support = support_slips(times, {foot: tracks[foot][0] for foot in feet}, data.support_foot, walk_start_s,
+                            fall_s if fall_s is not None else math.inf)
+    result["support_slip_max_m"] = _f(max((s["slip_m"] for s in support), default=math.nan))
+    result["support_slip_m"] = support
     # errors per phase, in the support frame (reference vs the measured task state)
     desired, actual = data.task_desired, data.task_actual
     if desired is not None and actual is not None:
@@ -652,6 +656,28 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
                                                     switch_window_s)
     result["at_switches"] = spikes
     return result
+
+
+def support_slips(times: np.ndarray, positions: Mapping[str, np.ndarray], support_foot: Sequence[tuple[float, str]],
+                  from_s: float, until_s: float, settle_s: float = 0.05) -> list[dict[str, Any]]:
+    """The support foot's slip per support interval (from /nd_trajectory/support_foot: from the switch that
+    made it the support to the next switch): its horizontal drift from where it was ``settle_s`` after the
+    interval began. Unlike the contact-interval slip this leaves out the unloading foot's drag before it
+    lifts (it is then the swing foot). Intervals are clipped to [from_s, until_s); feet not in
+    ``positions`` (world positions at ``times``, (N, 3)) are skipped."""
+    slips: list[dict[str, Any]] = []
+    for k, (start_s, foot) in enumerate(support_foot):
+        end_s = min(support_foot[k + 1][0] if k + 1 < len(support_foot) else math.inf, until_s, float(times[-1]))
+        start_s = max(start_s, from_s)
+        if foot not in positions or end_s <= start_s:
+            continue
+        inside = np.nonzero((times >= start_s + settle_s) & (times <= end_s))[0]
+        if len(inside) < 2:
+            continue
+        position = positions[foot][inside, :2]
+        drift = np.linalg.norm(position - position[0], axis=1)
+        slips.append({"foot": foot, "from_s": _f(start_s), "to_s": _f(end_s), "slip_m": _f(np.max(drift))})
+    return slips
 
 
 def _near_switches(t: np.ndarray, value: np.ndarray, switches: Sequence[float], from_s: float,

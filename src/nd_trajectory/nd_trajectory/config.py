@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from nd_common.config_records import ConfigRecord, named_groups, nested, setting
 from nd_common.errors import ConfigError
 from nd_trajectory.dnn import KERNELS
-from nd_trajectory.gait import GaitConfig
+from nd_trajectory.gait import TOUCHDOWN_WAITS, GaitConfig
 from nd_trajectory.spec import DnnSpec
 from nd_trajectory.spec_params import DnnParams
 from nd_trajectory.task_pose import COORDINATES
@@ -37,6 +37,10 @@ class WalkParams(ConfigRecord):
                                      "waits)")
     touchdown_timeout_s: float = setting(1.0, "longest wait for the touchdown contact; then the switch is forced "
                                          "(counted)", minimum=0.0)
+    touchdown_wait: str = setting("gait_clock", "what waits for a late touchdown: gait_clock (every reference "
+                                  "stands still) or swing_foot (the gait clock and the COM go on, the swing foot's "
+                                  "target is held where the wait began, the support switch waits)",
+                                  choices=TOUCHDOWN_WAITS)
     reach_down_m_s: float = setting(0.0, "while waiting for a late touchdown, lower the swing foot's target at this "
                                     "speed (0 = hold it at the plan)", minimum=0.0)
     reach_down_max_m: float = setting(0.03, "... at most this far below the plan", minimum=0.0)

@@ -29,7 +29,9 @@ it is above that foot's sole centre, ``sole_offset_x_m`` ahead of the ankle):
 :class:`SupportStateMachine` is the switching logic: the support foot changes at the planned
 touchdown once the contact state confirms the swing foot is down; while the gait has reached
 touchdown but the foot is not down yet, the gait clock waits (touchdown is an event, not a time),
-up to ``touchdown_timeout_s``, after which it switches anyway (counted).
+up to ``touchdown_timeout_s``, after which it switches anyway (counted). With ``wait="swing_foot"`` the
+gait clock goes on while the switch waits (a dynamic gait's COM must not stop mid-stride); the walk then
+holds the swing foot's target where the wait began.
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ SIDES = ("left", "right")
 GAIT_CURVES = ("left_foot", "right_foot", "com")
 COM_MODELS = ("quasi_static", "zmp_preview")
 SWING_PROFILES = ("lift_move_lower", "arc")
+#: what waits for a late touchdown (SupportStateMachine)
+TOUCHDOWN_WAITS = ("gait_clock", "swing_foot")
 #: the dynamic gait's periodic cycle is taken from a walk this long, at cycle PERIODIC_CYCLE (steps 6, 7)
 PERIODIC_PLAN_STEPS = 12
 PERIODIC_CYCLE = 3
@@ -476,13 +480,18 @@ class SupportStateMachine:
     latest contact state {side: in contact} (None: no contact information, the planned phase alone
     decides). Returns ``advance`` (may the gait clock run this tick) and ``switched`` (the support
     foot changed at this tick). The walk ends at Θ = steps π (mid double support after the last
-    touchdown): from then on ``advance`` is False.
+    touchdown): from then on ``advance`` is False. ``wait``: what waits for a late touchdown, the
+    gait clock (``advance`` False) or only the switch (``swing_foot``: ``advance`` stays True).
     """
 
-    def __init__(self, gait: Gait, touchdown_timeout_s: float = 1.0, confirm: bool = True) -> None:
+    def __init__(self, gait: Gait, touchdown_timeout_s: float = 1.0, confirm: bool = True,
+                 wait: str = "gait_clock") -> None:
+        if wait not in TOUCHDOWN_WAITS:
+            raise TrajectoryError(f"touchdown wait {wait!r} is not one of {list(TOUCHDOWN_WAITS)}")
         self.gait = gait
         self.timeout_s = float(touchdown_timeout_s)
         self.confirm = confirm
+        self.clock_waits = wait == "gait_clock"
         self.state = SupportState(support=gait.config.first_support)
 
     @property
@@ -516,7 +525,7 @@ class SupportStateMachine:
             if s.waiting_since_s is None:
                 s.waiting_since_s = t_s
             if t_s - s.waiting_since_s < self.timeout_s:
-                return False, False
+                return not self.clock_waits, False
             s.forced_switches += 1
         waited = 0.0 if s.waiting_since_s is None else t_s - s.waiting_since_s
         s.waited_s += waited

@@ -81,7 +81,8 @@ class TrajectoryNode(NdNode):
             self.walk = Walk(self.spec.gait, frames, arm_swing=config.walk.arm_swing,
                              confirm_contacts=config.walk.confirm_contacts,
                              touchdown_timeout_s=config.walk.touchdown_timeout_s,
-                             reach_down_m_s=config.walk.reach_down_m_s, reach_down_max_m=config.walk.reach_down_max_m)
+                             reach_down_m_s=config.walk.reach_down_m_s, reach_down_max_m=config.walk.reach_down_max_m,
+                             touchdown_wait=config.walk.touchdown_wait)
             self._contacts: list[tuple[int, dict[str, bool]]] = []
             self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
             self.footsteps_pub = self.counted_publisher(MarkerArray, "/nd_trajectory/footsteps", LATCHED_QOS)

@@ -59,11 +59,12 @@ class WalkDiagnostics:
 class Walk:
     def __init__(self, config: GaitConfig, frames: Mapping[str, str], arm_swing: bool = False,
                  confirm_contacts: bool = True, touchdown_timeout_s: float = 1.0, reach_down_m_s: float = 0.0,
-                 reach_down_max_m: float = 0.03) -> None:
+                 reach_down_max_m: float = 0.03, touchdown_wait: str = "gait_clock") -> None:
         self.gait = Gait(config)
         self.frames = dict(frames)
         self.arm_swing = arm_swing
-        self.machine = SupportStateMachine(self.gait, touchdown_timeout_s, confirm_contacts)
+        self.machine = SupportStateMachine(self.gait, touchdown_timeout_s, confirm_contacts, touchdown_wait)
+        self._swing_held: NDArray[np.float64] | None = None  # touchdown_wait swing_foot: the held target (world)
         self.theta = 0.0  # unwrapped gait phase
         self._last_phase: float | None = None
         self.last_output: DnnOutput | None = None
@@ -142,6 +143,17 @@ class Walk:
                 velocity, acceleration = velocity + rate_offset, acceleration + acceleration_offset
         return position, velocity, acceleration
 
+    def _held_swing(self, swing: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """While the switch waits and the gait clock goes on (touchdown_wait swing_foot), the swing foot's
+        target stays where the wait began, at rest."""
+        if self.machine.clock_waits or self.machine.state.waiting_since_s is None:
+            self._swing_held = None
+            return swing
+        if self._swing_held is None:
+            self._swing_held = np.array(swing[0], dtype=float)
+        return self._swing_held.copy(), np.zeros(3), np.zeros(3)
+
     def support_origin(self) -> NDArray[np.float64]:
         step = min(self.machine.state.step, self.gait.config.steps)
         return self.gait.support_footstep(step).position
@@ -150,6 +162,7 @@ class Walk:
         origin = self.support_origin()
         com = self._world(output, "com")
         swing = self._world(output, f"{other(self.support)}_foot")
+        swing = self._held_swing(swing)
         depth, rate = self.reach_down()
         if depth:
             swing = (swing[0] - [0.0, 0.0, depth], swing[1] - [0.0, 0.0, rate], swing[2])
