@@ -1,21 +1,16 @@
 # atlas_walk_dynamic with the feet kept flat: each loaded foot's ankle torques bounded to keep its centre
 # of pressure 1 cm inside the sole (nd_control.cop_limit; a stiffer ankle torque only rolls the foot onto
-# its edge), the swing foot moved over the whole single support in a smooth 5 cm arc, and a late touchdown
-# waited for by the swing foot alone (the COM goes on). The sole is the
+# its edge), and the swing foot moved over the whole single support in a smooth 5 cm arc. The sole is the
 # URDF's collision box around the ankle: x from -0.082 to 0.178 m, y +-0.0624 m. Unpushed it walks with
 # smaller errors than atlas_walk_dynamic (torso, swing foot, slip, ZMP at the edge, no clamped torque);
 # README, "Dynamic walking": the COP limit, and the pushes it survives.
 nd_run:
   ros__parameters:
     extends: atlas_walk_dynamic
-    description: "atlas_walk_dynamic with the feet kept flat (ankle torques bounded by the sole, COP 1 cm inside), an arc swing, and the COM going on through a late touchdown"
+    description: "atlas_walk_dynamic with the feet kept flat (ankle torques bounded by the sole, COP 1 cm inside) and an arc swing"
 nd_trajectory:
   ros__parameters:
     gait.swing_profile: arc
-    # a late touchdown stops only the switch and the swing foot (reaching down at 5 cm/s), not the COM:
-    # the inherited gait_clock wait stops every reference mid-stride, a step in their rates at each wait
-    walk.touchdown_wait: swing_foot
-    walk.reach_down_m_s: 0.05
 nd_control:
   ros__parameters:
     cop_limit.left_joints: [l_leg_aky, l_leg_akx]

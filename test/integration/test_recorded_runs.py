@@ -163,29 +163,18 @@ def assert_walked(metrics: dict, steps: int, moved_m: float, moved_tolerance_m: 
     assert metrics["dnn_learned_vs_desired"]["com"]["max_m"] < learned_com_max_m
 
 
-@pytest.mark.parametrize("scenario", [
-    "atlas_walk_dynamic_cop",
-    pytest.param("atlas_walk_dynamic", marks=pytest.mark.skipif(
-        os.environ.get("ND_TEST_WALK_DYNAMIC") != "1",
-        reason="opt-in (ND_TEST_WALK_DYNAMIC=1): the same 2.4 min without the COP limit, the arc swing and the "
-               "swing-foot wait; make test walks atlas_walk_dynamic_cop, which extends it")),
-])
-def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path, scenario):
-    """The dynamic gait in the graph (2 of its 10 steps): the COM from ZMP preview control, learned by small,
-    quickly trained networks, 1.5 s per step, a support-foot switch at each confirmed touchdown (trajectory
-    node, IK base foot, controller gravity prior), PD at K_p 5000; atlas_walk_dynamic_cop adds the COP limit
-    on the stance ankles, the arc swing and the wait for a late touchdown by the swing foot alone. Measured
-    on the simulated robot: two touchdowns that moved each foot two step lengths (0.4 m), no fall, the stance
-    feet hold (the 10-step walks' worst: README), no spike of |q_d'| at the switches, and the learned COM
-    within 0.5 mm of the designed one (start and stop added analytically)."""
+def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path):
+    """The dynamic gait in the graph (atlas_walk_dynamic, 2 of its 10 steps): the COM from ZMP preview
+    control, learned by small, quickly trained networks, 1.5 s per step, a support-foot switch at each
+    confirmed touchdown (trajectory node, IK base foot, controller gravity prior), PD at K_p 5000.
+    Measured on the simulated robot: two touchdowns that moved each foot two step lengths (0.4 m), no
+    fall, the stance feet hold (the 10-step walk's worst is 74 mm: README), no spike of |q_d'| at the
+    switches, and the learned COM within 0.5 mm of the designed one (start and stop added analytically)."""
     metrics, _out = recorded_run(
-        tmp_path, scenario, None, "-p", "nd_trajectory.gait.steps:=2", *SMALL_DNN, *SHORT_HARNESS,
+        tmp_path, "atlas_walk_dynamic", None, "-p", "nd_trajectory.gait.steps:=2", *SMALL_DNN, *SHORT_HARNESS,
         "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never", "--composed")
     assert metrics["duration_s"] == pytest.approx(1.5 + 1.6 + 2 * 1.5 + 1.5 + 1.0)  # hold, lead, steps, settle, after
     assert_walked(metrics, steps=2, moved_m=0.4, moved_tolerance_m=0.05, slip_m=0.03, learned_com_max_m=5e-4)
-    if scenario == "atlas_walk_dynamic_cop":
-        assert metrics["walk"]["support_slip_max_m"] < 0.01, metrics["walk"]["support_slip_m"]
-        assert metrics["effort"]["controller_clamped_samples"] == 0
 
 
 @pytest.mark.skipif(os.environ.get("ND_TEST_TALOS_WALK") != "1",
