@@ -36,11 +36,6 @@ class HumanoidParams(ConfigRecord):
     right_hand_frame: str = setting("r_hand", "the right hand's frame (hands: [right])")
     hands: tuple[str, ...] = setting([""], "sides whose hand x is a task (gait 2: [left, right]); [''] = none")
     hand_rows: tuple[str, ...] = setting(["x"], "rows of the hand tasks")
-    swing_from_measured: bool = setting(False, "at each support switch, start the swing-foot target where that foot "
-                                        "stands (at the joint reference) instead of its planned footstep; the "
-                                        "offset is held, then blended out (nd_ik.swing_start)")
-    swing_start_hold_s: float = setting(0.5, "... held this long after the switch (the double support)", minimum=0.0)
-    swing_start_blend_s: float = setting(1.0, "... then blended out over this time (the swing)", minimum=1e-3)
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,6 @@ from nd_ik.clik import ClikResult, ClikSolver, IkDiagnostics, make_inverse
 from nd_ik.config import IkConfig, acceleration_limit, build_tasks, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
-from nd_ik.swing_start import SwingStartOffset
 from nd_ik.via_points import ViaPointPlanner
 from nd_model.robot_model import Configuration
 
@@ -66,13 +65,9 @@ class IkNode(NdNode):
         self.humanoid: HumanoidTasks | None = None
         self.switches: list[dict] = []
         self.balance: DcmFeedback | None = None
-        self.swing_start: SwingStartOffset | None = None
         config.balance.check(config.task_set)
         if config.task_set == "humanoid":
             self.humanoid = HumanoidTasks(self.robot, config.humanoid_tasks())
-            if config.humanoid.swing_from_measured:
-                self.swing_start = SwingStartOffset(config.humanoid.swing_start_hold_s,
-                                                    config.humanoid.swing_start_blend_s)
             if config.balance.enabled:
                 self.balance = DcmFeedback(config.balance.feedback_config())
             self.stack = self.humanoid.stack
@@ -175,8 +170,6 @@ class IkNode(NdNode):
             return
         if reference.frame_id != self.base_frame and self.humanoid is not None:
             self._switch_support(reference, t_s)
-        if self.swing_start is not None:
-            reference = self.swing_start.applied(reference, t_s)
         measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         if self.balance is not None:
             reference = self._balanced(reference, measured["com"], q_measured, state.stamp_ns, t_s)
@@ -317,11 +310,6 @@ class IkNode(NdNode):
             self.balance.rebase(configuration.relative_pose(humanoid.swing_frame, humanoid.base_frame).rotation)
             self.com_rate.reset()
         report = self.solver.rebase(humanoid.stack) if hasattr(self.solver, "rebase") else {}
-        if self.swing_start is not None and configuration is not None:  # the new swing foot where it stands
-            stands = configuration.relative_pose(humanoid.swing_frame, humanoid.base_frame).translation
-            offset = stands - reference.tasks["swing_foot"].position
-            self.swing_start.begin(t_s, offset)
-            report["swing_start_offset_m"] = float(np.linalg.norm(offset))
         self.stack = humanoid.stack
         self.base_frame = humanoid.base_frame
         if previous is not None:
