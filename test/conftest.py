@@ -29,6 +29,12 @@ _LEASE = DomainLease(preferred=int(_forced) if _forced else None)
 os.environ[DOMAIN_ID_VAR] = str(_LEASE.domain_id)
 
 
+def pytest_configure(config):
+    from nd_common.testing import interrupt_on_sigterm
+
+    interrupt_on_sigterm()  # a SIGTERMed suite leaves no nd run behind (test/test_sigterm.py)
+
+
 def pytest_report_header(config):
     return f"ROS_DOMAIN_ID={os.environ[DOMAIN_ID_VAR]} (leased for this session), discovery range LOCALHOST"
 

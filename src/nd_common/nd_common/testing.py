@@ -41,6 +41,17 @@ def scaled(seconds: float) -> float:
     return seconds * time_scale()
 
 
+def interrupt_on_sigterm() -> None:
+    """Make SIGTERM end a test session as Ctrl-C does (KeyboardInterrupt): pytest tears its fixtures
+    down and ``subprocess.run`` kills the ``nd run`` it waits for (whose nodes then go with it), so a
+    stopped suite (a stress run, CI's timeout) leaves no graph running. Call from the main thread."""
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    signal.signal(signal.SIGTERM, interrupt)
+
+
 class RosHarness:
     """An rclpy node in the test process, spun on demand (EventsExecutor, spin_once loop)."""
 

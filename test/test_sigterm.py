@@ -1,0 +1,59 @@
+"""A test session stopped by SIGTERM (a stress run stopped, a CI timeout) leaves no child process behind:
+the suite's conftest turns SIGTERM into a KeyboardInterrupt, so ``subprocess.run`` kills the child it
+waits for (as it does for an ``nd run``)."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+from nd_common.testing import scaled
+
+INNER_TEST = textwrap.dedent("""
+    import subprocess, sys
+
+    def test_waits_for_a_child(tmp_path):
+        code = "import os, sys, time; open(sys.argv[1], 'w').write(str(os.getpid())); time.sleep(120)"
+        subprocess.run([sys.executable, "-c", code, {pid_file!r}], check=True)
+""")
+INNER_CONFTEST = "from nd_common.testing import interrupt_on_sigterm\n\n\ndef pytest_configure(config):\n" \
+                 "    interrupt_on_sigterm()\n"
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie (exited, not yet reaped by init) counts as gone
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_a_sigtermed_session_leaves_no_child_running(tmp_path):
+    pid_file = tmp_path / "child.pid"
+    inner = tmp_path / "inner"
+    inner.mkdir()
+    (inner / "test_inner.py").write_text(INNER_TEST.format(pid_file=str(pid_file)))
+    (inner / "conftest.py").write_text(INNER_CONFTEST)
+    session = subprocess.Popen([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:randomly",
+                                str(inner)], cwd=inner, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + scaled(60)
+    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert pid_file.exists(), "the inner test never started its child"
+    child = int(pid_file.read_text())
+    session.send_signal(signal.SIGTERM)
+    session.communicate(timeout=scaled(30))
+    deadline = time.monotonic() + scaled(10)
+    while alive(child) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    try:
+        assert not alive(child), "the child outlived the SIGTERMed session"
+    finally:
+        if alive(child):
+            os.kill(child, signal.SIGKILL)
