@@ -598,11 +598,8 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     for foot in feet:
         position = tracks[foot][0]
         for start_s, end_s in _intervals(times, in_contact[foot] & walking):
-            inside = np.nonzero((times >= start_s + 0.05) & (times < end_s))[0]
-            if len(inside) < 2:
-                continue
-            drift = np.linalg.norm(position[inside, :2] - position[inside[0], :2], axis=1)
-            slips.append({"foot": foot, "from_s": _f(start_s), "to_s": _f(end_s), "slip_m": _f(np.max(drift))})
+            inside = (times >= start_s + SLIP_SETTLE_S) & (times < end_s)
+            slips += _slip(foot, start_s, end_s, position[inside])
     result["stance_slip_max_m"] = _f(max((s["slip_m"] for s in slips), default=math.nan))
     result["stance_slip_m"] = slips
     support = support_slips(times, {foot: tracks[foot][0] for foot in feet}, data.support_foot, walk_start_s,
@@ -658,8 +655,20 @@ def walk_metrics(data: RunData, urdf: str | Path, walk_start_s: float, feet: Seq
     return result
 
 
+SLIP_SETTLE_S = 0.05  # a slip is measured from this long after its interval began (the landing settles)
+
+
+def _slip(foot: str, start_s: float, end_s: float, positions: np.ndarray) -> list[dict[str, Any]]:
+    """One interval's slip: the largest horizontal drift of ``positions`` ((n, 3), world) from the first;
+    [] for fewer than two samples."""
+    if len(positions) < 2:
+        return []
+    drift = np.linalg.norm(positions[:, :2] - positions[0, :2], axis=1)
+    return [{"foot": foot, "from_s": _f(start_s), "to_s": _f(end_s), "slip_m": _f(np.max(drift))}]
+
+
 def support_slips(times: np.ndarray, positions: Mapping[str, np.ndarray], support_foot: Sequence[tuple[float, str]],
-                  from_s: float, until_s: float, settle_s: float = 0.05) -> list[dict[str, Any]]:
+                  from_s: float, until_s: float, settle_s: float = SLIP_SETTLE_S) -> list[dict[str, Any]]:
     """The support foot's slip per support interval (from /nd_trajectory/support_foot: from the switch that
     made it the support to the next switch): its horizontal drift from where it was ``settle_s`` after the
     interval began. Unlike the contact-interval slip this leaves out the unloading foot's drag before it
@@ -671,12 +680,7 @@ def support_slips(times: np.ndarray, positions: Mapping[str, np.ndarray], suppor
         start_s = max(start_s, from_s)
         if foot not in positions or end_s <= start_s:
             continue
-        inside = np.nonzero((times >= start_s + settle_s) & (times <= end_s))[0]
-        if len(inside) < 2:
-            continue
-        position = positions[foot][inside, :2]
-        drift = np.linalg.norm(position - position[0], axis=1)
-        slips.append({"foot": foot, "from_s": _f(start_s), "to_s": _f(end_s), "slip_m": _f(np.max(drift))})
+        slips += _slip(foot, start_s, end_s, positions[foot][(times >= start_s + settle_s) & (times <= end_s)])
     return slips
 
 
