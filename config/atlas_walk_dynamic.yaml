@@ -51,8 +51,8 @@ nd_control:
     nac.lambda: {back_bkz: 100.0, back_bky: 100.0, back_bkx: 100.0, l_arm_shy: 20.0, l_arm_shx: 20.0, l_arm_ely: 111.403,
                  l_arm_elx: 43.275, l_arm_wry: 500.0, l_arm_wrx: 222.612, neck_ry: 148.44, r_arm_shy: 20.0,
                  r_arm_shx: 20.0, r_arm_ely: 111.37, r_arm_elx: 43.269, r_arm_wry: 500.0, r_arm_wrx: 222.612,
-                 l_leg_hpz: 106.97, l_leg_hpx: 100.0, l_leg_hpy: 100.0, l_leg_kny: 100.0, l_leg_aky: 867.0,
-                 l_leg_akx: 1833.0, r_leg_hpz: 109.033, r_leg_hpx: 100.0, r_leg_hpy: 100.0, r_leg_kny: 100.0,
+                 l_leg_hpz: 113.451, l_leg_hpx: 100.0, l_leg_hpy: 100.0, l_leg_kny: 100.0, l_leg_aky: 867.0,
+                 l_leg_akx: 1833.0, r_leg_hpz: 113.489, r_leg_hpx: 100.0, r_leg_hpy: 100.0, r_leg_kny: 100.0,
                  r_leg_aky: 867.0, r_leg_akx: 1833.0}
     # the stance ankles damped by their measured load (as atlas_walk_gait1_fast): at K_p 5000 the body
     # otherwise rocks on the stance ankle, whose own K_d is capped by the foot's inertia
