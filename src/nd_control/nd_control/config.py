@@ -24,6 +24,7 @@ from nd_control.computed_torque import ComputedTorqueController
 from nd_control.controller import ControlError, Controller, JointOrderedModel, urdf_torque_limits
 from nd_control.nac import INTEGRATORS, KERNELS, WEIGHT_GUARDS, NacGains, NetworkGroup, NetworkGroupError, NeuroAdaptiveController
 from nd_control.pd import PDController
+from nd_control.stance_gate import StanceGate
 from nd_model.config import ModelParams
 from nd_model.robot_model import RobotModel
 
@@ -110,6 +111,9 @@ class NacGroupParams(ConfigRecord):
                                  "default: nac.hidden)", kind="int", minimum=1)
     f: float | None = setting(None, "that network's own F (default: nac.f)", kind="float", check=_positive)
     g: float | None = setting(None, "that network's own G (default: nac.g)", kind="float", check=_positive)
+    stance_contact: str = setting("", "a leg's network: the contact link (/nd_sim/contacts, e.g. l_foot) while whose "
+                                  "contact the network's output and learning fade out (nd_control.stance_gate); "
+                                  "empty: always on")
 
 
 @dataclass(frozen=True)
@@ -139,6 +143,7 @@ class NacParams(ConfigRecord):
     weight_guard: str = setting("project", "what the bound does: project (scale onto the ball) or reset (initial "
                                 "weights)", choices=WEIGHT_GUARDS)
     groups: Mapping[str, NacGroupParams] = named_groups(NacGroupParams)
+    stance_gate_ramp_s: float = setting(0.1, "the stance gate's fade (s) at each touchdown and lift-off", minimum=0.0)
     prior: str = setting("none", "model term added to the NAC law: none (the thesis's model-free controller), "
                          "fixed_base (g(q) of the model), load_shared (humanoid double support, as pd.gravity_model)",
                          choices=("none", "fixed_base", "load_shared"))
@@ -325,11 +330,14 @@ def _nac(config: ControlParams, robot_model: RobotModel, joint_names: tuple[str,
          limits: Any) -> NeuroAdaptiveController:
     nac = config.nac
     prior = None if nac.prior == "none" else _gravity_model(nac.prior, config, robot_model, joint_names)
+    gated = {name: group.stance_contact for name, group in nac.groups.items() if group.stance_contact}
+    gate = StanceGate(gated, nac.stance_gate_ramp_s) if gated else None
     try:
         return NeuroAdaptiveController(
             joint_names, limits, nac.network_groups(joint_names), nac.gains(joint_names), seed=nac.seed,
             v_init_scale=nac.v_init_scale, integrator=nac.integrator, max_step_s=nac.max_step_s,
-            weight_bound=nac.weight_bound, weight_guard=nac.weight_guard, prior=prior, kernel=nac.kernel)
+            weight_bound=nac.weight_bound, weight_guard=nac.weight_guard, prior=prior, kernel=nac.kernel,
+            stance_gate=gate)
     except NetworkGroupError as error:  # the controller checks the networks; the key names the group
         key = "nac.groups" if error.group is None or not nac.groups else f"nac.groups.{error.group}.{error.field}"
         raise ConfigError(key, error.message, **error.context) from error

@@ -32,13 +32,14 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from nd_control.controller import ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
+from nd_control.stance_gate import StanceGate
 
 LOG = logging.getLogger("nd_control.nac")
 
@@ -186,10 +187,12 @@ class NeuroAdaptiveController(Controller):
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], groups: Sequence[NetworkGroup],
                  gains: NacGains, *, integrator: str, seed: int = 0, v_init_scale: float = 0.1,
                  max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
-                 prior: GravityModel | None = None, kernel: str = "fused") -> None:
+                 prior: GravityModel | None = None, kernel: str = "fused",
+                 stance_gate: StanceGate | None = None) -> None:
         """``prior``: an optional model term added to the control law (``gravity_torques(q)``, and
         ``update_contacts`` for a contact-aware one); None is the thesis's model-free controller.
-        ``kernel``: one of KERNELS."""
+        ``kernel``: one of KERNELS. ``stance_gate``: fades the named networks' output and learning out
+        while their foot is on the ground (nd_control.stance_gate); None: every network always on."""
         super().__init__(joint_names, torque_limits_n_m)
         if integrator not in INTEGRATORS:
             raise ControlError("unknown integrator", integrator=integrator, known=INTEGRATORS)
@@ -221,7 +224,28 @@ class NeuroAdaptiveController(Controller):
                 net.scratch = nac_kernels.scratch_buffers(n_inputs, hidden, len(net.index))
         self.prior = prior
         self.follow_gravity_contacts(prior)
+        if stance_gate is not None:
+            known = [net.group.name for net in self.networks]
+            unknown = [name for name in stance_gate.contact_of_network if name not in known]
+            if unknown:
+                raise NetworkGroupError("the stance gate names a network that does not exist", unknown[0],
+                                        "stance_contact", known=known)
+        self.stance_gate = stance_gate
         self._reset_state()
+
+    @property
+    def uses_contacts(self) -> bool:
+        return self.stance_gate is not None or super().uses_contacts
+
+    def update_contacts(self, t_s: float, in_contact: dict[str, bool],
+                        normal_force_n: Mapping[str, float] | None = None) -> None:
+        super().update_contacts(t_s, in_contact, normal_force_n)
+        if self.stance_gate is not None:
+            self.stance_gate.update_contacts(t_s, in_contact)
+
+    def _share(self, net: _Network) -> float:
+        """How much of ``net``'s output and learning applies now (the stance gate; 1 without one)."""
+        return 1.0 if self.stance_gate is None else self.stance_gate.network_share(net.group.name)
 
     def _build_networks(self, groups: Sequence[NetworkGroup], rng: np.random.Generator,
                         v_init_scale: float) -> list[_Network]:
@@ -345,8 +369,10 @@ class NeuroAdaptiveController(Controller):
             if not math.isfinite(tau_net.sum()):
                 self._fail(net, "produced a non-finite output")
                 continue
-            tau[i] = tau_net
-            net.derivative = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, net.f, net.g, g.kappa)
+            share = self._share(net)
+            tau[i] = tau_net - (1.0 - share) * f_hat
+            w_dot, v_dot = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, net.f, net.g, g.kappa)
+            net.derivative = (share * w_dot, share * v_dot)
         efforts: NDArray[np.float64] = tau + prior
         return efforts
 
@@ -371,6 +397,12 @@ class NeuroAdaptiveController(Controller):
                                            net.g, g.kappa, net.tau, net.w_dot, net.v_dot, net.scratch):
                 self._fail(net, "produced a non-finite output")
                 continue
+            share = self._share(net)
+            if share < 1.0:  # f_hat = tau - (K_v + K_z (||Z|| + Z_b)) r (eq. 7.11-7.12), faded out; learning too
+                i = net.index
+                net.tau -= (1.0 - share) * (net.tau - (g.kv[i] + g.kz * (z_norm + g.zb)) * r[i])
+                net.w_dot *= share
+                net.v_dot *= share
             tau[net.index] = net.tau
             net.derivative = (net.w_dot, net.v_dot)
 
