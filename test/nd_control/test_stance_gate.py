@@ -39,12 +39,12 @@ def test_a_bad_gate_is_refused():
     assert error.value.group == "tail" and error.value.field == "stance_contact"
 
 
-def controller(kernel: str, gate: StanceGate | None) -> NeuroAdaptiveController:
+def controller(kernel: str, gate: StanceGate | None, integrator: str = "euler") -> NeuroAdaptiveController:
     names, groups = numbered_networks(ATLAS_NETWORKS)
     n = len(names)
     gains = NacGains(kv=np.linspace(5.0, 50.0, n), lam=np.linspace(5.0, 20.0, n), kz=0.01, zb=10.0, f=200.0, g=50.0,
                      kappa=0.3)
-    return NeuroAdaptiveController(names, np.full(n, 1e4), groups, gains, integrator="euler", kernel=kernel,
+    return NeuroAdaptiveController(names, np.full(n, 1e4), groups, gains, integrator=integrator, kernel=kernel,
                                    stance_gate=gate)
 
 
@@ -57,9 +57,10 @@ def drive(nac: NeuroAdaptiveController, ticks: int, contacts: dict[str, bool], s
     return np.array(out)
 
 
+@pytest.mark.parametrize("integrator", ["euler", "heun"])
 @pytest.mark.parametrize("kernel", ["numpy", "fused"])
-def test_a_grounded_leg_is_pd_and_keeps_its_weights_while_the_others_learn(kernel):
-    nac = controller(kernel, StanceGate(GATED, ramp_s=0.0))
+def test_a_grounded_leg_is_pd_and_keeps_its_weights_while_the_others_learn(kernel, integrator):
+    nac = controller(kernel, StanceGate(GATED, ramp_s=0.0), integrator)
     drive(nac, 200, {"l_foot": False, "r_foot": False})  # both legs swing: every network learns
     left = next(net for net in nac.networks if net.group.name == "left_leg")
     right = next(net for net in nac.networks if net.group.name == "right_leg")
@@ -81,8 +82,9 @@ def test_a_grounded_leg_is_pd_and_keeps_its_weights_while_the_others_learn(kerne
     assert np.abs(right.w_hat - w_right).max() > 0  # the swinging leg went on learning
 
 
-def test_the_fused_kernels_match_the_numpy_reference_through_touchdowns():
-    reference, fused = (controller(kernel, StanceGate(GATED, ramp_s=0.02)) for kernel in ("numpy", "fused"))
+@pytest.mark.parametrize("integrator", ["euler", "heun"])
+def test_the_fused_kernels_match_the_numpy_reference_through_touchdowns(integrator):
+    reference, fused = (controller(kernel, StanceGate(GATED, ramp_s=0.02), integrator) for kernel in ("numpy", "fused"))
     phases = [{"l_foot": False, "r_foot": True}, {"l_foot": True, "r_foot": True}, {"l_foot": True, "r_foot": False}]
     start = 0
     for seed, contacts in enumerate(phases * 3):

@@ -302,8 +302,9 @@ class NeuroAdaptiveController(Controller):
         self._t_prev = t_s
         return dt
 
-    def _integrate(self, net: _Network, dt: float, x: NDArray[np.float64], r: NDArray[np.float64]) -> None:
-        """Advance (W, V) over [t_{k-1}, t_k] from the derivative stored at t_{k-1}."""
+    def _integrate(self, net: _Network, dt: float, x: NDArray[np.float64], r: NDArray[np.float64], share: float) -> None:
+        """Advance (W, V) over [t_{k-1}, t_k] from the derivative stored at t_{k-1} (Heun's second stage at
+        this call's stance-gate share)."""
         assert net.derivative is not None  # _efforts integrates only after a first derivative
         w_dot, v_dot = net.derivative
         if self.integrator == "euler":
@@ -313,7 +314,7 @@ class NeuroAdaptiveController(Controller):
         g = self.gains
         w_pred, v_pred = net.w_hat + dt * w_dot, net.v_hat + dt * v_dot
         sigma, slope = hidden_layer(v_pred, x)
-        w_dot2, v_dot2 = tuning_laws(w_pred, v_pred, x, r, sigma, slope, net.f, net.g, g.kappa)
+        w_dot2, v_dot2 = tuning_laws(w_pred, v_pred, x, r, sigma, slope, share * net.f, share * net.g, g.kappa)
         net.w_hat = net.w_hat + 0.5 * dt * (w_dot + w_dot2)
         net.v_hat = net.v_hat + 0.5 * dt * (v_dot + v_dot2)
 
@@ -353,9 +354,10 @@ class NeuroAdaptiveController(Controller):
             if net.failed:
                 continue
             i = net.index
+            share = self._share(net)  # the stance gate (1 without one)
             x = network_input(e[i], edot[i], q_d[i], qdot_d[i], qddot_d[i])
             if dt > 0.0 and net.derivative is not None:
-                self._integrate(net, dt, x, r[i])
+                self._integrate(net, dt, x, r[i], share)
             z_norm = net.z_norm()
             if not math.isfinite(z_norm):
                 self._fail(net, "has non-finite weights")
@@ -369,8 +371,7 @@ class NeuroAdaptiveController(Controller):
             if not math.isfinite(tau_net.sum()):
                 self._fail(net, "produced a non-finite output")
                 continue
-            share = self._share(net)
-            tau[i] = tau_net - (1.0 - share) * f_hat
+            tau[i] = tau_net - (1.0 - share) * f_hat  # the stance gate fades W^T sigma and the learning out
             w_dot, v_dot = tuning_laws(net.w_hat, net.v_hat, x, r[i], sigma, slope, net.f, net.g, g.kappa)
             net.derivative = (share * w_dot, share * v_dot)
         efforts: NDArray[np.float64] = tau + prior
@@ -386,8 +387,9 @@ class NeuroAdaptiveController(Controller):
             if net.failed:
                 continue
             step = dt if dt > 0.0 and net.derivative is not None else 0.0
+            share = self._share(net)  # the stance gate (1 without one); its rates for Heun's second stage:
             z_norm = kernels.advance(net.w_hat, net.v_hat, net.w_dot, net.v_dot, step, heun, net.index, e, edot, q_d,
-                                     qdot_d, qddot_d, r, net.f, net.g, g.kappa, net.x, net.scratch)
+                                     qdot_d, qddot_d, r, share * net.f, share * net.g, g.kappa, net.x, net.scratch)
             if not math.isfinite(z_norm):
                 self._fail(net, "has non-finite weights")
                 continue
@@ -397,8 +399,7 @@ class NeuroAdaptiveController(Controller):
                                            net.g, g.kappa, net.tau, net.w_dot, net.v_dot, net.scratch):
                 self._fail(net, "produced a non-finite output")
                 continue
-            share = self._share(net)
-            if share < 1.0:  # f_hat = tau - (K_v + K_z (||Z|| + Z_b)) r (eq. 7.11-7.12), faded out; learning too
+            if share < 1.0:  # f_hat = tau - (K_v + K_z (||Z|| + Z_b)) r (eq. 7.11-7.12) faded out, the learning too
                 i = net.index
                 net.tau -= (1.0 - share) * (net.tau - (g.kv[i] + g.kz * (z_norm + g.zb)) * r[i])
                 net.w_dot *= share
