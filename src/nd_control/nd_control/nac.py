@@ -26,6 +26,9 @@ Guards: torque limits (base class); a per-network bound ||Z||_F <= weight_bound,
 projection onto the ball (scale W and V) or by a reset to the initial weights, counted; if the
 weights or the network output go non-finite the network's joints fall back to PD (tau = K_v r),
 an error is logged and ``fallback`` = 1 in the diagnostics until :meth:`reset`.
+
+Walking (optional, ``stance_gate``): a leg's network is faded out, W^T sigma and (W', V') scaled by
+1 - w_foot, while its foot is on the ground (nd_control.stance_gate); K_v r - v stays.
 """
 
 from __future__ import annotations
