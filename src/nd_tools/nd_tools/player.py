@@ -18,6 +18,10 @@ from nd_tools.ros_qos import offer_for_playback
 from nd_tools.ros_session import CommandError, RosSession
 
 CLOCK_TOPIC = "/clock"
+#: the replay's writer history (samples) at least: a reliable keep-last writer drops the samples a slow or
+#: just-matched reader has not acknowledged once its history is full, and a replay at --rate 2 of a 1 kHz
+#: topic writes 2000 per second (the recorded depth, 10 for most topics, lost ~30 at the start under load)
+MIN_PLAYBACK_DEPTH = 1000
 
 
 def play_bag(session: RosSession, bag: str | Path, topics: Iterable[str] | None = None, rate: float = 1.0,
@@ -41,15 +45,16 @@ def play_bag(session: RosSession, bag: str | Path, topics: Iterable[str] | None 
     publishers: dict[str, Any] = {}
     for topic in chosen:
         topic_info = info.topics[topic]
-        publishers[topic] = node.create_publisher(msgdefs.message_class(topic_info.type), topic,
-                                                  offer_for_playback(topic_info.offered_qos_profiles))
+        qos = offer_for_playback(topic_info.offered_qos_profiles)
+        qos.depth = max(qos.depth, MIN_PLAYBACK_DEPTH)  # depth is no compatibility policy: the match is unchanged
+        publishers[topic] = node.create_publisher(msgdefs.message_class(topic_info.type), topic, qos)
     clock_pub = node.create_publisher(Clock, CLOCK_TOPIC, QoSProfile(depth=10)) if clock_hz > 0 else None
     offset = int(info.custom_data.get("nd.log_time_offset_ns", "0") or 0)
-    session.spin_for(delay_s)
     if wait_for_subscribers_s > 0:
         end = time.monotonic() + wait_for_subscribers_s
         while any(p.get_subscription_count() < 1 for p in publishers.values()) and time.monotonic() < end:
             session.spin_once(0.02)
+    session.spin_for(delay_s)  # after the wait: the readers' side of the match completes too
 
     counts: Counter[str] = Counter()
     first_log: int | None = None

@@ -18,7 +18,7 @@ def add_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--clock", type=float, nargs="?", const=40.0, default=0.0, metavar="HZ",
                         help="publish /clock from the bag's time at HZ (default 40) instead of the recorded /clock")
     parser.add_argument("--delay", type=float, default=0.5, metavar="S",
-                        help="wait after creating the publishers (discovery)")
+                        help="wait after creating the publishers (and after --wait-for-subscribers), for discovery")
     parser.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                         help="wait up to S seconds until every replayed topic has a subscriber")
     return parser
