@@ -31,6 +31,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from nd_common.errors import NdError
+from nd_control.contact_ramp import RampStep, ramp_toward
 from nd_model.robot_model import RobotModel
 from nd_model.rotations import quaternion_xyzw
 
@@ -193,7 +194,7 @@ class ContactRampedGravity:
         self.contact_names = dict(contact_names or {"l_foot": "left", "r_foot": "right"})
         self.weights = {side: 1.0 for side in SIDES}
         self.support = gravity.config.reference_foot
-        self._last_t: float | None = None
+        self._contact_ramp_step = RampStep(self.contact_ramp_s)
         self.support_changes = 0
 
     def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None:
@@ -202,16 +203,14 @@ class ContactRampedGravity:
             self.touchdown_s = t_s
         if self.touchdown_s is not None:
             self.support_fraction = 1.0 if self.ramp_s == 0 else min(1.0, (t_s - self.touchdown_s) / self.ramp_s)
-        dt = 0.0 if self._last_t is None else max(0.0, t_s - self._last_t)
-        self._last_t = t_s
+        step = self._contact_ramp_step(t_s)  # every call, so the first ramp's dt starts at the last stamp
         if not self.follow_contacts or self.touchdown_s is None:
             return
         sides = {self.contact_names.get(name, name): bool(v) for name, v in feet.items()}
-        step = 1.0 if self.contact_ramp_s == 0 else dt / self.contact_ramp_s
         for side in SIDES:
             target = 1.0 if sides.get(side, False) else 0.0
             w = self.weights[side]
-            self.weights[side] = min(target, w + step) if target > w else max(target, w - step)
+            self.weights[side] = ramp_toward(w, target, step)
         down = [side for side in SIDES if sides.get(side, False)]
         if len(down) == 1 and down[0] != self.support:
             self.support = down[0]

@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from nd_control.contact_ramp import RampStep, ramp_toward
 from nd_control.controller import ControlError
 
 
@@ -62,15 +63,13 @@ class StanceDamping:
             self._index[contact] = index
             k += len(index)
         self.weights = {contact: 0.0 for contact in self._index}
-        self._last_t: float | None = None
+        self._ramp_step = RampStep(self.ramp_s)
 
     def update_contacts(self, t_s: float, in_contact: Mapping[str, bool],
                         normal_force_n: Mapping[str, float] | None = None) -> None:
         """Ramp each foot's weight towards its target: 1 while it touches, 0 while it does not (or its
         share of ``full_load_n`` when that is set; a foot with no measured force counts as unloaded)."""
-        dt = 0.0 if self._last_t is None else max(0.0, t_s - self._last_t)
-        self._last_t = t_s
-        step = 1.0 if self.ramp_s == 0 else dt / self.ramp_s
+        step = self._ramp_step(t_s)
         down = [contact for contact in self.weights if in_contact.get(contact, False)]
         forces = normal_force_n or {}
         for contact, w in self.weights.items():
@@ -81,7 +80,7 @@ class StanceDamping:
                 target = 1.0 if contact in down else 0.0
             if self.single_support_only and len(down) != 1:
                 target = 0.0
-            self.weights[contact] = min(target, w + step) if target > w else max(target, w - step)
+            self.weights[contact] = ramp_toward(w, target, step)
 
     def torques(self, qdot: NDArray[np.float64], qdot_d: NDArray[np.float64]) -> NDArray[np.float64]:
         """w K_s (q_d' - q') in the controller's joint order (0 on the joints of feet in the air)."""

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from nd_control.contact_ramp import RampStep, ramp_toward
 from nd_control.controller import ControlError
 
 
@@ -29,17 +30,14 @@ class StanceGate:
         self.contact_of_network = dict(contact_of_network)
         self.ramp_s = float(ramp_s)
         self.stance_weight = {name: 0.0 for name in self.contact_of_network}
-        self._last_t: float | None = None
+        self._ramp_step = RampStep(self.ramp_s)
 
     def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None:
         """Ramp each gated network's weight towards its link's contact flag (1 down, 0 up)."""
-        dt = 0.0 if self._last_t is None else max(0.0, t_s - self._last_t)
-        self._last_t = t_s
-        step = 1.0 if self.ramp_s == 0.0 else dt / self.ramp_s
+        step = self._ramp_step(t_s)
         for name, link in self.contact_of_network.items():
             target = 1.0 if in_contact.get(link, False) else 0.0
-            w = self.stance_weight[name]
-            self.stance_weight[name] = min(target, w + step) if target > w else max(target, w - step)
+            self.stance_weight[name] = ramp_toward(self.stance_weight[name], target, step)
 
     def network_share(self, name: str) -> float:
         """1 - w_foot: how much of the network's output and learning is applied (1 for ungated networks)."""
