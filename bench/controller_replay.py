@@ -1,0 +1,132 @@
+"""Replay a lock-step run's recorded controller inputs through its controller, offline.
+
+The controller node's output for stamp k depends only on the joint state k, the joint reference k and
+(for contact-aware terms) the contacts k, all recorded; the run folder's ``params.yaml`` holds the
+exact parameters it started with. So the same controller, built from those parameters and fed the
+recorded inputs in order, must give the recorded ``/joint_commands`` (checked: the largest difference is
+reported, 0 for a faithful replay). For a NAC it then splits each network's applied torque into its
+learned part, share · Ŵᵀσ(V̂ᵀx) (eq. 7.10; share = the stance gate's, 1 without one), per joint, while
+its network is gated (share < 1: the leg's foot on the ground or its ramp) and while it is not:
+
+    python bench/controller_replay.py RUN_DIR [--json OUT] [--from-s 5.0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from nd_common.params import flatten
+from nd_control.nac import NeuroAdaptiveController, hidden_layer, network_input
+from nd_tools.analysis import load_run, match_times
+from nd_tools.scenario import config_record, node_schema, read_yaml
+
+NODE = "nd_control"
+TOPICS = ("/joint_states", "/nd_ik/joint_reference", "/nd_sim/contacts", "/joint_commands")
+
+
+def control_config(run_dir: Path):
+    """The controller node's configuration record, from the run folder's ``params.yaml``."""
+    document = read_yaml((run_dir / "params.yaml").read_text()) or {}
+    values = flatten(document[NODE]["ros__parameters"])
+    return config_record(NODE, node_schema(NODE).validate(values))
+
+
+def learned_torques(controller: NeuroAdaptiveController, q, qdot, q_d, qdot_d, qddot_d) -> tuple[np.ndarray,
+                                                                                             np.ndarray]:
+    """Each joint's applied learned torque (N m) after ``compute`` and the share it was applied with."""
+    e, edot = q_d - q, qdot_d - qdot
+    learned, shares = np.zeros(len(q)), np.ones(len(q))
+    for net in controller.networks:
+        if net.failed:
+            continue
+        i = net.index
+        sigma, _ = hidden_layer(net.v_hat, network_input(e[i], edot[i], q_d[i], qdot_d[i], qddot_d[i]))
+        share = controller._share(net)
+        learned[i] = share * (net.w_hat.T @ sigma)
+        shares[i] = share
+    return learned, shares
+
+
+def replay(run_dir: Path, from_s: float = 0.0, to_s: float = float("inf")) -> dict:
+    config = control_config(run_dir)
+    robot = config.model.load(NODE)
+    run = load_run(run_dir / "bag", TOPICS)
+    names = list(robot.joint_names)
+    from nd_control.config import make_controller
+
+    controller = make_controller(config.control, robot, names)
+    states = run.joint_states.reorder(names)
+    reference = run.joint_reference.reorder(names)
+    commands = run.joint_commands.reorder(names)
+    i_state, i_ref = match_times(states.t, reference.t)
+    j_state, j_cmd = match_times(states.t[i_state], commands.t)
+    contacts = run.contacts
+    contact_index = {round(t * 1e6): k for k, t in enumerate(contacts.t)} if contacts is not None else {}
+    is_nac = isinstance(controller, NeuroAdaptiveController)
+    worst_difference = 0.0
+    gated_sq, ungated_sq = np.zeros(len(names)), np.zeros(len(names))
+    gated_n, ungated_n = np.zeros(len(names)), np.zeros(len(names))
+    peak = np.zeros(len(names))
+    for a, b in zip(j_state, j_cmd, strict=True):
+        k, r = i_state[a], i_ref[a]
+        t = float(states.t[k])
+        if controller.uses_contacts and contacts is not None:
+            c = contact_index.get(round(t * 1e6))
+            if c is not None:
+                flags = {n: bool(contacts.position[c, m] > 0.5) for m, n in enumerate(contacts.names)}
+                forces = {n: float(contacts.effort[c, m]) for m, n in enumerate(contacts.names)}
+                controller.update_contacts(t, flags, forces)
+        vectors = (states.position[k], states.velocity[k], reference.position[r], reference.velocity[r],
+                   reference.third[r])
+        effort = controller.compute(t, *vectors)
+        worst_difference = max(worst_difference, float(np.max(np.abs(effort - commands.effort[b]))))
+        if is_nac and from_s <= t <= to_s:
+            learned, shares = learned_torques(controller, *vectors)
+            gated = shares < 1.0
+            gated_sq += np.where(gated, learned ** 2, 0.0)
+            ungated_sq += np.where(gated, 0.0, learned ** 2)
+            gated_n += gated
+            ungated_n += ~gated
+            peak = np.maximum(peak, np.abs(learned))
+    result: dict = {"run": str(run_dir), "ticks": len(j_state), "controller": type(controller).__name__,
+                    "max_abs_difference_from_recorded_n_m": worst_difference}
+    if is_nac:
+        def rms(sq: np.ndarray, n: np.ndarray) -> list[float | None]:
+            return [float(np.sqrt(s / c)) if c else None for s, c in zip(sq, n, strict=True)]
+
+        result["learned_torque_n_m"] = {
+            "from_s": from_s, "to_s": to_s, "joints": names, "rms_gated": rms(gated_sq, gated_n),
+            "rms_ungated": rms(ungated_sq, ungated_n), "max": peak.tolist()}
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_dir", type=Path, help="an `nd run` output folder (params.yaml, bag/)")
+    parser.add_argument("--json", type=Path, help="write the result here")
+    parser.add_argument("--from-s", type=float, default=0.0, help="learned torque statistics from this time (s)")
+    parser.add_argument("--to-s", type=float, default=float("inf"), help="... up to this time (s)")
+    args = parser.parse_args(argv)
+    result = replay(args.run_dir, args.from_s, args.to_s)
+    print(f"{result['ticks']} ticks replayed ({result['controller']}); largest difference from the recorded "
+          f"efforts: {result['max_abs_difference_from_recorded_n_m']:.3g} N m")
+    learned = result.get("learned_torque_n_m")
+    if learned:
+        print(f"learned torque (share · W^T sigma), t = {learned['from_s']} … {learned['to_s']} s, N m:")
+        print(f"{'joint':<12} {'rms gated':>10} {'rms ungated':>11} {'max':>8}")
+        for name, s, f, m in zip(learned["joints"], learned["rms_gated"], learned["rms_ungated"],
+                                 learned["max"], strict=True):
+            print(f"{name:<12} {'-' if s is None else f'{s:.2f}':>10} {'-' if f is None else f'{f:.2f}':>11} "
+                  f"{m:8.2f}")
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
