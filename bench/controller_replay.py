@@ -71,7 +71,7 @@ def replay(run_dir: Path, from_s: float = 0.0, to_s: float = float("inf")) -> di
     worst_difference = 0.0
     gated_sq, ungated_sq = np.zeros(len(names)), np.zeros(len(names))
     gated_n, ungated_n = np.zeros(len(names)), np.zeros(len(names))
-    peak = np.zeros(len(names))
+    peak_gated, peak_ungated = np.zeros(len(names)), np.zeros(len(names))
     for a, b in zip(j_state, j_cmd, strict=True):
         k, r = i_state[a], i_ref[a]
         t = float(states.t[k])
@@ -92,7 +92,8 @@ def replay(run_dir: Path, from_s: float = 0.0, to_s: float = float("inf")) -> di
             ungated_sq += np.where(gated, 0.0, learned ** 2)
             gated_n += gated
             ungated_n += ~gated
-            peak = np.maximum(peak, np.abs(learned))
+            peak_gated = np.maximum(peak_gated, np.where(gated, np.abs(learned), 0.0))
+            peak_ungated = np.maximum(peak_ungated, np.where(gated, 0.0, np.abs(learned)))
     result: dict = {"run": str(run_dir), "ticks": len(j_state), "controller": type(controller).__name__,
                     "max_abs_difference_from_recorded_n_m": worst_difference}
     if is_nac:
@@ -101,7 +102,8 @@ def replay(run_dir: Path, from_s: float = 0.0, to_s: float = float("inf")) -> di
 
         result["learned_torque_n_m"] = {
             "from_s": from_s, "to_s": to_s, "joints": names, "rms_gated": rms(gated_sq, gated_n),
-            "rms_ungated": rms(ungated_sq, ungated_n), "max": peak.tolist()}
+            "rms_ungated": rms(ungated_sq, ungated_n),
+            "max_gated": peak_gated.tolist(), "max_ungated": peak_ungated.tolist()}
     return result
 
 
@@ -118,11 +120,13 @@ def main(argv: list[str] | None = None) -> int:
     learned = result.get("learned_torque_n_m")
     if learned:
         print(f"learned torque (share · W^T sigma), t = {learned['from_s']} … {learned['to_s']} s, N m:")
-        print(f"{'joint':<12} {'rms gated':>10} {'rms ungated':>11} {'max':>8}")
-        for name, s, f, m in zip(learned["joints"], learned["rms_gated"], learned["rms_ungated"],
-                                 learned["max"], strict=True):
-            print(f"{name:<12} {'-' if s is None else f'{s:.2f}':>10} {'-' if f is None else f'{f:.2f}':>11} "
-                  f"{m:8.2f}")
+        print(f"{'joint':<12} {'rms gated':>10} {'max gated':>10} {'rms ungated':>12} {'max ungated':>12}")
+        rows = zip(learned["joints"], learned["rms_gated"], learned["max_gated"], learned["rms_ungated"],
+                   learned["max_ungated"], strict=True)
+        for name, rms_g, max_g, rms_u, max_u in rows:
+            gated = "-".rjust(21) if rms_g is None else f"{rms_g:10.2f} {max_g:10.2f}"
+            ungated = "-".rjust(25) if rms_u is None else f"{rms_u:12.2f} {max_u:12.2f}"
+            print(f"{name:<12} {gated} {ungated}")
     if args.json:
         args.json.write_text(json.dumps(result, indent=1))
     return 0
