@@ -4,6 +4,9 @@
 # fully actuated chain the NAC is made for; a stance leg carries the body through the sole, and a learned
 # term on its balance error acts like an integrator on an inverted pendulum (without the gate the NAC falls
 # within 2-5 steps at every learning rate tried). README, "Dynamic walking": the NAC as the walking controller.
+# Under a +y 10 N s push in mid double support it falls (the legs' learned torque, a few N m, tips it); with the legs
+# learning at F 4, G 1 (-p nd_control.nac.groups.left_leg.f:=4.0 -p nd_control.nac.groups.left_leg.g:=1.0, the
+# same for right_leg) it survives every 10 N s lateral row, with the torso at 3.44 deg max unpushed (3.04 here).
 nd_run:
   ros__parameters:
     extends: atlas_walk_dynamic_cop
