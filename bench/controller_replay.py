@@ -5,8 +5,10 @@ The controller node's output for stamp k depends only on the joint state k, the 
 exact parameters it started with. So the same controller, built from those parameters and fed the
 recorded inputs in order, must give the recorded ``/joint_commands`` (checked: the largest difference is
 reported, 0 for a faithful replay). For a NAC it then splits each network's applied torque into its
-learned part, share · Ŵᵀσ(V̂ᵀx) (eq. 7.10; share = the stance gate's, 1 without one), per joint, while
-its network is gated (share < 1: the leg's foot on the ground or its ramp) and while it is not:
+learned part, share · Ŵᵀσ(V̂ᵀx) (eq. 7.10; share = the stance gate's, 1 without one; the weights after a
+call are the ones its output used, with either integrator), per joint, while its network is gated
+(share < 1: the leg's foot on the ground or its ramp) and while it is not. A realtime run's controller saw
+inputs the recording does not pair by stamp, so only a lock-step run replays exactly:
 
     python bench/controller_replay.py RUN_DIR [--json OUT] [--from-s 5.0]
 """
@@ -21,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from nd_common.params import flatten
+from nd_control.config import make_controller
 from nd_control.nac import NeuroAdaptiveController, hidden_layer, network_input
 from nd_tools.analysis import load_run, match_times
 from nd_tools.scenario import config_record, node_schema, read_yaml
@@ -31,8 +34,14 @@ TOPICS = ("/joint_states", "/nd_ik/joint_reference", "/nd_sim/contacts", "/joint
 
 def control_config(run_dir: Path):
     """The controller node's configuration record, from the run folder's ``params.yaml``."""
-    document = read_yaml((run_dir / "params.yaml").read_text()) or {}
-    values = flatten(document[NODE]["ros__parameters"])
+    path = run_dir / "params.yaml"
+    if not path.is_file():
+        raise SystemExit(f"{path}: no params.yaml (not an `nd run` output folder)")
+    document = read_yaml(path.read_text()) or {}
+    section = document.get(NODE) if isinstance(document, dict) else None
+    if not isinstance(section, dict) or not isinstance(section.get("ros__parameters"), dict):
+        raise SystemExit(f"{path}: no {NODE} section (the run had no controller node)")
+    values = flatten(section["ros__parameters"])
     return config_record(NODE, node_schema(NODE).validate(values))
 
 
@@ -46,7 +55,8 @@ def learned_torques(controller: NeuroAdaptiveController, q, qdot, q_d, qdot_d, q
             continue
         i = net.index
         sigma, _ = hidden_layer(net.v_hat, network_input(e[i], edot[i], q_d[i], qdot_d[i], qddot_d[i]))
-        share = controller._share(net)
+        gate = controller.stance_gate
+        share = 1.0 if gate is None else gate.network_share(net.group.name)
         learned[i] = share * (net.w_hat.T @ sigma)
         shares[i] = share
     return learned, shares
@@ -57,8 +67,6 @@ def replay(run_dir: Path, from_s: float = 0.0, to_s: float = float("inf")) -> di
     robot = config.model.load(NODE)
     run = load_run(run_dir / "bag", TOPICS)
     names = list(robot.joint_names)
-    from nd_control.config import make_controller
-
     controller = make_controller(config.control, robot, names)
     states = run.joint_states.reorder(names)
     reference = run.joint_reference.reorder(names)
