@@ -73,45 +73,46 @@ def replay(run_dir: Path, from_s: float = 0.0, to_s: float = float("inf")) -> di
     commands = run.joint_commands.reorder(names)
     i_state, i_ref = match_times(states.t, reference.t)
     j_state, j_cmd = match_times(states.t[i_state], commands.t)
-    contacts = run.contacts
-    contact_index = {round(t * 1e6): k for k, t in enumerate(contacts.t)} if contacts is not None else {}
+    contacts = run.contacts if controller.uses_contacts else None
+    contact_of_state = {}  # state sample -> contact sample of the same stamp
+    if contacts is not None:
+        k_state, k_contact = match_times(states.t, contacts.t)
+        contact_of_state = dict(zip(k_state.tolist(), k_contact.tolist(), strict=True))
     is_nac = isinstance(controller, NeuroAdaptiveController)
     worst_difference = 0.0
-    gated_sq, ungated_sq = np.zeros(len(names)), np.zeros(len(names))
-    gated_n, ungated_n = np.zeros(len(names)), np.zeros(len(names))
-    peak_gated, peak_ungated = np.zeros(len(names)), np.zeros(len(names))
+    learned_rows, gated_rows = [], []
     for a, b in zip(j_state, j_cmd, strict=True):
         k, r = i_state[a], i_ref[a]
         t = float(states.t[k])
-        if controller.uses_contacts and contacts is not None:
-            c = contact_index.get(round(t * 1e6))
-            if c is not None:
-                flags = {n: bool(contacts.position[c, m] > 0.5) for m, n in enumerate(contacts.names)}
-                forces = {n: float(contacts.effort[c, m]) for m, n in enumerate(contacts.names)}
-                controller.update_contacts(t, flags, forces)
+        c = contact_of_state.get(int(k))
+        if c is not None:
+            flags = {n: bool(contacts.position[c, m] > 0.5) for m, n in enumerate(contacts.names)}
+            forces = {n: float(contacts.effort[c, m]) for m, n in enumerate(contacts.names)}
+            controller.update_contacts(t, flags, forces)
         vectors = (states.position[k], states.velocity[k], reference.position[r], reference.velocity[r],
                    reference.third[r])
         effort = controller.compute(t, *vectors)
         worst_difference = max(worst_difference, float(np.max(np.abs(effort - commands.effort[b]))))
         if is_nac and from_s <= t <= to_s:
             learned, shares = learned_torques(controller, *vectors)
-            gated = shares < 1.0
-            gated_sq += np.where(gated, learned ** 2, 0.0)
-            ungated_sq += np.where(gated, 0.0, learned ** 2)
-            gated_n += gated
-            ungated_n += ~gated
-            peak_gated = np.maximum(peak_gated, np.where(gated, np.abs(learned), 0.0))
-            peak_ungated = np.maximum(peak_ungated, np.where(gated, 0.0, np.abs(learned)))
+            learned_rows.append(learned)
+            gated_rows.append(shares < 1.0)
     result: dict = {"run": str(run_dir), "ticks": len(j_state), "controller": type(controller).__name__,
                     "max_abs_difference_from_recorded_n_m": worst_difference}
     if is_nac:
-        def rms(sq: np.ndarray, n: np.ndarray) -> list[float | None]:
-            return [float(np.sqrt(s / c)) if c else None for s, c in zip(sq, n, strict=True)]
+        learned = np.abs(np.array(learned_rows).reshape(-1, len(names)))
+        gated = np.array(gated_rows, dtype=bool).reshape(-1, len(names))
 
+        def rms_and_peak(mask: np.ndarray) -> tuple[list[float | None], list[float]]:
+            count = mask.sum(axis=0)
+            sq = np.where(mask, learned ** 2, 0.0).sum(axis=0)
+            rms = [float(np.sqrt(s / n)) if n else None for s, n in zip(sq, count, strict=True)]
+            return rms, np.where(mask, learned, 0.0).max(axis=0, initial=0.0).tolist()
+
+        (rms_gated, max_gated), (rms_ungated, max_ungated) = rms_and_peak(gated), rms_and_peak(~gated)
         result["learned_torque_n_m"] = {
-            "from_s": from_s, "to_s": to_s, "joints": names, "rms_gated": rms(gated_sq, gated_n),
-            "rms_ungated": rms(ungated_sq, ungated_n),
-            "max_gated": peak_gated.tolist(), "max_ungated": peak_ungated.tolist()}
+            "from_s": from_s, "to_s": to_s, "joints": names, "rms_gated": rms_gated, "rms_ungated": rms_ungated,
+            "max_gated": max_gated, "max_ungated": max_ungated}
     return result
 
 
