@@ -5,6 +5,9 @@ tau = M(q) (q_d'' + K_d e' + K_p e) + C(q, q') q' + g(q)   (feedback linearisati
 With an exact model the closed loop is e'' + K_d e' + K_p e = 0 per joint: the floor of the
 comparison. The model-uncertainty scenario gives this controller the nominal URDF while the
 simulated arm differs (:func:`nd_model.perturbation.write_perturbed_urdf`).
+
+A humanoid on its feet: with an ``inverse_dynamics`` model (nd_control.contact_dynamics) the torque is
+that model's tau(q, q', a) for a = q_d'' + K_d e' + K_p e, the support foot holding the body.
 """
 
 from __future__ import annotations
@@ -14,16 +17,19 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nd_control.controller import ControlError, Controller, DynamicsModel, GravityModel, per_joint
+from nd_control.controller import ControlError, Controller, DynamicsModel, GravityModel, InverseDynamicsModel, per_joint
 
 
 class ComputedTorqueController(Controller):
     """Feedback linearisation; K_p (1/s^2) and K_d (1/s) per joint."""
 
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], model: DynamicsModel,
-                 kp: ArrayLike, kd: ArrayLike, gravity_model: GravityModel | None = None) -> None:
+                 kp: ArrayLike, kd: ArrayLike, gravity_model: GravityModel | None = None,
+                 inverse_dynamics: InverseDynamicsModel | None = None) -> None:
         """``gravity_model``: a humanoid on its feet replaces the model's fixed-base g(q) by this one (e.g. the
-        contact-phase load-shared gravity): tau = M a + (C q' + g) - g + g_contact."""
+        contact-phase load-shared gravity): tau = M a + (C q' + g) - g + g_contact. ``inverse_dynamics``:
+        tau = inverse_dynamics.torques(q, q', a) instead of the joint-space model (its contact phases fed
+        through ``gravity_model``, which must then be the contact-phase gravity it shares them with)."""
         super().__init__(joint_names, torque_limits_n_m)
         self.kp = per_joint(kp, self.n_joints, "kp")
         self.kd = per_joint(kd, self.n_joints, "kd")
@@ -32,6 +38,7 @@ class ComputedTorqueController(Controller):
                                kp=self.kp.tolist(), kd=self.kd.tolist())
         self.model = model
         self.gravity_model = gravity_model
+        self.inverse_dynamics = inverse_dynamics
         self.follow_gravity_contacts(gravity_model)
 
     def _efforts(self, t_s: float, q: NDArray[np.float64], qdot: NDArray[np.float64], q_d: NDArray[np.float64],
@@ -40,6 +47,8 @@ class ComputedTorqueController(Controller):
         e, edot = q_d - q, qdot_d - qdot
         self._record_errors(e, edot + (self.kp / self.kd) * e)
         acceleration = qddot_d + self.kd * edot + self.kp * e
+        if self.inverse_dynamics is not None:
+            return self.inverse_dynamics.torques(q, qdot, acceleration)
         tau = self.model.mass_matrix(q) @ acceleration + self.model.bias_forces(q, qdot)
         if self.gravity_model is not None:
             tau = tau - self.model.gravity_torques(q) + self.gravity_model.gravity_torques(q)

@@ -99,6 +99,11 @@ class ComputedTorqueParams(ConfigRecord):
                                  choices=("model", "load_shared"))
     model_mass_scale: float = setting(1.0, "the controller's model has every link mass and inertia times this (a "
                                       "deliberately wrong model, e.g. 1.3 for +30 %)", check=_positive)
+    dynamics: str = setting("joint_space", "joint_space: tau = M(q) a + h(q, q') of the model's joints (a humanoid: "
+                            "the robot in the air); contact_consistent: a humanoid's floating-base inverse dynamics with "
+                            "the support foot fixed and the base load shared by the feet in contact "
+                            "(nd_control.contact_dynamics; the pd.load_* keys set its contact phases)",
+                            choices=("joint_space", "contact_consistent"))
 
 
 @dataclass(frozen=True)
@@ -320,10 +325,18 @@ def _computed_torque(config: ControlParams, robot_model: RobotModel, joint_names
     except ControlError as error:
         raise ConfigError("computed_torque.model_urdf", str(error)) from error
     contact_gravity = None
-    if ct.gravity_model == "load_shared":
-        contact_gravity = _gravity_model("load_shared", config, robot_model, joint_names)
+    if ct.gravity_model == "load_shared" or ct.dynamics == "contact_consistent":
+        if ct.dynamics == "contact_consistent" and not model.floating_base:
+            raise ConfigError("computed_torque.dynamics", "contact_consistent needs a floating-base robot (a humanoid)")
+        contact_gravity = _gravity_model("load_shared", config, model, joint_names)
+    inverse_dynamics = None
+    if ct.dynamics == "contact_consistent":
+        from nd_control.contact_dynamics import ContactConsistentDynamics
+
+        assert contact_gravity is not None  # built above for contact_consistent
+        inverse_dynamics = ContactConsistentDynamics(contact_gravity)
     return ComputedTorqueController(joint_names, limits, ordered, ct.kp.for_joints(joint_names),
-                                    ct.kd.for_joints(joint_names), contact_gravity)
+                                    ct.kd.for_joints(joint_names), contact_gravity, inverse_dynamics)
 
 
 def _nac(config: ControlParams, robot_model: RobotModel, joint_names: tuple[str, ...],

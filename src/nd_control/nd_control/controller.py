@@ -241,6 +241,14 @@ class DynamicsModel(Protocol):
     def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 
+class InverseDynamicsModel(Protocol):
+    """Joint torques for joint accelerations at a state, in the controller's joint order (a humanoid's
+    contact-consistent inverse dynamics, nd_control.contact_dynamics)."""
+
+    def torques(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                joint_acceleration: NDArray[np.float64]) -> NDArray[np.float64]: ...
+
+
 class JointOrderedModel:
     """A DynamicsModel seen in the controller's joint order (the model may list its joints in another
     order or have more joints; the others are held at zero position and velocity)."""

@@ -118,7 +118,19 @@ class LoadSharedGravity:
         self.contacts = contacts
         self.load_weights = {}
 
-    def _full_q(self, q: NDArray[np.float64], base_rotation: NDArray[np.float64] | None) -> NDArray[np.float64]:
+    def sole_id(self, side: str) -> int:
+        """Pinocchio frame id of ``side``'s sole."""
+        return self._sole_ids[side]
+
+    @property
+    def model_order(self) -> NDArray[np.intp]:
+        """Index into ``joint_names`` order of each robot-model joint (model slot k <- our index)."""
+        return self._to_model
+
+    def full_configuration(self, q: NDArray[np.float64],
+                           base_rotation: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """Pinocchio configuration of joints ``q`` (``joint_names`` order), the base at the origin, rotated
+        by ``base_rotation`` or, if None, so that the reference foot's sole is level."""
         q = np.asarray(q, dtype=float)
         if q.shape != (len(self.joint_names),):
             raise LoadSharingError("joint vector has the wrong length", expected=len(self.joint_names), got=q.shape)
@@ -149,23 +161,29 @@ class LoadSharedGravity:
     def _solve(self, q: NDArray[np.float64], base_rotation: NDArray[np.float64] | None,
                support_fraction: float = 1.0) -> NDArray[np.float64]:
         model, data = self.robot.model, self._data
-        full = self._full_q(q, base_rotation)
+        full = self.full_configuration(q, base_rotation)
         gravity = pin.computeGeneralizedGravity(model, data, full)
         pin.computeJointJacobians(model, data, full)
         pin.updateFramePlacements(model, data)
         jacobians = [pin.getFrameJacobian(model, data, self._sole_ids[side], pin.ReferenceFrame.LOCAL)
                      for side in self.contacts]
         stacked = np.vstack(jacobians)  # (6 k) x nv
-        base_map = stacked[:, :6].T  # 6 x 6k: g_base = base_map f
-        inv_weight = np.concatenate([self._inv_weight * self.load_weights.get(side, 1.0) for side in self.contacts])
-        weighted = base_map * inv_weight
-        wrench = inv_weight * (base_map.T @ np.linalg.solve(weighted @ base_map.T, gravity[:6]))
-        wrench = support_fraction * wrench
+        wrench = support_fraction * self.distribute(stacked[:, :6], gravity[:6])
         self.last_wrenches = {side: wrench[6 * k:6 * k + 6] for k, side in enumerate(self.contacts)}
         tau_model = (gravity - stacked.T @ wrench)[self.robot.v_index]
         tau = np.empty(len(self.joint_names))
         tau[self._to_model] = tau_model
         return tau
+
+    def distribute(self, base_jacobians: NDArray[np.float64], base_load: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The loaded feet's wrenches f (6 per foot in ``contacts`` order, sole frames) of least weighted
+        norm f^T W f with sum_i J_i,base^T f_i = ``base_load`` (the generalised force on the base's six
+        coordinates); ``base_jacobians``: the feet's LOCAL Jacobians' base columns, stacked (6 k x 6)."""
+        base_map = base_jacobians.T  # 6 x 6k
+        inv_weight = np.concatenate([self._inv_weight * self.load_weights.get(side, 1.0) for side in self.contacts])
+        weighted = base_map * inv_weight
+        wrench: NDArray[np.float64] = inv_weight * (base_map.T @ np.linalg.solve(weighted @ base_map.T, base_load))
+        return wrench
 
 
 class ContactRampedGravity:
