@@ -159,3 +159,19 @@ def test_the_controller_uses_it_and_a_fixed_base_robot_is_refused(atlas):
     arm = RobotModel(THREE_LINK_URDF)
     with pytest.raises(ConfigError, match=r"computed_torque\.dynamics"):
         make_controller(params, arm, arm.joint_names)
+
+
+def test_pd_feedback_adds_the_pds_gains_to_the_contact_consistent_feedforward(atlas):
+    params = ControlParams.from_params({"controller.type": "computed_torque", "computed_torque.dynamics": "contact_consistent",
+                                        "computed_torque.feedback": "pd", "pd.kp": [800.0], "pd.kd": [40.0],
+                                        "torque_limit.scale": 100.0})
+    controller = make_controller(params, atlas, atlas.joint_names)
+    controller.update_contacts(0.0, {"l_foot": True, "r_foot": True})
+    controller.update_contacts(1.0, {"l_foot": True, "r_foot": True})
+    rng = np.random.default_rng(13)
+    q = stance(atlas) + rng.uniform(-0.05, 0.05, atlas.n_joints)
+    qdot, q_d = rng.uniform(-0.2, 0.2, atlas.n_joints), stance(atlas)
+    qdot_d, qddot_d = rng.uniform(-0.2, 0.2, atlas.n_joints), rng.uniform(-1.0, 1.0, atlas.n_joints)
+    tau = controller.compute(1.0, q, qdot, q_d, qdot_d, qddot_d)
+    feedforward = dynamics_on(atlas).torques(q, qdot, qddot_d)
+    assert np.allclose(tau, feedforward + 800.0 * (q_d - q) + 40.0 * (qdot_d - qdot), atol=1e-8)

@@ -106,6 +106,21 @@ def test_computed_torque_with_the_exact_model_imposes_the_error_dynamics():
     assert np.allclose(qddot, STATE["qddot_d"] + 20.0 * edot + 100.0 * e)  # e'' + K_d e' + K_p e = 0
 
 
+def test_computed_torque_with_torque_feedback_is_pd_plus_the_models_feedforward():
+    arm = three_link_arm()
+    kp, kd = np.array([300.0, 200.0, 100.0]), np.array([30.0, 20.0, 10.0])
+    ct = ComputedTorqueController(NAMES, np.full(3, 1e4), arm, kp=100.0, kd=20.0, torque_gains=(kp, kd))
+    tau = call(ct, 0.0)
+    e, edot = STATE["q_d"] - STATE["q"], STATE["qdot_d"] - STATE["qdot"]
+    feedforward = arm.mass_matrix(STATE["q"]) @ STATE["qddot_d"] + arm.bias_forces(STATE["q"], STATE["qdot"])
+    assert np.allclose(tau, feedforward + kp * e + kd * edot)
+    # the motion it gives: M q'' = M q_d'' + K_p e + K_d e' (the PD's stiffness, not scaled by M)
+    qddot = arm.forward_dynamics(STATE["q"], STATE["qdot"], tau)
+    assert np.allclose(arm.mass_matrix(STATE["q"]) @ (qddot - STATE["qddot_d"]), kp * e + kd * edot)
+    with pytest.raises(ControlError, match="torque feedback"):
+        ComputedTorqueController(NAMES, np.full(3, 1e4), arm, kp=100.0, kd=20.0, torque_gains=(kp, np.zeros(3)))
+
+
 def test_joint_order_adapter_permutes_the_pinocchio_model():
     model = RobotModel(URDF)
     order = ("joint3", "joint1", "joint2")

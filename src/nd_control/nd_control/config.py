@@ -104,6 +104,9 @@ class ComputedTorqueParams(ConfigRecord):
                             "the support foot fixed and the base load shared by the feet in contact "
                             "(nd_control.contact_dynamics; the pd.load_* keys set its contact phases)",
                             choices=("joint_space", "contact_consistent"))
+    feedback: str = setting("acceleration", "acceleration: a = q_d'' + K_d e' + K_p e through the model (computed_torque.kp, "
+                            "kd: feedback linearisation); pd: tau = ID(q_d'') + K_p e + K_d e' with the PD's gains "
+                            "(pd.kp, pd.kd, N m/rad): the model as feedforward", choices=("acceleration", "pd"))
 
 
 @dataclass(frozen=True)
@@ -335,8 +338,11 @@ def _computed_torque(config: ControlParams, robot_model: RobotModel, joint_names
 
         assert contact_gravity is not None  # built above for contact_consistent
         inverse_dynamics = ContactConsistentDynamics(contact_gravity)
+    torque_gains = None
+    if ct.feedback == "pd":
+        torque_gains = (config.pd.kp.for_joints(joint_names), config.pd.kd.for_joints(joint_names))
     return ComputedTorqueController(joint_names, limits, ordered, ct.kp.for_joints(joint_names),
-                                    ct.kd.for_joints(joint_names), contact_gravity, inverse_dynamics)
+                                    ct.kd.for_joints(joint_names), contact_gravity, inverse_dynamics, torque_gains)
 
 
 def _nac(config: ControlParams, robot_model: RobotModel, joint_names: tuple[str, ...],
