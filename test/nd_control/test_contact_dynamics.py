@@ -175,3 +175,23 @@ def test_pd_feedback_adds_the_pds_gains_to_the_contact_consistent_feedforward(at
     tau = controller.compute(1.0, q, qdot, q_d, qdot_d, qddot_d)
     feedforward = dynamics_on(atlas).torques(q, qdot, qddot_d)
     assert np.allclose(tau, feedforward + 800.0 * (q_d - q) + 40.0 * (qdot_d - qdot), atol=1e-8)
+
+
+def test_as_the_nacs_prior_it_adds_the_feedforward_of_the_reference_motion(atlas):
+    values = {"controller.type": "nac", "torque_limit.scale": 100.0}
+    with_prior = make_controller(ControlParams.from_params({**values, "nac.prior": "contact_dynamics"}), atlas,
+                                 atlas.joint_names)
+    model_free = make_controller(ControlParams.from_params(values), atlas, atlas.joint_names)
+    for controller in (with_prior, model_free):
+        controller.update_contacts(0.0, {"l_foot": True, "r_foot": True})
+        controller.update_contacts(1.0, {"l_foot": True, "r_foot": True})
+    rng = np.random.default_rng(17)
+    q = stance(atlas) + rng.uniform(-0.05, 0.05, atlas.n_joints)
+    qdot, q_d = rng.uniform(-0.2, 0.2, atlas.n_joints), stance(atlas)
+    qdot_d, qddot_d = rng.uniform(-0.2, 0.2, atlas.n_joints), rng.uniform(-1.0, 1.0, atlas.n_joints)
+    difference = (with_prior.compute(1.0, q, qdot, q_d, qdot_d, qddot_d)
+                  - model_free.compute(1.0, q, qdot, q_d, qdot_d, qddot_d))
+    assert np.allclose(difference, dynamics_on(atlas).torques(q, qdot, qddot_d), atol=1e-8)
+    arm = RobotModel(THREE_LINK_URDF)
+    with pytest.raises(ConfigError, match=r"nac\.prior"):
+        make_controller(ControlParams.from_params({**values, "nac.prior": "contact_dynamics"}), arm, arm.joint_names)

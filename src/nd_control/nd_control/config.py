@@ -153,8 +153,10 @@ class NacParams(ConfigRecord):
     groups: Mapping[str, NacGroupParams] = named_groups(NacGroupParams)
     stance_gate_ramp_s: float = setting(0.1, "the stance gate's fade (s) at each touchdown and lift-off", minimum=0.0)
     prior: str = setting("none", "model term added to the NAC law: none (the thesis's model-free controller), "
-                         "fixed_base (g(q) of the model), load_shared (humanoid double support, as pd.gravity_model)",
-                         choices=("none", "fixed_base", "load_shared"))
+                         "fixed_base (g(q) of the model), load_shared (humanoid double support, as pd.gravity_model), "
+                         "contact_dynamics (a humanoid's contact-consistent inverse dynamics ID(q, q', q_d'') as "
+                         "feedforward, nd_control.contact_dynamics)",
+                         choices=("none", "fixed_base", "load_shared", "contact_dynamics"))
 
     def gains(self, joint_names: Sequence[str]) -> NacGains:
         """The design parameters, K_v and Lambda one per joint in ``joint_names`` order."""
@@ -291,7 +293,14 @@ CONTROL_PARAMS = ControlParams.params()
 
 def _gravity_model(kind: str, config: ControlParams, robot_model: RobotModel, joint_names: tuple[str, ...]) -> Any:
     """g(q) in the node's joint order: ``fixed_base`` from the model, ``load_shared`` between the feet
-    (``feet.*`` name their frames and contact links)."""
+    (``feet.*`` name their frames and contact links); ``contact_dynamics``: the contact-consistent inverse
+    dynamics over that load sharing."""
+    if kind == "contact_dynamics":
+        if not robot_model.floating_base:
+            raise ConfigError("nac.prior", "contact_dynamics needs a floating-base robot (a humanoid)")
+        from nd_control.contact_dynamics import ContactConsistentDynamics
+
+        return ContactConsistentDynamics(_gravity_model("load_shared", config, robot_model, joint_names))
     if kind == "load_shared":
         from nd_control.load_sharing import ContactRampedGravity, LoadSharedGravity, LoadSharingConfig
         from nd_model.robot_model import ModelError

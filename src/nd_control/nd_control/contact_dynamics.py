@@ -28,6 +28,8 @@ The base orientation is the load sharing's: the support sole level, so joint sta
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
@@ -55,9 +57,13 @@ class ContactConsistentDynamics:
         self.last_base_acceleration = np.zeros(6)
         self.last_wrenches: dict[str, NDArray[np.float64]] = {}
 
-    def update_contacts(self, t_s: float, in_contact: dict[str, bool]) -> None:
+    def update_contacts(self, t_s: float, in_contact: Mapping[str, bool]) -> None:
         """Feed the contact phases (the load sharing's ramps, support foot, harness release)."""
         self.contacts.update_contacts(t_s, in_contact)
+
+    def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The static part (at rest): the contact-phase load-shared gravity."""
+        return self.contacts.gravity_torques(q)
 
     def _model_vector(self, joint_values: NDArray[np.float64]) -> NDArray[np.float64]:
         full = np.zeros(self._model.nv)

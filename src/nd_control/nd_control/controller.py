@@ -131,7 +131,7 @@ class Controller(ABC):
     #: a contact-aware gravity model (the load-shared prior) that update_contacts feeds
     contact_gravity: ContactGravityModel | None = None
 
-    def follow_gravity_contacts(self, gravity_model: GravityModel | None) -> None:
+    def follow_gravity_contacts(self, gravity_model: GravityModel | InverseDynamicsModel | None) -> None:
         """Feed ``gravity_model``'s contact ramps from update_contacts when it follows the contacts."""
         self.contact_gravity = gravity_model if isinstance(gravity_model, ContactGravityModel) else None
 
@@ -241,6 +241,7 @@ class DynamicsModel(Protocol):
     def gravity_torques(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 
+@runtime_checkable
 class InverseDynamicsModel(Protocol):
     """Joint torques for joint accelerations at a state, in the controller's joint order (a humanoid's
     contact-consistent inverse dynamics, nd_control.contact_dynamics)."""

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from nd_control.controller import ControlError, Controller, ControllerDiagnostics, GravityModel, per_joint
+from nd_control.controller import ControlError, Controller, ControllerDiagnostics, GravityModel, InverseDynamicsModel, per_joint
 from nd_control.stance_gate import StanceGate
 
 LOG = logging.getLogger("nd_control.nac")
@@ -190,10 +190,11 @@ class NeuroAdaptiveController(Controller):
     def __init__(self, joint_names: Sequence[str], torque_limits_n_m: NDArray[np.float64], groups: Sequence[NetworkGroup],
                  gains: NacGains, *, integrator: str, seed: int = 0, v_init_scale: float = 0.1,
                  max_step_s: float = 0.01, weight_bound: float = 1e3, weight_guard: str = "project",
-                 prior: GravityModel | None = None, kernel: str = "fused",
+                 prior: GravityModel | InverseDynamicsModel | None = None, kernel: str = "fused",
                  stance_gate: StanceGate | None = None) -> None:
         """``prior``: an optional model term added to the control law (``gravity_torques(q)``, and
-        ``update_contacts`` for a contact-aware one); None is the thesis's model-free controller.
+        ``update_contacts`` for a contact-aware one; an inverse dynamics, ``torques(q, q', a)``, is added
+        as the feedforward ID(q, q', q_d'')); None is the thesis's model-free controller.
         ``kernel``: one of KERNELS. ``stance_gate``: fades the named networks' output and learning out
         while their foot is on the ground (nd_control.stance_gate); None: every network always on."""
         super().__init__(joint_names, torque_limits_n_m)
@@ -348,7 +349,7 @@ class NeuroAdaptiveController(Controller):
         self._record_errors(e, r)
         dt = self._step_s(t_s)
         tau = g.kv * r  # PD part; networks add theirs below
-        prior = self.prior.gravity_torques(q) if self.prior is not None else 0.0
+        prior = self._prior_torques(q, qdot, qddot_d)
         if self.kernel == "fused":
             self._networks_fused(dt, e, edot, q_d, qdot_d, qddot_d, r, tau)
             fused: NDArray[np.float64] = tau + prior
@@ -379,6 +380,15 @@ class NeuroAdaptiveController(Controller):
             net.derivative = (share * w_dot, share * v_dot)
         efforts: NDArray[np.float64] = tau + prior
         return efforts
+
+    def _prior_torques(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                       qddot_d: NDArray[np.float64]) -> NDArray[np.float64] | float:
+        """The model term: none, g(q), or an inverse dynamics' feedforward ID(q, q', q_d'')."""
+        if self.prior is None:
+            return 0.0
+        if isinstance(self.prior, InverseDynamicsModel):
+            return self.prior.torques(q, qdot, qddot_d)
+        return self.prior.gravity_torques(q)
 
     def _networks_fused(self, dt: float, e: NDArray[np.float64], edot: NDArray[np.float64], q_d: NDArray[np.float64],
                         qdot_d: NDArray[np.float64], qddot_d: NDArray[np.float64], r: NDArray[np.float64],
