@@ -177,6 +177,24 @@ def test_atlas_walks_two_dynamic_steps_switching_the_support_foot(tmp_path):
     assert_walked(metrics, steps=2, moved_m=0.4, moved_tolerance_m=0.05, slip_m=0.03, learned_com_max_m=5e-4)
 
 
+def test_atlas_walks_two_dynamic_steps_on_the_contact_consistent_inverse_dynamics(tmp_path):
+    """Computed torque's model on the robot's feet in the graph (atlas_walk_dynamic_ct, 2 of its 10 steps):
+    the PD on top of the contact-consistent inverse dynamics of the joint reference, the COP limit and the
+    arc swing of atlas_walk_dynamic_cop. A late touchdown holds only the swing foot, reaching down at 5 cm/s
+    (walk.touchdown_wait: swing_foot): the scenario's gait-clock wait steps the joint references at the
+    switches, which the suite's check refuses (README; the 10-step walk with this wait: 10 of 10, torso 0.75
+    deg, slip 2.7 mm). Measured on the simulated robot: two touchdowns of two step lengths, no fall, every
+    stance of the walk within 1 cm (the issue's slip figure), no spike of |q_d'| at the switches, no torque at
+    the effort limits, the torso within 3 degrees."""
+    metrics, _out = recorded_run(
+        tmp_path, "atlas_walk_dynamic_ct", None, "-p", "nd_trajectory.gait.steps:=2", *SMALL_DNN, *SHORT_HARNESS,
+        "-p", "nd_trajectory.walk.touchdown_wait:=swing_foot", "-p", "nd_trajectory.walk.reach_down_m_s:=0.05",
+        "-p", "nd_run.duration_after_walk_s:=1.0", "-p", "nd_run.render:=never", "--composed")
+    assert_walked(metrics, steps=2, moved_m=0.4, moved_tolerance_m=0.05, slip_m=0.01, learned_com_max_m=5e-4)
+    assert metrics["effort"]["controller_clamped_samples"] == 0
+    assert metrics["walk"]["errors"]["all"]["torso_orientation_deg"]["max"] < 3.0
+
+
 @pytest.mark.skipif(os.environ.get("ND_TEST_TALOS_WALK") != "1",
                     reason="opt-in (ND_TEST_TALOS_WALK=1): 11.6 s of Talos, about 4 min")
 def test_talos_walks_four_dynamic_steps(tmp_path):
