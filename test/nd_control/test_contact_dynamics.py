@@ -161,17 +161,28 @@ def test_the_controller_uses_it_and_a_fixed_base_robot_is_refused(atlas):
         make_controller(params, arm, arm.joint_names)
 
 
+def standing_controller(params, robot):
+    """The configured controller, both feet down past the harness release's load ramp."""
+    controller = make_controller(params, robot, robot.joint_names)
+    controller.update_contacts(0.0, {"l_foot": True, "r_foot": True})
+    controller.update_contacts(1.0, {"l_foot": True, "r_foot": True})
+    return controller
+
+
+def tracking_state(robot, seed):
+    """q, q' near the stance and a reference (q_d, q_d', q_d'') to track."""
+    rng = np.random.default_rng(seed)
+    q = stance(robot) + rng.uniform(-0.05, 0.05, robot.n_joints)
+    qdot, q_d = rng.uniform(-0.2, 0.2, robot.n_joints), stance(robot)
+    return q, qdot, q_d, rng.uniform(-0.2, 0.2, robot.n_joints), rng.uniform(-1.0, 1.0, robot.n_joints)
+
+
 def test_pd_feedback_adds_the_pds_gains_to_the_contact_consistent_feedforward(atlas):
     params = ControlParams.from_params({"controller.type": "computed_torque", "computed_torque.dynamics": "contact_consistent",
                                         "computed_torque.feedback": "pd", "pd.kp": [800.0], "pd.kd": [40.0],
                                         "torque_limit.scale": 100.0})
-    controller = make_controller(params, atlas, atlas.joint_names)
-    controller.update_contacts(0.0, {"l_foot": True, "r_foot": True})
-    controller.update_contacts(1.0, {"l_foot": True, "r_foot": True})
-    rng = np.random.default_rng(13)
-    q = stance(atlas) + rng.uniform(-0.05, 0.05, atlas.n_joints)
-    qdot, q_d = rng.uniform(-0.2, 0.2, atlas.n_joints), stance(atlas)
-    qdot_d, qddot_d = rng.uniform(-0.2, 0.2, atlas.n_joints), rng.uniform(-1.0, 1.0, atlas.n_joints)
+    controller = standing_controller(params, atlas)
+    q, qdot, q_d, qdot_d, qddot_d = tracking_state(atlas, seed=13)
     tau = controller.compute(1.0, q, qdot, q_d, qdot_d, qddot_d)
     feedforward = dynamics_on(atlas).torques(q, qdot, qddot_d)
     assert np.allclose(tau, feedforward + 800.0 * (q_d - q) + 40.0 * (qdot_d - qdot), atol=1e-8)
@@ -179,16 +190,9 @@ def test_pd_feedback_adds_the_pds_gains_to_the_contact_consistent_feedforward(at
 
 def test_as_the_nacs_prior_it_adds_the_feedforward_of_the_reference_motion(atlas):
     values = {"controller.type": "nac", "torque_limit.scale": 100.0}
-    with_prior = make_controller(ControlParams.from_params({**values, "nac.prior": "contact_dynamics"}), atlas,
-                                 atlas.joint_names)
-    model_free = make_controller(ControlParams.from_params(values), atlas, atlas.joint_names)
-    for controller in (with_prior, model_free):
-        controller.update_contacts(0.0, {"l_foot": True, "r_foot": True})
-        controller.update_contacts(1.0, {"l_foot": True, "r_foot": True})
-    rng = np.random.default_rng(17)
-    q = stance(atlas) + rng.uniform(-0.05, 0.05, atlas.n_joints)
-    qdot, q_d = rng.uniform(-0.2, 0.2, atlas.n_joints), stance(atlas)
-    qdot_d, qddot_d = rng.uniform(-0.2, 0.2, atlas.n_joints), rng.uniform(-1.0, 1.0, atlas.n_joints)
+    with_prior = standing_controller(ControlParams.from_params({**values, "nac.prior": "contact_dynamics"}), atlas)
+    model_free = standing_controller(ControlParams.from_params(values), atlas)
+    q, qdot, q_d, qdot_d, qddot_d = tracking_state(atlas, seed=17)
     difference = (with_prior.compute(1.0, q, qdot, q_d, qdot_d, qddot_d)
                   - model_free.compute(1.0, q, qdot, q_d, qdot_d, qddot_d))
     assert np.allclose(difference, dynamics_on(atlas).torques(q, qdot, qddot_d), atol=1e-8)
