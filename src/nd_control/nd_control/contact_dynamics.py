@@ -49,7 +49,7 @@ class ContactConsistentDynamics:
         self.contacts = contacts
         self.shared: LoadSharedGravity = contacts.gravity
         self.joint_names = self.shared.joint_names
-        robot = self.shared.robot
+        robot = self._robot = self.shared.robot
         self._model = robot.model
         self._data = robot.model.createData()
         self._v_index = robot.v_index
@@ -65,11 +65,6 @@ class ContactConsistentDynamics:
         """The static part (at rest): the contact-phase load-shared gravity."""
         return self.contacts.gravity_torques(q)
 
-    def _model_vector(self, joint_values: NDArray[np.float64]) -> NDArray[np.float64]:
-        full = np.zeros(self._model.nv)
-        full[self._v_index] = np.asarray(joint_values, dtype=float)[self._to_model]
-        return full
-
     def torques(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
                 joint_acceleration: NDArray[np.float64]) -> NDArray[np.float64]:
         """Joint torques (N m, ``joint_names`` order) that give ``joint_acceleration`` (rad/s^2) at
@@ -77,8 +72,8 @@ class ContactConsistentDynamics:
         shared, model, data = self.shared, self._model, self._data
         fraction = self.contacts.support_fraction
         full_q = shared.full_configuration(q)
-        velocity = self._model_vector(qdot)
-        acceleration = self._model_vector(joint_acceleration)
+        velocity = self._robot.full_v(np.asarray(qdot, dtype=float)[self._to_model])
+        acceleration = self._robot.full_v(np.asarray(joint_acceleration, dtype=float)[self._to_model])
         tau_model = np.zeros(model.nv)
         if fraction > 0.0:
             pin.computeJointJacobians(model, data, full_q)
