@@ -296,8 +296,6 @@ def _gravity_model(kind: str, config: ControlParams, robot_model: RobotModel, jo
     (``feet.*`` name their frames and contact links); ``contact_dynamics``: the contact-consistent inverse
     dynamics over that load sharing."""
     if kind == "contact_dynamics":
-        if not robot_model.floating_base:
-            raise ConfigError("nac.prior", "contact_dynamics needs a floating-base robot (a humanoid)")
         from nd_control.contact_dynamics import ContactConsistentDynamics
 
         return ContactConsistentDynamics(_gravity_model("load_shared", config, robot_model, joint_names))
@@ -336,17 +334,14 @@ def _computed_torque(config: ControlParams, robot_model: RobotModel, joint_names
         ordered = JointOrderedModel(model, model.joint_names, joint_names)
     except ControlError as error:
         raise ConfigError("computed_torque.model_urdf", str(error)) from error
-    contact_gravity = None
-    if ct.gravity_model == "load_shared" or ct.dynamics == "contact_consistent":
-        if ct.dynamics == "contact_consistent" and not model.floating_base:
-            raise ConfigError("computed_torque.dynamics", "contact_consistent needs a floating-base robot (a humanoid)")
-        contact_gravity = _gravity_model("load_shared", config, model, joint_names)
-    inverse_dynamics = None
+    contact_gravity = inverse_dynamics = None
     if ct.dynamics == "contact_consistent":
-        from nd_control.contact_dynamics import ContactConsistentDynamics
-
-        assert contact_gravity is not None  # built above for contact_consistent
-        inverse_dynamics = ContactConsistentDynamics(contact_gravity)
+        if not model.floating_base:
+            raise ConfigError("computed_torque.dynamics", "contact_consistent needs a floating-base robot (a humanoid)")
+        inverse_dynamics = _gravity_model("contact_dynamics", config, model, joint_names)
+        contact_gravity = inverse_dynamics.contacts  # the contact phases it follows
+    elif ct.gravity_model == "load_shared":
+        contact_gravity = _gravity_model("load_shared", config, model, joint_names)
     torque_gains = None
     if ct.feedback == "pd":
         torque_gains = (config.pd.kp.for_joints(joint_names), config.pd.kd.for_joints(joint_names))
@@ -357,6 +352,8 @@ def _computed_torque(config: ControlParams, robot_model: RobotModel, joint_names
 def _nac(config: ControlParams, robot_model: RobotModel, joint_names: tuple[str, ...],
          limits: Any) -> NeuroAdaptiveController:
     nac = config.nac
+    if nac.prior == "contact_dynamics" and not robot_model.floating_base:
+        raise ConfigError("nac.prior", "contact_dynamics needs a floating-base robot (a humanoid)")
     prior = None if nac.prior == "none" else _gravity_model(nac.prior, config, robot_model, joint_names)
     gated = {name: group.stance_contact for name, group in nac.groups.items() if group.stance_contact}
     gate = StanceGate(gated, nac.stance_gate_ramp_s) if gated else None
