@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -184,6 +184,11 @@ class NacDiagnostics(ControllerDiagnostics):
         return values
 
 
+def _no_prior(q: NDArray[np.float64], qdot: NDArray[np.float64], qddot_d: NDArray[np.float64]) -> float:
+    """The thesis's model-free law: no model term."""
+    return 0.0
+
+
 class NeuroAdaptiveController(Controller):
     """One two-layer network per joint group (limb); every joint in exactly one group."""
 
@@ -227,6 +232,14 @@ class NeuroAdaptiveController(Controller):
                 n_inputs, hidden = net.v_initial.shape
                 net.scratch = nac_kernels.scratch_buffers(n_inputs, hidden, len(net.index))
         self.prior = prior
+        # the model term, chosen once (a Protocol check per tick is slow): none, g(q) or ID(q, q', q_d'')
+        self._prior_torques: Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+                                      NDArray[np.float64] | float] = _no_prior
+        if isinstance(prior, InverseDynamicsModel):
+            self._prior_torques = prior.torques
+        elif prior is not None:
+            gravity = prior
+            self._prior_torques = lambda q, qdot, qddot_d: gravity.gravity_torques(q)
         self.follow_gravity_contacts(prior)
         if stance_gate is not None:
             known = [net.group.name for net in self.networks]
@@ -380,15 +393,6 @@ class NeuroAdaptiveController(Controller):
             net.derivative = (share * w_dot, share * v_dot)
         efforts: NDArray[np.float64] = tau + prior
         return efforts
-
-    def _prior_torques(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
-                       qddot_d: NDArray[np.float64]) -> NDArray[np.float64] | float:
-        """The model term: none, g(q), or an inverse dynamics' feedforward ID(q, q', q_d'')."""
-        if self.prior is None:
-            return 0.0
-        if isinstance(self.prior, InverseDynamicsModel):
-            return self.prior.torques(q, qdot, qddot_d)
-        return self.prior.gravity_torques(q)
 
     def _networks_fused(self, dt: float, e: NDArray[np.float64], edot: NDArray[np.float64], q_d: NDArray[np.float64],
                         qdot_d: NDArray[np.float64], qddot_d: NDArray[np.float64], r: NDArray[np.float64],
