@@ -123,16 +123,12 @@ def test_talos_in_the_graph_stands_after_a_short_harness(tmp_path):
 def test_atlas_stands_with_the_balance_feedback_on_the_measured_base_pose(tmp_path):
     """The DCM balance feedback in the graph (nd_ik.balance, measurement base_pose): the IK subscribes to
     /nd_sim/base_pose, pairs every solve with the base pose of its own tick, and engages after the
-    harness lets go; standing, the measured DCM stays on the plan and the robot stands as without it.
-    Step adjustment rides along (nd_ik.step_adjustment): the DCM within its deadband, no landing moves."""
+    harness lets go; standing, the measured DCM stays on the plan and the robot stands as without it."""
     metrics, out = recorded_run(
         tmp_path, "atlas_stand", "2.0", *HARNESS_RELEASED_AT_1_S, "-p", "nd_trajectory.hold_until_s:=2.0",
         "-p", "nd_run.render:=never", "--composed", "-p", "nd_ik.balance.enabled:=true",
-        "-p", "nd_ik.balance.start_s:=1.0", "-p", "nd_ik.balance.com_height_m:=0.86",
-        "-p", "nd_ik.step_adjustment.enabled:=true")
-    stats = json.loads((out / "logs" / "nd_ik.stats.json").read_text())
-    assert stats["step_adjustment"]["adjusting_samples"] == 0 and stats["step_adjustment"]["max_offset_m"] == 0.0
-    balance = stats["balance"]
+        "-p", "nd_ik.balance.start_s:=1.0", "-p", "nd_ik.balance.com_height_m:=0.86")
+    balance = json.loads((out / "logs" / "nd_ik.stats.json").read_text())["balance"]
     assert balance["measurement"] == "base_pose"
     assert balance["samples"] >= 150, balance  # 1 s engaged, a solve every 5 ms
     assert balance["without_base_pose"] == 0 and balance["stale_base_pose"] == 0, balance

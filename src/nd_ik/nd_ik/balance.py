@@ -157,7 +157,6 @@ class DcmFeedback:
     saturated: int = 0
     max_offset_seen_m: float = 0.0
     error_m: RmsMax = field(default_factory=RmsMax)  # the horizontal DCM error
-    last_error_m: NDArray[np.float64] | None = None  # this tick's DCM error (x, y; z = 0), None when not engaged
 
     def correct(self, reference: TaskSample, measured: TaskSample, dt_s: float, engaged: bool = True) -> TaskSample:
         """The COM target ``reference`` moved against the DCM error of ``measured`` (both in one frame).
@@ -165,14 +164,12 @@ class DcmFeedback:
         Not ``engaged`` (e.g. before the harness lets go): the velocity filter runs, the target is the
         reference."""
         velocity = self._filtered_velocity(measured.linear_velocity, dt_s)
-        self.last_error_m = None
         if not engaged:
             return reference
         omega = self.config.omega_per_s
         error = (divergent_component(measured.position, velocity, omega)
                  - divergent_component(reference.position, reference.linear_velocity, omega))
         error[2] = 0.0
-        self.last_error_m = error
         command = -self.config.gain * error
         norm = float(np.linalg.norm(command[HORIZONTAL]))
         if norm > self.config.max_offset_m:

@@ -17,7 +17,6 @@ from nd_common.errors import ConfigError, NdError
 from nd_ik.balance import DcmFeedbackConfig
 from nd_ik.humanoid import HumanoidTaskConfig, HumanoidTasks, JointWeights
 from nd_ik.ik_params import ClikParams, InverseParams, ViaParams
-from nd_ik.step_adjustment import StepAdjustmentConfig
 from nd_ik.tasks import ComTask, FrameTask, Task, TaskStack
 from nd_ik.tasks.base import POSE_ROWS
 from nd_model.config import ModelParams
@@ -117,43 +116,6 @@ class BalanceParams(ConfigRecord):
 
 
 @dataclass(frozen=True)
-class StepAdjustmentParams(ConfigRecord):
-    """``step_adjustment.*``: the swing foot's landing moved by the measured DCM error (``nd_ik.step_adjustment``;
-    needs balance.enabled, whose measurement it uses)."""
-
-    enabled: bool = setting(False, "move the swing foot's landing by the DCM error beyond the deadband (capture-point "
-                            "stepping; needs balance.enabled)")
-    gain: float = setting(3.0, "k_step: landing offset per metre of DCM error beyond the deadband (~ exp(omega "
-                          "t_remaining))", minimum=0.0)
-    deadband_m: float = setting(0.02, "DCM error the ankles are left to hold (m; the unpushed gait's stays below)",
-                                minimum=0.0)
-    max_forward_m: float = setting(0.10, "bound on the landing offset forward (m)", minimum=0.0)
-    max_backward_m: float = setting(0.05, "bound on the landing offset backward (m)", minimum=0.0)
-    max_outward_m: float = setting(0.12, "bound on the landing offset away from the support foot, sideways (m)",
-                                   minimum=0.0)
-    max_inward_m: float = setting(0.05, "bound on the landing offset towards the support foot, sideways (m; the "
-                                  "feet must not cross)", minimum=0.0)
-    lifted_height_m: float = setting(0.01, "the offset moves only while the swing-foot target is this far above its "
-                                     "height at the step's start (m)", minimum=0.0)
-    time_constant_s: float = setting(0.01, "low-pass time constant of the offset (s); 0 = none", minimum=0.0)
-    com_return_time_constant_s: float = setting(0.5, "after an adjusted step, the COM target's offset returns to the "
-                                                "plan with this time constant (s); 0 = at once", minimum=0.0)
-    max_speed_m_s: float = setting(0.5, "bound on the rate of the swing foot's offset while it grows (m/s)",
-                                   minimum=0.0)
-    return_speed_m_s: float = setting(0.25, "... while it shrinks: the foot returning to its plan (m/s)", minimum=0.0)
-
-    def check(self, balance: BalanceParams) -> None:
-        if self.enabled and not balance.enabled:
-            raise ConfigError("nd_ik.step_adjustment.enabled", "step adjustment needs balance.enabled (its measured "
-                              "DCM)", got=True)
-
-    def adjustment_config(self) -> StepAdjustmentConfig:
-        return StepAdjustmentConfig(self.gain, self.deadband_m, self.max_forward_m, self.max_backward_m,
-                                    self.max_outward_m, self.max_inward_m, self.lifted_height_m, self.time_constant_s,
-                                    self.com_return_time_constant_s, self.max_speed_m_s, self.return_speed_m_s)
-
-
-@dataclass(frozen=True)
 class IkConfig(ConfigRecord):
     """The IK node's configuration; the solvers' records (``inverse``, ``clik``, ``via``) are
     ``nd_ik.ik_params``'s, read by the solver factories."""
@@ -167,7 +129,6 @@ class IkConfig(ConfigRecord):
                             choices=("tasks", "humanoid"))
     humanoid: HumanoidParams = nested(HumanoidParams)
     balance: BalanceParams = nested(BalanceParams)
-    step_adjustment: StepAdjustmentParams = nested(StepAdjustmentParams)
     joint_weights: JointWeightsParams = nested(JointWeightsParams)
     tasks: tuple[str, ...] = setting(["ee"], "task names, in the order of the task vector")
     task: Mapping[str, TaskParams] = named_groups(TaskParams)
@@ -259,7 +220,6 @@ def preflight(config: IkConfig) -> None:
     list that must have one entry per joint or per task row."""
     robot = config.model.load("nd_ik")
     config.balance.check(config.task_set)
-    config.step_adjustment.check(config.balance)
     if config.task_set == "humanoid":
         stack = _as_config_error("nd_ik.humanoid", lambda: HumanoidTasks(robot, config.humanoid_tasks()).stack)
     else:

@@ -49,7 +49,6 @@ from nd_ik.clik import ClikResult, ClikSolver, IkDiagnostics, make_inverse
 from nd_ik.config import IkConfig, acceleration_limit, build_tasks, joint_weights
 from nd_ik.humanoid import HumanoidTasks
 from nd_ik.inverses import WeightedInverse, conditioning
-from nd_ik.step_adjustment import StepAdjustment
 from nd_ik.via_points import ViaPointPlanner
 from nd_model.robot_model import Configuration
 
@@ -66,15 +65,11 @@ class IkNode(NdNode):
         self.humanoid: HumanoidTasks | None = None
         self.switches: list[dict] = []
         self.balance: DcmFeedback | None = None
-        self.step_adjustment: StepAdjustment | None = None
         config.balance.check(config.task_set)
-        config.step_adjustment.check(config.balance)
         if config.task_set == "humanoid":
             self.humanoid = HumanoidTasks(self.robot, config.humanoid_tasks())
             if config.balance.enabled:
                 self.balance = DcmFeedback(config.balance.feedback_config())
-            if config.step_adjustment.enabled:
-                self.step_adjustment = StepAdjustment(config.step_adjustment.adjustment_config())
             self.stack = self.humanoid.stack
             self.base_frame = self.humanoid.base_frame
         else:
@@ -177,7 +172,7 @@ class IkNode(NdNode):
             self._switch_support(reference, t_s)
         measured = self.stack.measure(self.robot.configuration(q_measured, qdot_measured))
         if self.balance is not None:
-            reference = self._balanced(reference, measured, q_measured, state.stamp_ns, t_s)
+            reference = self._balanced(reference, measured["com"], q_measured, state.stamp_ns, t_s)
         if self.previous is None:
             start = self.approach.q1 if self.approach is not None else q_measured
             result = self.solver.start(start, reference, t_s)
@@ -205,33 +200,24 @@ class IkNode(NdNode):
         configuration = self.robot.configuration(q_measured, None, pose)
         return configuration, configuration.frame_pose(self.base_frame)
 
-    def _balanced(self, reference: TaskReference, from_joints: dict[str, TaskSample], q_measured: np.ndarray,
+    def _balanced(self, reference: TaskReference, com_from_joints: TaskSample, q_measured: np.ndarray,
                   stamp_ns: int, t_s: float) -> TaskReference:
-        """The reference with its COM target corrected by the measured DCM (``nd_ik.balance``) and, with
-        step adjustment, its swing-foot target moved by it (``nd_ik.step_adjustment``); with the base pose,
-        the support foot's tilt is measured too (statistics)."""
+        """The reference with its COM target corrected by the measured DCM (``nd_ik.balance``); with the
+        base pose, the support foot's tilt is measured too (statistics)."""
         assert self.balance is not None
         dt_s = t_s - seconds(self.previous.stamp_ns) if self.previous is not None else 0.0
         engaged = t_s >= self.config.balance.start_s
-        tasks = dict(reference.tasks)
         if self.config.balance.measurement == "joints":
-            measured: TaskSample | None = from_joints["com"]
+            measured = com_from_joints
         else:
             support = self._measured_support(q_measured, stamp_ns)
-            measured = None
-            if support is not None:
-                configuration, foot = support
-                measured = self._com_in_level_frame(configuration, foot, dt_s)
-                self.support_tilt.add(tilt_angle_rad(tilt_of(foot.rotation)))
-        dcm_error = None
-        if self.step_adjustment is not None:
-            tasks["com"] = self.step_adjustment.shift_com(tasks["com"], dt_s)
-        if measured is not None:
-            tasks["com"] = self.balance.correct(tasks["com"], measured, dt_s, engaged=engaged)
-            dcm_error = self.balance.last_error_m
-        if self.step_adjustment is not None:
-            tasks["swing_foot"] = self.step_adjustment.adjust(tasks["swing_foot"], dcm_error, dt_s,
-                                                              float(from_joints["swing_foot"].position[2]))
+            if support is None:
+                return reference
+            configuration, foot = support
+            measured = self._com_in_level_frame(configuration, foot, dt_s)
+            self.support_tilt.add(tilt_angle_rad(tilt_of(foot.rotation)))
+        tasks = dict(reference.tasks)
+        tasks["com"] = self.balance.correct(tasks["com"], measured, dt_s, engaged=engaged)
         return TaskReference(reference.stamp_ns, reference.frame_id, tasks)
 
     def _com_in_level_frame(self, configuration: Configuration, foot: pin.SE3, dt_s: float) -> TaskSample:
@@ -321,11 +307,8 @@ class IkNode(NdNode):
         else:
             humanoid.switch_support({"swing_foot": reference.tasks["swing_foot"]}, configuration)
         if self.balance is not None and configuration is not None:
-            rotation_new_from_old = configuration.relative_pose(humanoid.swing_frame, humanoid.base_frame).rotation
-            self.balance.rebase(rotation_new_from_old)
+            self.balance.rebase(configuration.relative_pose(humanoid.swing_frame, humanoid.base_frame).rotation)
             self.com_rate.reset()
-            if self.step_adjustment is not None:
-                self.step_adjustment.switch_support(rotation_new_from_old, t_s)
         report = self.solver.rebase(humanoid.stack) if hasattr(self.solver, "rebase") else {}
         self.stack = humanoid.stack
         self.base_frame = humanoid.base_frame
@@ -373,7 +356,6 @@ class IkNode(NdNode):
                 **({"balance": {**self.balance.statistics(), "measurement": self.config.balance.measurement,
                                 **self.balance_counts,
                                 **self.support_tilt.statistics()}} if self.balance is not None else {}),
-                **({"step_adjustment": self.step_adjustment.statistics()} if self.step_adjustment is not None else {}),
                 "limits": {**self.limiter.statistics(), "joints": list(self.robot.joint_names),
                            "velocity_limit_rad_s": self.limiter.velocity_limit.tolist(),
                            "acceleration_limit_rad_s2": self.limiter.acceleration_limit.tolist()}}
