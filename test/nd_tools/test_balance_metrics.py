@@ -129,6 +129,8 @@ def test_pushes_impulse_and_survival(tmp_path, feet_urdf):
     assert body["duration_s"] == pytest.approx(0.005) and body["survived"] is True
     assert body["zmp_min_margin_m"] == pytest.approx(0.05)  # [10, 35] ms: the single support from 30 ms
     assert arm["impulse_n_s"] == pytest.approx(0.1) and arm["link"] == "arm"
+    assert body["contact_phase"] == {"l_foot": {"in_contact": True, "for_s": None},
+                                     "r_foot": {"in_contact": True, "for_s": None}}
     # a window past the end of the recording, without a fall: not known
     assert metrics.push_metrics(data, window_s=1.0)[0]["survived"] is None
     write_stand(tmp_path / "fall", fall_at_ms=40)
@@ -165,3 +167,18 @@ def test_support_slip_is_the_support_foots_drift_between_its_switches():
     assert slips[1]["slip_m"] == pytest.approx(0.005, abs=1e-9)
     assert slips[2]["slip_m"] == pytest.approx(0.05 * (2.8 - 2.55), abs=0.0006)  # to a sample (0.5 mm)
     assert metrics.support_slips(times, {"l_foot": left}, [(0.0, "leg_left_6_link")], 0.0, 3.0) == []
+
+
+def test_the_contact_phase_a_push_hits():
+    """r_foot lifts at 0.3 s and lands at 0.6 s: 0.15 s into its swing at 0.45 s, 0.1 s after landing at 0.7 s;
+    the "other" link (a fall) is not a phase."""
+    t = np.arange(0, 1.0, 0.01)
+    right = ((t < 0.3 - 1e-9) | (t >= 0.6 - 1e-9)).astype(float)
+    position = np.c_[np.ones_like(t), right, np.zeros_like(t)]
+    contacts = analysis.JointSeries(t, ["l_foot", "r_foot", "other"], position, np.zeros_like(position),
+                                    np.zeros_like(position))
+    swing = metrics.contact_phase(contacts, 0.45)
+    assert swing["l_foot"] == {"in_contact": True, "for_s": None} and "other" not in swing
+    assert swing["r_foot"]["in_contact"] is False and swing["r_foot"]["for_s"] == pytest.approx(0.15)
+    assert metrics.contact_phase(contacts, 0.7)["r_foot"]["for_s"] == pytest.approx(0.1)
+    assert metrics.contact_phase(contacts, 0.0) == {}

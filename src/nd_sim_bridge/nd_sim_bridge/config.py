@@ -13,7 +13,7 @@ import numpy as np
 from nd_common.config_records import ConfigRecord, JointValues, joint_values, named_groups, nested, setting
 from nd_common.errors import ConfigError
 from nd_model.robots import resolve_urdf, urdf_names
-from nd_sim_bridge.pushes import Push, PushSchedule, check_schedule
+from nd_sim_bridge.pushes import PUSH_STARTS, Push, PushSchedule, PushTrigger, check_schedule
 
 #: Message types the bridge accepts as the lock-step answer (``lockstep.answer_type``).
 ANSWER_TYPE_NAMES = ("sensor_msgs/JointState", "trajectory_msgs/MultiDOFJointTrajectory")
@@ -104,10 +104,20 @@ class PushParams(ConfigRecord):
     """``perturbation.push.<name>.*``: one scripted push (nd_sim_bridge.pushes)."""
 
     link: str = setting("", "link pushed at its centre of mass", required=True)
-    time_s: float = setting(0.0, "when the push starts (simulated time)", required=True, minimum=0.0)
+    time_s: float = setting(0.0, "when the push starts (simulated time); after lift_off / touchdown: when it starts "
+                            "watching for that event", required=True, minimum=0.0)
     force_n: tuple[float, ...] = setting([0.0, 0.0, 0.0], "the force (x, y, z, N) in the world frame", length=3,
                                          required=True)
-    duration_s: float = setting(0.1, "how long the force acts: [time_s, time_s + duration_s)", check=_positive)
+    duration_s: float = setting(0.1, "how long the force acts: [start, start + duration_s)", check=_positive)
+    after: str = setting("time", "what starts the push: time (at time_s), or lift_off / touchdown: delay_s after "
+                         "contact_link's first such event at or after time_s (a gait phase, whatever the "
+                         "controller's timing)", choices=PUSH_STARTS)
+    contact_link: str = setting("", "after lift_off / touchdown: the contact link (contacts.links) whose event starts "
+                                "the push")
+    delay_s: float = setting(0.0, "after lift_off / touchdown: from the event to the push's start (>= hold_s)",
+                             minimum=0.0)
+    hold_s: float = setting(0.02, "after lift_off / touchdown: an event counts once the new contact state held this "
+                            "long (a landing foot's contact flickers for a few ms)", minimum=0.0)
 
 
 #: The key prefix of the pushes, as errors name it.
@@ -123,12 +133,15 @@ class PerturbationParams(ConfigRecord):
     def pushes(self) -> tuple[Push, ...]:
         """The configured pushes in configuration order (unchecked: see :meth:`schedule`)."""
         return tuple(Push(name, push.link, float(push.time_s), float(push.duration_s),
-                          (float(push.force_n[0]), float(push.force_n[1]), float(push.force_n[2])))
+                          (float(push.force_n[0]), float(push.force_n[1]), float(push.force_n[2])),
+                          None if push.after == "time" else PushTrigger(push.after, push.contact_link,
+                                                                        float(push.delay_s), float(push.hold_s)))
                      for name, push in self.push.items())
 
-    def schedule(self, links: Iterable[str]) -> PushSchedule:
-        """The checked schedule (links against ``links``; overlaps on one link are an error naming the key)."""
-        return check_schedule(self.pushes(), links, PUSH_KEY)
+    def schedule(self, links: Iterable[str], contact_links: Iterable[str] = ()) -> PushSchedule:
+        """The checked schedule (links against ``links``, a trigger's contact link against ``contact_links``;
+        overlaps of timed pushes on one link are an error naming the key)."""
+        return check_schedule(self.pushes(), links, PUSH_KEY, contact_links)
 
 
 @dataclass(frozen=True)
@@ -231,7 +244,7 @@ def preflight(config: BridgeConfig) -> None:
     if config.plant.payload_kg > 0.0 and config.plant.payload_link not in urdf_has.links:
         raise ConfigError("nd_sim_bridge.plant.payload_link", f"link {config.plant.payload_link!r} is not in the URDF",
                           known=list(urdf_has.links))
-    config.perturbation.schedule(urdf_has.links)
+    config.perturbation.schedule(urdf_has.links, names(config.contacts.links))
     if not np.linalg.norm(config.robot.base_orientation_xyzw) > 1e-9:
         raise ConfigError("nd_sim_bridge.robot.base_orientation_xyzw", "a quaternion must not be zero")
 

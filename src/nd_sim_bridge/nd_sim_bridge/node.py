@@ -20,7 +20,8 @@ the link in the ground plane (m/s), ``effort`` = total normal force (N). With co
 feet's centre of pressure (the measured ZMP, world frame) goes out on /nd_sim/zmp every tick (NaN
 when their total normal force is not above ``contacts.threshold_n``). With ``perturbation.push.*``,
 each push active at a tick is published on /nd_sim/pushes (``frame_id`` = the link, force in the
-world frame), and a zero wrench at the first tick after its end.
+world frame), and a zero wrench at the first tick after its end; a push may start at a contact link's
+lift-off or touchdown (``after``; nd_sim_bridge.pushes).
 """
 
 from __future__ import annotations
@@ -158,7 +159,7 @@ class SimBridge(NdNode):
         urdf = resolve_urdf(config.robot.urdf, "nd_sim_bridge.robot.urdf")
         urdf_has = urdf_names(urdf, "nd_sim_bridge.robot.urdf")
         initial, initial_velocities = initial_state(config, _names(config.robot.joints) or urdf_has.joints)
-        pushes = config.perturbation.schedule(urdf_has.links)
+        pushes = config.perturbation.schedule(urdf_has.links, _names(config.contacts.links))
         if config.plant.mass_scale != 1.0 or config.plant.payload_kg > 0.0:
             # the simulated plant differs from the URDF the other nodes model (friction: see FrictionSpec)
             perturbation = PlantPerturbation(mass_scale=config.plant.mass_scale, payload_kg=config.plant.payload_kg,
@@ -249,7 +250,7 @@ class SimBridge(NdNode):
         assert self.world is not None and self.pushes_pub is not None
         now = self.world.time_s
         previous = now - self.period_steps * self.dt_s
-        ended = self.world.spec.pushes.ending(previous, now) if now > 0 else []
+        ended = self.world.pushes.ending(previous, now) if now > 0 else []
         for link, force in [*((push.link, (0.0, 0.0, 0.0)) for push in ended),
                             *((push.link, push.force_n) for push in self.world.active_pushes())]:
             msg = WrenchStamped()

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from nd_common.errors import ConfigError, NdError
 from nd_model.robots import mesh_search_root
 from nd_sim_bridge.cop import center_of_pressure
-from nd_sim_bridge.pushes import Push, PushSchedule
+from nd_sim_bridge.pushes import Push, PushSchedule, PushTimeline
 
 
 class SimError(NdError):
@@ -160,6 +160,7 @@ class SimWorld:
         self._base_inertial_in_link = (local[3], local[4])
         self._harness_id: int | None = None
         self._push_links = {push.name: self.link_index(push.link) for push in spec.pushes.pushes}
+        self.pushes = PushTimeline(spec.pushes)  # the run's push windows (a triggered one's once seen)
         self.reset(spec.initial_positions, spec.initial_velocities)
 
     # -- set-up -----------------------------------------------------------------------------
@@ -291,7 +292,7 @@ class SimWorld:
 
     def active_pushes(self) -> list[Push]:
         """The pushes acting on the next step (the one starting at ``time_s``)."""
-        return self.spec.pushes.active(self.time_s)
+        return self.pushes.active(self.time_s)
 
     def _apply_pushes(self) -> None:
         """Every active push's force at its link's COM (world frame), for the next step only: PyBullet
@@ -311,6 +312,8 @@ class SimWorld:
         self._contact_points = None
         self.steps += 1
         self.time_s = self.steps * self.spec.time_step_s
+        if self.pushes.waiting:  # a push started by a contact event: this step's contacts
+            self.pushes.observe(self.time_s, {c.link: c.in_contact for c in self.contacts()})
 
     # -- state ------------------------------------------------------------------------------------
     def joint_positions_velocities(self) -> tuple[NDArray[np.float64], np.ndarray]:
@@ -356,8 +359,11 @@ class SimWorld:
             force = float(sum(pt[9] for pt in points))
             slip = 0.0
             if points:
-                state = self._call(p.getLinkState, self.robot, index, computeLinkVelocity=True)
-                slip = float(np.linalg.norm(np.array(state[6])[:2]))
+                if index == -1:  # the base link: PyBullet has no link state for it
+                    linear = self._call(p.getBaseVelocity, self.robot)[0]
+                else:
+                    linear = self._call(p.getLinkState, self.robot, index, computeLinkVelocity=True)[6]
+                slip = float(np.linalg.norm(np.array(linear)[:2]))
             states.append(ContactState(name, force > self.spec.contact_threshold_n, force, slip))
         if self.spec.report_other_contacts and self.plane >= 0:
             listed = set(self._contact_ids)

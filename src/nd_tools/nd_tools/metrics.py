@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from nd_tools import analysis
-from nd_tools.analysis import RunData, WrenchSeries, match_times
+from nd_tools.analysis import JointSeries, RunData, WrenchSeries, match_times
 from nd_tools.support_polygon import convex_hull, signed_margin, sole_box, sole_corners
 
 BRIDGE = "nd_sim_bridge"
@@ -793,13 +793,32 @@ def push_events(pushes: WrenchSeries, tick_s: float) -> list[dict[str, Any]]:
     return sorted(events, key=lambda e: e["start_s"])
 
 
+def contact_phase(contacts: JointSeries, time_s: float) -> dict[str, dict[str, Any]]:
+    """The gait phase at ``time_s`` from /nd_sim/contacts: per contact link (not "other"), whether it was in
+    contact at the last sample before it and for how long (s) it had been in that state (None: since the
+    recording began)."""
+    before = contacts.t < time_s - 1e-9
+    phase: dict[str, dict[str, Any]] = {}
+    if not before.any():
+        return phase
+    for k, name in enumerate(contacts.names):
+        if name == "other":
+            continue
+        touching = contacts.position[before, k] > 0.5
+        changed = np.nonzero(touching != touching[-1])[0]
+        since = float(time_s - contacts.t[before][changed[-1] + 1]) if changed.size else None
+        phase[name] = {"in_contact": bool(touching[-1]), "for_s": _f(since) if since is not None else None}
+    return phase
+
+
 def push_metrics(data: RunData, fall_height_m: float | None = None, window_s: float = PUSH_SURVIVAL_WINDOW_S,
                  margins: ZmpMargins | None = None) -> list[dict[str, Any]] | None:
     """Per push (from the recording): link, start, duration, force and impulse (N s, the force times the
     duration), and whether the robot survived it: no fall (``detect_fall``, as the walking metrics) from
     its start to the next push that starts after its end, or to the end of the recording; None when the
-    recording ends less than ``window_s`` after the push without a fall. With ``margins``, the smallest
-    ZMP margin from its start to ``window_s`` after its end (the response to it)."""
+    recording ends less than ``window_s`` after the push without a fall; with /nd_sim/contacts, the gait
+    phase it hit (``contact_phase``). With ``margins``, the smallest ZMP margin from its start to
+    ``window_s`` after its end (the response to it)."""
     if data.pushes is None or not len(data.pushes.t):
         return None
     contacts = data.contacts
@@ -823,6 +842,8 @@ def push_metrics(data: RunData, fall_height_m: float | None = None, window_s: fl
             fell = fall["base_low"] or fall["other_link_contact"]
             observed = float(data.base_pose.t[-1]) >= end + window_s - 1e-9
             entry.update({"fall": fall, "survived": False if fell else (True if observed else None)})
+        if contacts is not None:
+            entry["contact_phase"] = contact_phase(contacts, start)
         if margins is not None:
             inside = (margins.t >= start) & (margins.t <= end + window_s) & np.isfinite(margins.margin_m)
             entry["zmp_min_margin_m"] = _f(np.min(margins.margin_m[inside])) if inside.any() else None
