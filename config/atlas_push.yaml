@@ -1,28 +1,38 @@
-# Atlas standing, pushed: atlas_stand (harness release at 4.5 s, NAC + load-shared gravity prior, every
-# task constant) with two scripted pushes on the pelvis (a constant world-frame force at its COM for
-# 0.1 s): lateral (+y, to the left) at 5.5 s and sagittal (+x, forward) at 8.0 s; 2.5 s after each
-# to show whether the robot stays up. Nothing in the graph reacts to a push but the joint-space
-# controller's tracking: no balance or stepping strategy. Pushes while walking: atlas_walk_dynamic with
-# -p nd_sim_bridge.perturbation.push.<name>.* (README, "Dynamic walking").
-# One push at a time, e.g. the sagittal one alone at 5.5 s with 30 N s:
-#   nd run atlas_push --duration 8 -p nd_sim_bridge.perturbation.push.lateral.time_s:=100
-#     -p nd_sim_bridge.perturbation.push.sagittal.time_s:=5.5
-#     -p nd_sim_bridge.perturbation.push.sagittal.force_n:=[300.0,0.0,0.0]
-# Baselines: -p nd_control.controller.type:=pd (PD + gravity), or :=computed_torque with
-#   -p nd_control.computed_torque.gravity_model:=load_shared (README: the push table, bench/atlas_push.py).
+# Atlas walks and is pushed (beyond the thesis: its future work 2, push recovery): atlas_walk_dynamic_ct's
+# walk (10 steps of 0.20 m at 1.5 s per step, the PD on the contact-consistent inverse dynamics) with three
+# 0.1 s pushes of 10 N s on the pelvis (a constant world-frame force at its COM), each at a gait phase, not a
+# time (perturbation.push.<name>.after: the contact event of a foot, so the pushes hit the same phases under
+# any controller, whose steps drift apart in time): lateral (+y, to the left) at mid-swing of the 5th step
+# (the right foot's lift-off after 13 s, + half its 1.0 s swing), lateral (-y) in the middle of the double
+# support after the 7th step (the right foot's touchdown after 16 s, + half the 0.5 s double support), and
+# sagittal (+x, forward) at mid-swing of the 8th step (the left foot's lift-off after 19.5 s). Nothing in
+# the graph reacts to a push but the joint controller (the IK's balance feedback is opt-in: README,
+# "Dynamic walking"). Other controllers: -p nd_control.controller.type:=pd (PD + gravity, the _cop walk),
+# or extends atlas_walk_dynamic_nac's settings by -p (README: the push tables).
 nd_run:
   ros__parameters:
-    extends: atlas_stand
-    description: "Atlas stands and is pushed on the pelvis (lateral at 5.5 s, sagittal at 8 s); NAC + load-shared gravity prior"
-    duration_s: 10.5
+    extends: atlas_walk_dynamic_ct
+    description: "Atlas walks (atlas_walk_dynamic_ct) and is pushed on the pelvis at three gait phases: +y mid-swing, -y mid double support, +x mid-swing, 10 N s each"
 nd_sim_bridge:
   ros__parameters:
-    contacts.report_other: true        # a fall: any other link on the ground
-    perturbation.push.lateral.link: pelvis
-    perturbation.push.lateral.time_s: 5.5
-    perturbation.push.lateral.duration_s: 0.1
-    perturbation.push.lateral.force_n: [0.0, 200.0, 0.0]     # 20 N s
-    perturbation.push.sagittal.link: pelvis
-    perturbation.push.sagittal.time_s: 8.0
-    perturbation.push.sagittal.duration_s: 0.1
-    perturbation.push.sagittal.force_n: [200.0, 0.0, 0.0]    # 20 N s
+    perturbation.push.lateral_swing.link: pelvis
+    perturbation.push.lateral_swing.time_s: 13.0
+    perturbation.push.lateral_swing.after: lift_off
+    perturbation.push.lateral_swing.contact_link: r_foot
+    perturbation.push.lateral_swing.delay_s: 0.5
+    perturbation.push.lateral_swing.duration_s: 0.1
+    perturbation.push.lateral_swing.force_n: [0.0, 100.0, 0.0]      # 10 N s
+    perturbation.push.lateral_double_support.link: pelvis
+    perturbation.push.lateral_double_support.time_s: 16.0
+    perturbation.push.lateral_double_support.after: touchdown
+    perturbation.push.lateral_double_support.contact_link: r_foot
+    perturbation.push.lateral_double_support.delay_s: 0.25
+    perturbation.push.lateral_double_support.duration_s: 0.1
+    perturbation.push.lateral_double_support.force_n: [0.0, -100.0, 0.0]   # 10 N s
+    perturbation.push.sagittal_swing.link: pelvis
+    perturbation.push.sagittal_swing.time_s: 19.5
+    perturbation.push.sagittal_swing.after: lift_off
+    perturbation.push.sagittal_swing.contact_link: l_foot
+    perturbation.push.sagittal_swing.delay_s: 0.5
+    perturbation.push.sagittal_swing.duration_s: 0.1
+    perturbation.push.sagittal_swing.force_n: [100.0, 0.0, 0.0]     # 10 N s

@@ -214,18 +214,21 @@ def test_no_push_changes_nothing(tmp_path):
     assert np.array_equal(runs[0], runs[1])
 
 
-@pytest.mark.parametrize("override, key", [
-    ("lateral.link:=hed", "lateral.link"),
-    ("sagittal.time_s:=5.55", "sagittal.time_s"),  # overlaps the lateral push on the pelvis
-    ("lateral.duration_s:=-0.1", "lateral.duration_s"),
-    ("lateral.time_s:=-1.0", "lateral.time_s"),
-    ("lateral.force_n:=[1.0,2.0]", "lateral.force_n"),
+@pytest.mark.parametrize("scenario, override, key", [
+    ("atlas_stand_push", "lateral.link:=hed", "lateral.link"),
+    ("atlas_stand_push", "sagittal.time_s:=5.55", "sagittal.time_s"),  # overlaps the lateral push on the pelvis
+    ("atlas_stand_push", "lateral.duration_s:=-0.1", "lateral.duration_s"),
+    ("atlas_stand_push", "lateral.time_s:=-1.0", "lateral.time_s"),
+    ("atlas_stand_push", "lateral.force_n:=[1.0,2.0]", "lateral.force_n"),
+    ("atlas_push", "lateral_swing.contact_link:=r_fot", "lateral_swing.contact_link"),
+    ("atlas_push", "lateral_swing.after:=mid_swing", "lateral_swing.after"),
+    ("atlas_push", "sagittal_swing.delay_s:=0.01", "sagittal_swing.delay_s"),  # below its 0.02 s hold
 ])
-def test_the_orchestrators_preflight_refuses_a_bad_push_naming_its_key(override, key):
+def test_the_orchestrators_preflight_refuses_a_bad_push_naming_its_key(scenario, override, key):
     """``load_scenario`` (what ``nd run`` does before any process starts) checks the pushes."""
     from nd_tools.scenario import load_scenario
 
-    load_scenario("atlas_push", [])
+    load_scenario(scenario, [])
     with pytest.raises(ConfigError) as caught:
-        load_scenario("atlas_push", [f"nd_sim_bridge.perturbation.push.{override}"])
+        load_scenario(scenario, [f"nd_sim_bridge.perturbation.push.{override}"])
     assert caught.value.key == f"nd_sim_bridge.perturbation.push.{key}"

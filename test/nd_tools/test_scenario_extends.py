@@ -56,6 +56,17 @@ def test_a_scenario_extends_a_file_beside_it_and_a_removed_key_takes_the_schema_
     assert caught.value.key == "nd_control.nac.kv.joint9"
 
 
+def test_scenarios_that_extend_each_other_in_a_cycle_are_refused_naming_it(tmp_path):
+    (tmp_path / "a.yaml").write_text("nd_run: {ros__parameters: {extends: b}}\n")
+    (tmp_path / "b.yaml").write_text("nd_run: {ros__parameters: {extends: a}}\n")
+    with pytest.raises(ConfigError, match=r"nd_run\.extends.*in a cycle: a -> b -> a") as caught:
+        load_scenario(str(tmp_path / "a.yaml"))
+    assert caught.value.key == "nd_run.extends"
+    (tmp_path / "a.yaml").write_text("nd_run: {ros__parameters: {extends: a}}\n")
+    with pytest.raises(ConfigError, match=r"in a cycle: a -> a"):
+        load_scenario(str(tmp_path / "a.yaml"))
+
+
 @pytest.mark.parametrize("name", EXTENDING)
 def test_a_shipped_scenario_differs_from_its_base_only_where_its_file_says(name):
     """Every key the merged scenario has differently from its base is one its file writes (or removes

@@ -215,7 +215,11 @@ def extend_section(base: Mapping[str, Any], own: Mapping[str, Any]) -> dict[str,
     return {key: value for key, value in merged.items() if value is not None}
 
 
-def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> Scenario:
+#: The longest chain of ``nd_run.extends`` (atlas_push -> atlas_walk_dynamic_ct -> ... -> atlas_com is 6 deep).
+MAX_EXTENDS_DEPTH = 10
+
+
+def load_scenario(name: str, overrides: Sequence[str] = (), _chain: tuple[Path, ...] = ()) -> Scenario:
     path = find_scenario(name)
     try:
         document = read_yaml(path.read_bytes().decode("utf-8")) or {}
@@ -235,10 +239,16 @@ def load_scenario(name: str, overrides: Sequence[str] = (), _depth: int = 0) -> 
         sections[node] = flatten(body["ros__parameters"])
     base = sections.get(RUN_SECTION, {}).pop("extends", "")
     if base:
-        if _depth >= 4:
-            raise ConfigError(f"{RUN_SECTION}.extends", "scenarios extend each other too deeply", path=str(path))
+        chain = (*_chain, path.resolve())
         beside = path.parent / f"{base}.yaml"
-        parent = load_scenario(str(beside) if beside.is_file() else base, (), _depth + 1).sections
+        parent_path = find_scenario(str(beside) if beside.is_file() else base).resolve()
+        if parent_path in chain:
+            cycle = " -> ".join(p.stem for p in (*chain, parent_path))
+            raise ConfigError(f"{RUN_SECTION}.extends", f"scenarios extend each other in a cycle: {cycle}", path=str(path))
+        if len(chain) >= MAX_EXTENDS_DEPTH:
+            raise ConfigError(f"{RUN_SECTION}.extends", f"more than {MAX_EXTENDS_DEPTH} scenarios extend each other",
+                              path=str(path))
+        parent = load_scenario(str(parent_path), (), chain).sections
         sections = {node: extend_section(parent.get(node, {}), sections.get(node, {}))
                     for node in [*parent, *(n for n in sections if n not in parent)]}
     for text in overrides:

@@ -1,13 +1,13 @@
-"""The largest push Atlas survives standing (the README's push table): ``atlas_push`` with one 0.1 s push
+"""The largest push Atlas survives standing (the README's push table): ``atlas_stand_push`` with one 0.1 s push
 on the pelvis at 5.5 s, a coarse bisection over its impulse per direction and controller.
 
-Each probe is one lock-step ``nd run atlas_push --composed`` of 8 s (2.4 s after the push); survived =
+Each probe is one lock-step ``nd run atlas_stand_push --composed`` of 8 s (2.4 s after the push); survived =
 ``metrics.json``'s ``pushes[0].survived`` (no fall within 2 s after the push) and no fall later in the
 run either (``walking.falls`` = 0: computed torque collapses slowly, 2.3 s after a 20 N s push). The search starts at
 ``--start`` N s, doubles while the robot stays up and halves the bracket once it falls, ``--probes``
 runs per direction. Usage:
 
-    .venv/bin/python bench/atlas_push.py -o runs/atlas_push_table --controllers nac,pd
+    .venv/bin/python bench/atlas_stand_push.py -o runs/atlas_stand_push_table --controllers nac,pd
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def probe(out: Path, controller: str, direction: str, impulse_n_s: float, extra:
     force = [round(c * impulse_n_s / PUSH_DURATION_S, 6) for c in DIRECTIONS[direction]]
     other = "sagittal" if direction == "lateral" else "lateral"
     push = f"nd_sim_bridge.perturbation.push.{direction}"
-    command = [sys.executable, "-m", "nd_tools.cli", "run", "atlas_push", "--composed", "-q", "--duration", str(RUN_S),
+    command = [sys.executable, "-m", "nd_tools.cli", "run", "atlas_stand_push", "--composed", "-q", "--duration", str(RUN_S),
                "-o", str(folder), "-p", "nd_run.render:=never", "-p", f"nd_control.controller.type:={controller}",
                "-p", f"nd_sim_bridge.perturbation.push.{other}.time_s:=100.0",  # the other push never comes
                "-p", f"{push}.time_s:={PUSH_TIME_S}", "-p", f"{push}.duration_s:={PUSH_DURATION_S}",
