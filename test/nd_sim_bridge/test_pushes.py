@@ -82,6 +82,16 @@ def test_a_touchdown_trigger_needs_the_foot_seen_in_the_air_after_its_time():
     assert [round(p.time_s, 6) for _, p in started] == [1.7]
 
 
+def test_a_lifting_foot_that_touches_again_briefly_is_not_a_touchdown():
+    """Lifting at 1.300 s the foot is in the air for 5 ms, back on the ground for 60 ms (a heel still loaded),
+    then swings until 2.0 s: the touchdown is the landing at 2.0 s, not the 60 ms contact (the 5 ms of air
+    before it did not hold the 20 ms)."""
+    push = Push("land", "pelvis", 1.0, 0.1, (1.0, 0.0, 0.0), PushTrigger("touchdown", "r_foot", 0.25, 0.02))
+    timeline = PushTimeline(PushSchedule((push,)))
+    started = feed(timeline, lambda t: t < 1.3 - 1e-9 or 1.305 - 1e-9 <= t < 1.365 - 1e-9 or t >= 2.0 - 1e-9)
+    assert [round(p.time_s, 6) for _, p in started] == [2.25]
+
+
 def test_a_triggered_push_never_overlaps_another_on_its_link():
     """Its event at 1.4 s + 0.05 s falls in a timed push's window [1.4, 1.5): it starts at that window's end;
     on another link it starts as asked."""

@@ -8,9 +8,9 @@ duration d on a step dt acts over round(d / dt) steps: impulse = force x steps x
 A push may start at a contact event instead of a fixed time (``PushTrigger``): ``delay_s`` after a
 contact link's first lift-off (or touchdown) at or after the push's ``time_s``, so "mid-swing of the
 5th step" hits the same gait phase under every controller, whose steps drift apart in time (a gait
-clock that waits for touchdown). A foot's contact flickers for a few ms as it lands or lifts, so an
-event counts once the new contact state has held for ``hold_s`` (its time is that state's first
-step). The run's actual windows are kept by ``PushTimeline``: a triggered push's is fixed once its
+clock that waits for touchdown). A foot's contact flickers as it lands or lifts, so an event counts
+once the old contact state has held for ``hold_s`` and then the new one has too (its time is the new
+state's first step). The run's actual windows are kept by ``PushTimeline``: a triggered push's is fixed once its
 event is seen; it never overlaps another push on its link (it starts at that push's end instead).
 """
 
@@ -33,7 +33,8 @@ PUSH_STARTS = ("time", "lift_off", "touchdown")
 @dataclass(frozen=True)
 class PushTrigger:
     """A push started ``delay_s`` after ``contact_link``'s first ``event`` (lift_off: contact, then none;
-    touchdown: none, then contact) at or after the push's ``time_s``; the new state must hold ``hold_s``
+    touchdown: none, then contact) at or after the push's ``time_s``; the old state and then the new one
+    must each hold ``hold_s``
     (``delay_s >= hold_s``: the push cannot start before its event is known)."""
 
     event: str
@@ -118,28 +119,37 @@ def check_schedule(pushes: Sequence[Push], links: Iterable[str], key: str,
 
 
 class _ContactEvent:
-    """Watches one contact link for a trigger's event from ``armed_s`` on: the old state seen, then the new
-    state's first step, confirmed once it has held ``hold_s``."""
+    """Watches one contact link for a trigger's event from ``armed_s`` on: the old state held ``hold_s``,
+    then the new state's first step, confirmed once it too has held ``hold_s`` (a lifting foot that
+    touches again for a few tens of ms is not a touchdown: the air before it did not hold)."""
 
     def __init__(self, trigger: PushTrigger, armed_s: float) -> None:
         self.trigger = trigger
         self.armed_s = armed_s
         self.contact_after = trigger.event == "touchdown"
-        self.old_state_seen = False
+        self.old_start_s: float | None = None
+        self.old_state_held = False
         self.start_s: float | None = None
+
+    def _held(self, since_s: float, time_s: float) -> bool:
+        return time_s - since_s >= self.trigger.hold_s - TIME_TOLERANCE_S
 
     def update(self, time_s: float, in_contact: bool) -> float | None:
         """The event's time once confirmed, else None (``in_contact``: the link's state at ``time_s``)."""
         if time_s < self.armed_s - TIME_TOLERANCE_S:
             return None
-        if in_contact != self.contact_after:
-            self.old_state_seen, self.start_s = True, None
+        if in_contact != self.contact_after:  # the old state
+            self.start_s = None
+            if self.old_start_s is None:
+                self.old_start_s = time_s
+            self.old_state_held = self.old_state_held or self._held(self.old_start_s, time_s)
             return None
-        if not self.old_state_seen:
+        self.old_start_s = None
+        if not self.old_state_held:
             return None
         if self.start_s is None:
             self.start_s = time_s
-        return self.start_s if time_s - self.start_s >= self.trigger.hold_s - TIME_TOLERANCE_S else None
+        return self.start_s if self._held(self.start_s, time_s) else None
 
 
 class PushTimeline:
