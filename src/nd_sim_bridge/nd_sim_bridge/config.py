@@ -116,8 +116,9 @@ class PushParams(ConfigRecord):
                                 "the push")
     delay_s: float = setting(0.0, "after lift_off / touchdown: from the event to the push's start (>= hold_s)",
                              minimum=0.0)
-    hold_s: float = setting(0.02, "after lift_off / touchdown: an event counts once the new contact state held this "
-                            "long (a landing foot's contact flickers for a few ms)", minimum=0.0)
+    hold_s: float = setting(0.02, "after lift_off / touchdown: an event counts once the old contact state and then "
+                            "the new one each held this long (a landing or lifting foot's contact flickers)",
+                            minimum=0.0)
 
 
 #: The key prefix of the pushes, as errors name it.

@@ -10,8 +10,9 @@ contact link's first lift-off (or touchdown) at or after the push's ``time_s``, 
 5th step" hits the same gait phase under every controller, whose steps drift apart in time (a gait
 clock that waits for touchdown). A foot's contact flickers as it lands or lifts, so an event counts
 once the old contact state has held for ``hold_s`` and then the new one has too (its time is the new
-state's first step). The run's actual windows are kept by ``PushTimeline``: a triggered push's is fixed once its
-event is seen; it never overlaps another push on its link (it starts at that push's end instead).
+state's first step). The run's actual windows are kept by ``PushTimeline``: a triggered push's is
+fixed once its event is seen; it never overlaps another push on its link (it starts at that push's
+end instead).
 """
 
 from __future__ import annotations
@@ -34,8 +35,7 @@ PUSH_STARTS = ("time", "lift_off", "touchdown")
 class PushTrigger:
     """A push started ``delay_s`` after ``contact_link``'s first ``event`` (lift_off: contact, then none;
     touchdown: none, then contact) at or after the push's ``time_s``; the old state and then the new one
-    must each hold ``hold_s``
-    (``delay_s >= hold_s``: the push cannot start before its event is known)."""
+    must each hold ``hold_s`` (``delay_s >= hold_s``: the push cannot start before its event is known)."""
 
     event: str
     contact_link: str
