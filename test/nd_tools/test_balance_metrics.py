@@ -182,3 +182,9 @@ def test_the_contact_phase_a_push_hits():
     assert swing["r_foot"]["in_contact"] is False and swing["r_foot"]["for_s"] == pytest.approx(0.15)
     assert metrics.contact_phase(contacts, 0.7)["r_foot"]["for_s"] == pytest.approx(0.1)
     assert metrics.contact_phase(contacts, 0.0) == {}
+    # a 10 ms flicker off at 0.65 s (shorter than the 20 ms hold) is not a lift-off: still 0.2 s after landing
+    position[65, 1] = 0.0
+    assert metrics.contact_phase(contacts, 0.8)["r_foot"] == {"in_contact": True, "for_s": pytest.approx(0.2)}
+    # ... and a push within a flicker sees the state around it
+    assert metrics.contact_phase(contacts, 0.655)["r_foot"] == {"in_contact": True, "for_s": pytest.approx(0.055)}
+    assert metrics.contact_phase(contacts, 0.8, hold_s=0.005)["r_foot"]["for_s"] == pytest.approx(0.14)

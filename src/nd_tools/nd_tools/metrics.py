@@ -793,21 +793,38 @@ def push_events(pushes: WrenchSeries, tick_s: float) -> list[dict[str, Any]]:
     return sorted(events, key=lambda e: e["start_s"])
 
 
-def contact_phase(contacts: JointSeries, time_s: float) -> dict[str, dict[str, Any]]:
+#: Contact flickers shorter than this (s) do not change the gait phase (the bridge's push triggers' default hold).
+CONTACT_HOLD_S = 0.02
+
+
+def contact_phase(contacts: JointSeries, time_s: float, hold_s: float = CONTACT_HOLD_S) -> dict[str, dict[str, Any]]:
     """The gait phase at ``time_s`` from /nd_sim/contacts: per contact link (not "other"), whether it was in
-    contact at the last sample before it and for how long (s) it had been in that state (None: since the
-    recording began)."""
+    contact before it and for how long (s; None: since the recording began): since the first run of that
+    state lasting ``hold_s`` after the last such run of the other, as the bridge's push triggers time an
+    event (a landing or lifting foot's contact comes and goes for a few ms)."""
     before = contacts.t < time_s - 1e-9
     phase: dict[str, dict[str, Any]] = {}
     if not before.any():
         return phase
+    t = contacts.t[before]
     for k, name in enumerate(contacts.names):
         if name == "other":
             continue
         touching = contacts.position[before, k] > 0.5
-        changed = np.nonzero(touching != touching[-1])[0]
-        since = float(time_s - contacts.t[before][changed[-1] + 1]) if changed.size else None
-        phase[name] = {"in_contact": bool(touching[-1]), "for_s": _f(since) if since is not None else None}
+        edges = np.nonzero(touching[1:] != touching[:-1])[0] + 1
+        starts = np.r_[0, edges]
+        ends_s = np.r_[t[edges], time_s]  # each run of one state: [t[start], end)
+        held = [(touching[i], float(t[i]), end) for i, end in zip(starts, ends_s, strict=True) if end - t[i] >= hold_s - 1e-9]
+        if not held:
+            phase[name] = {"in_contact": bool(touching[-1]), "for_s": None}
+            continue
+        state = held[-1][0]
+        since = None  # from the first held run of this state after the last held run of the other (the triggers' event)
+        for (other_state, _, _), (_, run_start, _) in zip(reversed(held[:-1]), reversed(held[1:]), strict=True):
+            if other_state != state:
+                since = time_s - run_start
+                break
+        phase[name] = {"in_contact": bool(state), "for_s": _f(since) if since is not None else None}
     return phase
 
 
