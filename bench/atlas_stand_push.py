@@ -2,7 +2,7 @@
 on the pelvis at 5.5 s, a coarse bisection over its impulse per direction and controller.
 
 Each probe is one lock-step ``nd run atlas_stand_push --composed`` of 8 s (2.4 s after the push); survived =
-``metrics.json``'s ``pushes[0].survived`` (no fall within 2 s after the push) and no fall later in the
+``metrics.json``'s ``push.survived`` (no fall within 2 s after the push) and no fall later in the
 run either (``walking.falls`` = 0: computed torque collapses slowly, 2.3 s after a 20 N s push). The search starts at
 ``--start`` N s, doubles while the robot stays up and halves the bracket once it falls, ``--probes``
 runs per direction. Usage:
@@ -15,11 +15,11 @@ from __future__ import annotations
 import argparse
 import json
 import signal
-import subprocess
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from push_probe import run_one_push
+
 DIRECTIONS = {"lateral": (0.0, 1.0, 0.0), "sagittal": (1.0, 0.0, 0.0)}  # +y: to the left, +x: forward
 PUSH_TIME_S, PUSH_DURATION_S, RUN_S = 5.5, 0.1, 8.0
 
@@ -30,27 +30,20 @@ def probe(out: Path, controller: str, direction: str, impulse_n_s: float, extra:
     folder = out / f"{controller}_{direction}_{impulse_n_s:g}"
     force = [round(c * impulse_n_s / PUSH_DURATION_S, 6) for c in DIRECTIONS[direction]]
     other = "sagittal" if direction == "lateral" else "lateral"
-    push = f"nd_sim_bridge.perturbation.push.{direction}"
+    key = f"nd_sim_bridge.perturbation.push.{direction}"
     command = [sys.executable, "-m", "nd_tools.cli", "run", "atlas_stand_push", "--composed", "-q", "--duration", str(RUN_S),
                "-o", str(folder), "-p", "nd_run.render:=never", "-p", f"nd_control.controller.type:={controller}",
                "-p", f"nd_sim_bridge.perturbation.push.{other}.time_s:=100.0",  # the other push never comes
-               "-p", f"{push}.time_s:={PUSH_TIME_S}", "-p", f"{push}.duration_s:={PUSH_DURATION_S}",
-               "-p", f"{push}.force_n:={json.dumps(force)}", *(a for p in extra for a in ("-p", p))]
-    result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
-    metrics_path = folder / "metrics.json"
-    if not metrics_path.is_file():
-        raise RuntimeError(f"{' '.join(command)} wrote no metrics (exit {result.returncode}): {result.stderr[-2000:]}")
-    metrics = json.loads(metrics_path.read_text())
-    pushes = metrics.get("pushes") or []
-    if len(pushes) != 1:
-        raise RuntimeError(f"{folder}: expected one push in metrics.json, got {pushes}")
+               "-p", f"{key}.time_s:={PUSH_TIME_S}", "-p", f"{key}.duration_s:={PUSH_DURATION_S}",
+               "-p", f"{key}.force_n:={json.dumps(force)}", *(a for p in extra for a in ("-p", p))]
+    metrics, push, exit_code = run_one_push(command, folder)
     # survived: no fall within the metrics' window after the push, nor later in the run (a slow collapse)
     falls_in_run = (metrics.get("walking") or {}).get("falls")
-    survived = pushes[0]["survived"] and falls_in_run == 0
-    return {"controller": controller, "direction": direction, "impulse_n_s": pushes[0]["impulse_n_s"],
-            "survived": survived, "survived_window": pushes[0]["survived"], "falls_in_run": falls_in_run,
-            "fall_s": pushes[0].get("fall", {}).get("first_s"),
-            "zmp_min_margin_m": pushes[0].get("zmp_min_margin_m"), "exit_code": result.returncode, "run": str(folder)}
+    survived = push["survived"] and falls_in_run == 0
+    return {"controller": controller, "direction": direction, "impulse_n_s": push["impulse_n_s"],
+            "survived": survived, "survived_window": push["survived"], "falls_in_run": falls_in_run,
+            "fall_s": push.get("fall", {}).get("first_s"),
+            "zmp_min_margin_m": push.get("zmp_min_margin_m"), "exit_code": exit_code, "run": str(folder)}
 
 
 def search(out: Path, controller: str, direction: str, start: float, probes: int, log: Path,

@@ -5,8 +5,8 @@ Each probe is one lock-step ``nd run SCENARIO --composed --duration 19`` (4-5 s 
 started by the right foot's contact events (``perturbation.push.p.after``, nd_sim_bridge.pushes), not at a time,
 so a row hits the same phase under every controller: mid-swing = its lift-off after 13 s + 0.5 s (half the 1.0 s
 swing), mid double support = its touchdown after 13 s + 0.25 s (half the 0.5 s double support). Survived =
-``metrics.json``'s ``pushes[0].survived`` and no fall later in the run (``walk.fell``); each probe's phase as hit
-(``pushes[0].contact_phase``) is in ``results.jsonl``. A row stops at its first fall. Usage:
+``metrics.json``'s ``push.survived`` and no fall later in the run (``walk.fell``); each probe's phase as hit
+(``push.contact_phase``) is in ``results.jsonl``. A row stops at its first fall. Usage:
 
     .venv/bin/python bench/atlas_walk_push.py -o runs/walk_push_ct --scenario atlas_walk_dynamic_ct
     .venv/bin/python bench/atlas_walk_push.py -o runs/walk_push_nac_id --scenario atlas_walk_dynamic_nac \\
@@ -18,12 +18,12 @@ from __future__ import annotations
 import argparse
 import json
 import signal
-import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from push_probe import run_one_push
+
 PUSH = "nd_sim_bridge.perturbation.push.p"
 ARM_S, DURATION_S, RUN_S = 13.0, 0.1, 19.0
 #: row -> (force direction, contact event of r_foot, delay after it in s)
@@ -50,19 +50,12 @@ def probe(out: Path, scenario: str, row: str, impulse_n_s: float, extra: list[st
     command = [sys.executable, "-m", "nd_tools.cli", "run", scenario, "--composed", "-q", "--duration", str(RUN_S),
                "-o", str(folder), "-p", "nd_run.render:=never",
                *(a for p in [*push_overrides(row, impulse_n_s), *extra] for a in ("-p", p))]
-    result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
-    metrics_path = folder / "metrics.json"
-    if not metrics_path.is_file():
-        raise RuntimeError(f"{' '.join(command)} wrote no metrics (exit {result.returncode}): {result.stderr[-2000:]}")
-    metrics = json.loads(metrics_path.read_text())
-    pushes = metrics.get("pushes") or []
-    if len(pushes) != 1:
-        raise RuntimeError(f"{folder}: expected one push in metrics.json, got {pushes}")
+    metrics, push, exit_code = run_one_push(command, folder)
     walk = metrics.get("walk") or {}
-    return {"scenario": scenario, "row": row, "impulse_n_s": pushes[0]["impulse_n_s"],
-            "survived": bool(pushes[0]["survived"]) and not walk.get("fell"),
-            "fall_s": (walk.get("fall") or {}).get("first_s"), "start_s": pushes[0]["start_s"],
-            "contact_phase": pushes[0].get("contact_phase"), "exit_code": result.returncode, "run": str(folder)}
+    return {"scenario": scenario, "row": row, "impulse_n_s": push["impulse_n_s"],
+            "survived": bool(push["survived"]) and not walk.get("fell"),
+            "fall_s": (walk.get("fall") or {}).get("first_s"), "start_s": push["start_s"],
+            "contact_phase": push.get("contact_phase"), "exit_code": exit_code, "run": str(folder)}
 
 
 def escalate(out: Path, scenario: str, row: str, impulses: list[float], log: Path, extra: list[str]) -> list[dict]:
