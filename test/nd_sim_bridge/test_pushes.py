@@ -64,9 +64,9 @@ def test_a_triggered_push_starts_its_delay_after_the_first_held_lift_off_after_i
             return True
         return 1.396 - 1e-9 <= t < 1.4 - 1e-9
     timeline = PushTimeline(PushSchedule((lift_off_push(),)))
-    assert timeline.waiting and timeline.active(1.45) == []
+    assert timeline.waiting and timeline.active(1.45) == [] and timeline.not_started == ["swing"]
     started = feed(timeline, r_foot)
-    assert len(started) == 1 and not timeline.waiting
+    assert len(started) == 1 and not timeline.waiting and timeline.not_started == []
     seen_s, push = started[0]
     assert seen_s == pytest.approx(1.42) and push.time_s == pytest.approx(1.45)
     assert timeline.active(1.4495) == [] and timeline.active(1.45) == [push] and timeline.active(1.5495) == [push]

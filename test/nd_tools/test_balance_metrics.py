@@ -144,8 +144,11 @@ def test_pushes_impulse_and_survival(tmp_path, feet_urdf):
 def test_the_run_metrics_and_plots_show_pushes_and_zmp(tmp_path, feet_urdf):
     write_stand(tmp_path / "stand")
     result = metrics.compute(tmp_path / "stand", foot_model=(feet_urdf, ("l_foot", "r_foot")))
-    assert [p["link"] for p in result["pushes"]] == ["body", "arm"]
+    assert [p["link"] for p in result["pushes"]] == ["body", "arm"] and "pushes_not_started" not in result
     assert result["zmp"]["margin"]["all"]["samples"] == 5  # every 10th state
+    # a push started by a contact event that never came: the bridge's statistics name it, the metrics say so
+    late = metrics.compute(tmp_path / "stand", stats={"nd_sim_bridge": {"pushes_not_started": ["late"]}})
+    assert late["pushes_not_started"] == ["late"]
     figures = plots.plot_run(tmp_path / "stand", tmp_path / "plots")
     assert tmp_path / "plots" / "balance.png" in figures
 

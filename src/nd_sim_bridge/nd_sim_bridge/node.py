@@ -473,6 +473,8 @@ class SimBridge(NdNode):
         if self.world is not None:
             stats["saturation_counts"] = dict(zip(self.world.joint_names, self.world.saturation_counts.tolist(),
                                                   strict=True))
+            stats["pushes_started"] = [push.name for push in self.world.pushes.windows]
+            stats["pushes_not_started"] = self.world.pushes.not_started  # a triggered push whose event never came
         return stats
 
     def on_shutdown(self) -> None:

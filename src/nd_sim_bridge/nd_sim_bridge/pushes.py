@@ -167,6 +167,11 @@ class PushTimeline:
         """Whether a triggered push still waits for its event (then ``observe`` needs the contacts)."""
         return bool(self._waiting)
 
+    @property
+    def not_started(self) -> list[str]:
+        """The triggered pushes whose event has not been seen (yet): the run's statistics name them."""
+        return list(self._waiting)
+
     def observe(self, time_s: float, in_contact: Mapping[str, bool]) -> list[Push]:
         """Feed the contact links' states at ``time_s`` (after a physics step); the pushes whose event
         this confirmed, with their windows fixed."""

@@ -448,6 +448,9 @@ def compute(bag: str | Path | RunData, stats: Mapping[str, Any] | None = None,
     pushes = push_metrics(data, fall_height_m, margins=margins)
     if pushes is not None:
         result["pushes"] = pushes
+    not_started = stats.get(BRIDGE, {}).get("pushes_not_started")
+    if not_started:  # a push started by a contact event that never came (e.g. the robot fell first)
+        result["pushes_not_started"] = list(not_started)
     walking = walking_metrics(data, fall_height_m)
     if walking is not None:
         result["walking"] = walking
