@@ -157,7 +157,6 @@ class PushTimeline:
     event on (``observe``), deferred past any window it would overlap on its link."""
 
     def __init__(self, schedule: PushSchedule) -> None:
-        self.schedule = schedule
         self.windows: list[Push] = [push for push in schedule.pushes if push.trigger is None]
         self._waiting = {push.name: (push, _ContactEvent(push.trigger, push.time_s))
                          for push in schedule.pushes if push.trigger is not None}

@@ -312,8 +312,9 @@ class SimWorld:
         self._contact_points = None
         self.steps += 1
         self.time_s = self.steps * self.spec.time_step_s
-        if self.pushes.waiting:  # a push started by a contact event: this step's contacts
-            self.pushes.observe(self.time_s, {c.link: c.in_contact for c in self.contacts()})
+        if self.pushes.waiting:  # a push started by a contact event: this step's contact flags (no slip queries)
+            self.pushes.observe(self.time_s, {name: force > self.spec.contact_threshold_n for name, force
+                                              in zip(self.spec.contact_links, self._normal_forces(), strict=True)})
 
     # -- state ------------------------------------------------------------------------------------
     def joint_positions_velocities(self) -> tuple[NDArray[np.float64], np.ndarray]:
@@ -354,9 +355,8 @@ class SimWorld:
     def contacts(self) -> list[ContactState]:
         """Per configured contact link: total normal force from the ground and slip speed."""
         states = []
-        for name, index, points in zip(self.spec.contact_links, self._contact_ids, self._link_contact_points(),
-                                       strict=True):
-            force = float(sum(pt[9] for pt in points))
+        for name, index, points, force in zip(self.spec.contact_links, self._contact_ids, self._link_contact_points(),
+                                              self._normal_forces(), strict=True):
             slip = 0.0
             if points:
                 if index == -1:  # the base link: PyBullet has no link state for it
@@ -371,6 +371,10 @@ class SimWorld:
             force = float(sum(pt[9] for pt in others))
             states.append(ContactState("other", force > self.spec.contact_threshold_n, force, 0.0))
         return states
+
+    def _normal_forces(self) -> list[float]:
+        """Each configured contact link's total normal force from the ground (N), from this step's points."""
+        return [float(sum(pt[9] for pt in points)) for points in self._link_contact_points()]
 
     def _link_contact_points(self) -> list[tuple[Any, ...]]:
         """PyBullet's ground contact points of each configured contact link, queried once per step
