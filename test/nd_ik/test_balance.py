@@ -5,16 +5,18 @@ import math
 import numpy as np
 import pytest
 
-from nd_common.dcm import DifferencedVelocity, point_in_level_frame, yaw_rotation
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
 from nd_ik.balance import (
     DcmFeedback,
     DcmFeedbackConfig,
+    DifferencedVelocity,
     TiltStatistics,
     divergent_component,
+    point_in_level_frame,
     tilt_angle_rad,
     tilt_of,
+    yaw_rotation,
 )
 from nd_ik.config import IkConfig, preflight
 

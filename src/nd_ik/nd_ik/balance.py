@@ -44,10 +44,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from nd_common.dcm import divergent_component, pendulum_omega, yaw_rotation
 from nd_common.errors import ConfigError
 from nd_common.records import TaskSample
 
+GRAVITY_M_S2 = 9.81
 HORIZONTAL = slice(0, 2)
 
 
@@ -72,7 +72,27 @@ class DcmFeedbackConfig:
     @property
     def omega_per_s(self) -> float:
         """The pendulum's natural frequency sqrt(g / z_c)."""
-        return pendulum_omega(self.com_height_m)
+        return math.sqrt(GRAVITY_M_S2 / self.com_height_m)
+
+
+def divergent_component(position: NDArray[np.float64], velocity: NDArray[np.float64],
+                        omega_per_s: float) -> NDArray[np.float64]:
+    """xi = c + c' / omega (the DCM, also the instantaneous capture point)."""
+    return position + velocity / omega_per_s
+
+
+def yaw_rotation(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The rotation about the world's vertical with the heading (x axis) of ``rotation``."""
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def point_in_level_frame(point_world: NDArray[np.float64], frame_rotation: NDArray[np.float64],
+                         frame_origin: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A world point in the frame at ``frame_origin`` with the yaw of ``frame_rotation`` and a vertical z."""
+    point: NDArray[np.float64] = yaw_rotation(frame_rotation).T @ (np.asarray(point_world, dtype=float) - frame_origin)
+    return point
 
 
 def tilt_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -109,6 +129,22 @@ class TiltStatistics(RmsMax):
 
     def statistics(self) -> dict[str, float]:
         return {"support_tilt_rms_deg": math.degrees(self.rms), "support_tilt_max_deg": math.degrees(self.max)}
+
+
+@dataclass
+class DifferencedVelocity:
+    """The rate of a measured point from its successive samples (backward difference; none across a reset)."""
+
+    previous: NDArray[np.float64] | None = None
+
+    def update(self, position: NDArray[np.float64], dt_s: float) -> NDArray[np.float64] | None:
+        """The rate since the previous sample, None for the first one after a reset."""
+        velocity = None if self.previous is None or dt_s <= 0.0 else (position - self.previous) / dt_s
+        self.previous = np.array(position, dtype=float)
+        return velocity
+
+    def reset(self) -> None:
+        self.previous = None
 
 
 @dataclass

@@ -28,7 +28,6 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from nd_common.dcm import DifferencedVelocity, point_in_level_frame
 from nd_common.errors import ConfigError
 from nd_common.extrapolation import constant_acceleration
 from nd_common.lockstep import LockstepInputs
@@ -40,7 +39,9 @@ from nd_common.stamps import from_ns, ns_from_seconds, seconds, to_ns
 from nd_ik.approach import Approach, JointLimiter, joint_velocity_limits, per_joint, plan_approach, solve_start
 from nd_ik.balance import (
     DcmFeedback,
+    DifferencedVelocity,
     TiltStatistics,
+    point_in_level_frame,
     tilt_angle_rad,
     tilt_of,
 )

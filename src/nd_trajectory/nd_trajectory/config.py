@@ -10,12 +10,10 @@ from dataclasses import dataclass
 
 from nd_common.config_records import ConfigRecord, named_groups, nested, setting
 from nd_common.errors import ConfigError
-from nd_model.config import ModelParams
 from nd_trajectory.dnn import KERNELS
 from nd_trajectory.gait import TOUCHDOWN_WAITS, GaitConfig
 from nd_trajectory.spec import DnnSpec
 from nd_trajectory.spec_params import DnnParams
-from nd_trajectory.step_adjustment import StepAdjustmentConfig
 from nd_trajectory.task_pose import COORDINATES
 
 
@@ -25,31 +23,6 @@ class OutputParams(ConfigRecord):
 
     coordinates: tuple[str, ...] = setting(["x", "y"], f"what the task's curve components are, in order; from "
                                            f"{COORDINATES}")
-
-
-@dataclass(frozen=True)
-class StepAdjustmentParams(ConfigRecord):
-    """``walk.step_adjustment.*``: capture-point stepping (nd_trajectory.step_adjustment)."""
-
-    enabled: bool = setting(False, "move the swing foot's landing by the measured DCM error (the COM from "
-                            "/joint_states and /nd_sim/base_pose with the model robot.urdf) times exp(omega T_remaining)")
-    gain: float = setting(1.0, "scale on the capture-point offset", minimum=0.0)
-    deadband_m: float = setting(0.02, "DCM errors up to this size move nothing", minimum=0.0)
-    max_outward_m: float = setting(0.15, "largest landing offset away from the support foot (lateral)", minimum=0.0)
-    max_inward_m: float = setting(0.02, "largest landing offset towards the support foot (lateral)", minimum=0.0)
-    max_forward_m: float = setting(0.10, "largest landing offset forward", minimum=0.0)
-    max_backward_m: float = setting(0.05, "largest landing offset backward", minimum=0.0)
-    time_constant_s: float = setting(0.03, "low-pass on the landing offset (0 = none)", minimum=0.0)
-    freeze_before_touchdown_s: float = setting(0.1, "the offset stops changing this long before the planned touchdown",
-                                               minimum=0.0)
-    velocity_time_constant_s: float = setting(0.01, "low-pass on the measured COM rate (differenced)", minimum=0.0)
-
-    def config(self, com_height_m: float) -> StepAdjustmentConfig | None:
-        if not self.enabled:
-            return None
-        return StepAdjustmentConfig(com_height_m, self.gain, self.deadband_m, self.max_outward_m, self.max_inward_m,
-                                    self.max_forward_m, self.max_backward_m, self.time_constant_s,
-                                    self.freeze_before_touchdown_s)
 
 
 @dataclass(frozen=True)
@@ -71,11 +44,6 @@ class WalkParams(ConfigRecord):
     reach_down_m_s: float = setting(0.0, "while waiting for a late touchdown, lower the swing foot's target at this "
                                     "speed (0 = hold it at the plan)", minimum=0.0)
     reach_down_max_m: float = setting(0.03, "... at most this far below the plan", minimum=0.0)
-    early_touchdown_s: float = setting(0.0, "a swing-foot contact held early_touchdown_hold_s within this long before "
-                                       "the planned touchdown switches the support then (0 = only at the plan)",
-                                       minimum=0.0)
-    early_touchdown_hold_s: float = setting(0.02, "how long an early contact must hold", minimum=0.0)
-    step_adjustment: StepAdjustmentParams = nested(StepAdjustmentParams)
     left_foot_frame: str = setting("l_foot", "left foot link (support frame, contact name)")
     right_foot_frame: str = setting("r_foot", "right foot link (support frame, contact name)")
     world_frame: str = setting("world", "frame of the planned footstep markers")
@@ -109,7 +77,6 @@ class TrajectoryConfig(ConfigRecord):
     cache_dir: str = setting("~/.cache/nd_trajectory", "trained networks are cached here by a hash of their spec")
     weights_path: str = setting("", "if set, the trained network is also saved here (.npz, no pickle)")
     walk: WalkParams = nested(WalkParams)
-    model: ModelParams = nested(ModelParams, name="")  # only with walk.step_adjustment (the measured DCM)
     dnn: DnnParams = nested(DnnParams, name="")
 
     def spec(self) -> DnnSpec:
@@ -147,16 +114,7 @@ def check_rate_divisor(config: TrajectoryConfig) -> None:
                           "via points (via.per_cycle) need 1")
 
 
-def check_step_adjustment(config: TrajectoryConfig) -> None:
-    """Step adjustment measures the DCM with a floating-base model of the walking robot."""
-    if config.walk.step_adjustment.enabled and not config.model.robot.floating_base:
-        raise ConfigError("nd_trajectory.robot.floating_base", "walk.step_adjustment.enabled needs the walking "
-                          "robot's model (robot.urdf, robot.floating_base: true) to measure its DCM")
-
-
 def preflight(config: TrajectoryConfig) -> None:
-    """The orchestrator's check before any process starts: the DNN spec, the output mapping, the rate divisor,
-    the model for step adjustment."""
+    """The orchestrator's check before any process starts: the DNN spec, the output mapping, the rate divisor."""
     output_coordinates(config, config.spec())
     check_rate_divisor(config)
-    check_step_adjustment(config)

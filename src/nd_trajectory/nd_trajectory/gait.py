@@ -470,7 +470,6 @@ class SupportState:
     waiting_since_s: float | None = None  # gait reached touchdown, swing foot not down yet
     switches: list[dict[str, Any]] = field(default_factory=list)
     forced_switches: int = 0
-    early_switches: int = 0  # switched before the planned touchdown, on a held contact
     waited_s: float = 0.0
 
 
@@ -486,19 +485,13 @@ class SupportStateMachine:
     """
 
     def __init__(self, gait: Gait, touchdown_timeout_s: float = 1.0, confirm: bool = True,
-                 wait: str = "gait_clock", early_touchdown_s: float = 0.0, early_touchdown_hold_s: float = 0.02) -> None:
+                 wait: str = "gait_clock") -> None:
         if wait not in TOUCHDOWN_WAITS:
             raise TrajectoryError(f"touchdown wait {wait!r} is not one of {list(TOUCHDOWN_WAITS)}")
-        if early_touchdown_s < 0.0 or early_touchdown_hold_s < 0.0:
-            raise TrajectoryError("early touchdown window and hold must be >= 0", window_s=early_touchdown_s,
-                                  hold_s=early_touchdown_hold_s)
         self.gait = gait
         self.timeout_s = float(touchdown_timeout_s)
         self.confirm = confirm
         self.clock_waits = wait == "gait_clock"
-        self.early_rad = early_touchdown_s * gait.config.omega_rad_s  # the gait phase runs at omega (pi per step)
-        self.early_hold_s = float(early_touchdown_hold_s)
-        self._down_since_s: float | None = None  # the swing foot's contact, held since (early touchdown)
         self.state = SupportState(support=gait.config.first_support)
 
     @property
@@ -524,13 +517,8 @@ class SupportStateMachine:
         s = self.state
         if theta >= self.end_theta - 1e-12:
             return False, False
-        if s.step >= self.gait.config.steps:
+        if s.step >= self.gait.config.steps or theta < self.touchdown_theta(s.step) - 1e-12:
             return True, False
-        if theta < self.touchdown_theta(s.step) - 1e-12:
-            if not self._early_touchdown(t_s, theta, contacts):
-                return True, False
-            s.early_switches += 1
-            return True, self._switch(t_s, 0.0, True, early=True)
         # the planned touchdown has been reached: switch when the swing foot is down
         down = (not self.confirm) or contacts is None or bool(contacts.get(self.swing, False))
         if not down:
@@ -540,32 +528,13 @@ class SupportStateMachine:
                 return not self.clock_waits, False
             s.forced_switches += 1
         waited = 0.0 if s.waiting_since_s is None else t_s - s.waiting_since_s
-        return True, self._switch(t_s, waited, down)
-
-    def _early_touchdown(self, t_s: float, theta: float, contacts: Mapping[str, bool] | None) -> bool:
-        """Within ``early_touchdown_s`` of the planned touchdown, the swing foot's contact held
-        ``early_touchdown_hold_s``: it has landed early (a push carried the body towards it)."""
-        if (not self.early_rad or not self.confirm or contacts is None
-                or theta < self.touchdown_theta(self.state.step) - self.early_rad):
-            self._down_since_s = None
-            return False
-        if not contacts.get(self.swing, False):
-            self._down_since_s = None
-            return False
-        if self._down_since_s is None:
-            self._down_since_s = t_s
-        return t_s - self._down_since_s >= self.early_hold_s - 1e-12
-
-    def _switch(self, t_s: float, waited_s: float, confirmed: bool, early: bool = False) -> bool:
-        s = self.state
-        s.waited_s += waited_s
-        s.switches.append({"t_s": t_s, "step": s.step, "from": s.support, "to": self.swing, "waited_s": waited_s,
-                           "confirmed": confirmed, **({"early": True} if early else {})})
+        s.waited_s += waited
+        s.switches.append({"t_s": t_s, "step": s.step, "from": s.support, "to": self.swing, "waited_s": waited,
+                           "confirmed": down})
         s.support = self.swing
         s.step += 1
         s.waiting_since_s = None
-        self._down_since_s = None
-        return True
+        return True, True
 
     def snapshot(self) -> SupportState:
         return replace(self.state, switches=list(self.state.switches))

@@ -14,34 +14,27 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
-from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from nd_common.dcm import divergent_component
 from nd_common.errors import ConfigError
-from nd_common.msgs import JointIndex, task_reference_to_msg
+from nd_common.msgs import task_reference_to_msg
 from nd_common.node import NdNode, main_for
 from nd_common.qos import CLOCK_QOS, DATA_QOS, LATCHED_QOS
 from nd_common.records import TaskReference, ViaPoint
 from nd_common.stamps import from_ns, seconds, to_ns
-from nd_trajectory.config import TrajectoryConfig, check_rate_divisor, check_step_adjustment, output_coordinates
+from nd_trajectory.config import TrajectoryConfig, check_rate_divisor, output_coordinates
 from nd_trajectory.dnn import DnnOutput
-from nd_trajectory.measured_dcm import MeasuredDcm
 from nd_trajectory.rate_divisor import EveryNthTick
 from nd_trajectory.sources import AnalyticSource, DnnSource, ReferenceSource
 from nd_trajectory.task_pose import pose_sample
 from nd_trajectory.walk import Walk
-
-DCM_SAMPLES_KEPT = 16  # planned DCMs, joint states and base poses kept by stamp, to pair them
 
 
 def held_still(output: DnnOutput) -> DnnOutput:
@@ -69,7 +62,6 @@ class TrajectoryNode(NdNode):
         else:
             self.source = AnalyticSource(self.spec)
         check_rate_divisor(config)
-        check_step_adjustment(config)
         if config.rate_divisor > 1:
             self.source = EveryNthTick(self.source, config.rate_divisor)
         self.period_s = 2 * math.pi / self.spec.oscillator.omega_rad_s
@@ -90,24 +82,11 @@ class TrajectoryNode(NdNode):
                              confirm_contacts=config.walk.confirm_contacts,
                              touchdown_timeout_s=config.walk.touchdown_timeout_s,
                              reach_down_m_s=config.walk.reach_down_m_s, reach_down_max_m=config.walk.reach_down_max_m,
-                             touchdown_wait=config.walk.touchdown_wait,
-                             early_touchdown_s=config.walk.early_touchdown_s,
-                             early_touchdown_hold_s=config.walk.early_touchdown_hold_s,
-                             step_adjustment=config.walk.step_adjustment.config(self.spec.gait.com_height_m))
+                             touchdown_wait=config.walk.touchdown_wait)
             self._contacts: list[tuple[int, dict[str, bool]]] = []
             self.subscribe(JointState, "/nd_sim/contacts", self._on_contacts, DATA_QOS)
-            self._planned_dcm: OrderedDict[int, tuple[str, np.ndarray]] = OrderedDict()  # by stamp
-            self._joint_states: OrderedDict[int, JointState] = OrderedDict()
-            self._base_poses: OrderedDict[int, pin.SE3] = OrderedDict()
-            self._dcm_stamp_ns: int | None = None
-            self._dcm_error: np.ndarray | None = None
-            if self.walk.stepping is not None:
-                robot = config.model.load("nd_trajectory")
-                self._joints = JointIndex(robot.joint_names)
-                self._measured_dcm = MeasuredDcm(robot, self.walk.stepping.config.omega_per_s,
-                                                 config.walk.step_adjustment.velocity_time_constant_s)
-                self.subscribe(JointState, "/joint_states", self._on_joint_state, DATA_QOS)
-                self.subscribe(PoseStamped, "/nd_sim/base_pose", self._on_base_pose, DATA_QOS)
+            self.footsteps_pub = self.counted_publisher(MarkerArray, "/nd_trajectory/footsteps", LATCHED_QOS)
+            self.footsteps_pub.publish(self._footstep_markers())
         self.support_pub = None
         if config.support_foot or self.walk is not None:
             self.support_pub = self.counted_publisher(String, "/nd_trajectory/support_foot", LATCHED_QOS)
@@ -167,8 +146,6 @@ class TrajectoryNode(NdNode):
                     output = walk.advanced(self.source.advance(min(t_s - hold_s, seconds(stamp - self.last_stamp))))
                 else:
                     output = held_still(walk.last_output)
-                if walk.stepping is not None:
-                    walk.adjust_step(self._dcm_error_before(stamp), seconds(stamp - self.last_stamp))
             else:
                 output = self.source.advance(min(t_s - hold_s, seconds(stamp - self.last_stamp)))
             if t_s < hold_s:
@@ -178,8 +155,6 @@ class TrajectoryNode(NdNode):
             if walk is not None:
                 self._last_output = output
                 reference = TaskReference(stamp, walk.support_frame, walk.samples(output))
-                if walk.stepping is not None:
-                    self._remember_planned_dcm(reference)
             else:
                 reference = TaskReference(stamp, self.config.frame_id, self._samples(output), self._via_point(stamp))
             self.reference_msg = task_reference_to_msg(reference)
@@ -193,46 +168,6 @@ class TrajectoryNode(NdNode):
         contacts = {sides[name]: value > 0.5 for name, value in zip(msg.name, msg.position, strict=True) if name in sides}
         self._contacts.append((to_ns(msg.header.stamp), contacts))
         del self._contacts[:-8]
-
-    # -- the measured DCM (step adjustment) -----------------------------------------------------------
-    def _remember_planned_dcm(self, reference: TaskReference) -> None:
-        com = reference.tasks["com"]
-        self._planned_dcm[reference.stamp_ns] = (reference.frame_id,
-                                                 divergent_component(com.position, com.linear_velocity,
-                                                                     self.walk.stepping.config.omega_per_s))
-        while len(self._planned_dcm) > DCM_SAMPLES_KEPT:
-            self._planned_dcm.popitem(last=False)
-
-    def _on_joint_state(self, msg: JointState) -> None:
-        self._keep(self._joint_states, to_ns(msg.header.stamp), msg)
-
-    def _on_base_pose(self, msg: PoseStamped) -> None:
-        p, q = msg.pose.position, msg.pose.orientation
-        self._keep(self._base_poses, to_ns(msg.header.stamp),
-                   pin.XYZQUATToSE3(np.array([p.x, p.y, p.z, q.x, q.y, q.z, q.w])))
-
-    @staticmethod
-    def _keep(samples: OrderedDict, stamp_ns: int, value: object) -> None:
-        samples[stamp_ns] = value
-        while len(samples) > DCM_SAMPLES_KEPT:
-            samples.popitem(last=False)
-
-    def _dcm_error_before(self, stamp_ns: int) -> np.ndarray | None:
-        """The DCM measured from the latest joint state and base pose stamped before this tick (lock-step: the
-        previous tick's, published before the bridge stepped) minus the one planned for that stamp (x, y; the
-        support foot's frame), None until both are in; each measurement is taken once."""
-        measured_ns = next((s for s in reversed(self._joint_states) if s < stamp_ns and s in self._base_poses), None)
-        if measured_ns is None or measured_ns == self._dcm_stamp_ns:
-            return self._dcm_error
-        previous, self._dcm_stamp_ns = self._dcm_stamp_ns, measured_ns
-        msg = self._joint_states[measured_ns]
-        q_joints = self._joints.reorder(list(msg.name), np.asarray(msg.position, dtype=float))
-        frame = self.walk.support_frame
-        dt_s = seconds(measured_ns - previous) if previous is not None else 0.0
-        measured = self._measured_dcm.update(q_joints, self._base_poses[measured_ns], frame, dt_s)
-        planned = self._planned_dcm.get(measured_ns)
-        self._dcm_error = None if planned is None or planned[0] != frame else (measured - planned[1])[:2]
-        return self._dcm_error
 
     def _contacts_before(self, stamp_ns: int) -> dict[str, bool] | None:
         """The latest contact state stamped before this tick (lock-step: the previous tick's, which the bridge

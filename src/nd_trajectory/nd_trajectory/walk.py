@@ -28,8 +28,7 @@ from numpy.typing import NDArray
 
 from nd_common.records import TaskSample
 from nd_trajectory.dnn import DnnOutput
-from nd_trajectory.gait import Gait, GaitConfig, SupportStateMachine, other, smoothstep5
-from nd_trajectory.step_adjustment import StepAdjuster, StepAdjustmentConfig
+from nd_trajectory.gait import Gait, GaitConfig, SupportStateMachine, other
 
 LABEL_TASKS = ("com", "swing_foot")
 
@@ -60,14 +59,11 @@ class WalkDiagnostics:
 class Walk:
     def __init__(self, config: GaitConfig, frames: Mapping[str, str], arm_swing: bool = False,
                  confirm_contacts: bool = True, touchdown_timeout_s: float = 1.0, reach_down_m_s: float = 0.0,
-                 reach_down_max_m: float = 0.03, touchdown_wait: str = "gait_clock", early_touchdown_s: float = 0.0,
-                 early_touchdown_hold_s: float = 0.02, step_adjustment: StepAdjustmentConfig | None = None) -> None:
+                 reach_down_max_m: float = 0.03, touchdown_wait: str = "gait_clock") -> None:
         self.gait = Gait(config)
         self.frames = dict(frames)
         self.arm_swing = arm_swing
-        self.machine = SupportStateMachine(self.gait, touchdown_timeout_s, confirm_contacts, touchdown_wait,
-                                           early_touchdown_s, early_touchdown_hold_s)
-        self.stepping = StepAdjuster(step_adjustment) if step_adjustment is not None else None
+        self.machine = SupportStateMachine(self.gait, touchdown_timeout_s, confirm_contacts, touchdown_wait)
         self._swing_held: NDArray[np.float64] | None = None  # touchdown_wait swing_foot: the held target (world)
         self.theta = 0.0  # unwrapped gait phase
         self._last_phase: float | None = None
@@ -98,40 +94,7 @@ class Walk:
             self._lead_start_s = t_s
         if self.lead_time_s() is not None:  # the dynamic gait's lead-in: the COM moves, the gait clock waits
             return False, False
-        advance, switched = self.machine.decide(t_s, self.theta, contacts)
-        if switched and self.stepping is not None:
-            self.stepping.switched(t_s)
-        return advance, switched
-
-    # -- step adjustment (nd_trajectory.step_adjustment) ----------------------------------------------
-    def swing_remaining_s(self) -> float | None:
-        """Time to the planned touchdown while the swing foot is lifted (None in double support, in the
-        lead-in and after the last step)."""
-        if self.lead_time_s() is not None or self.machine.done:
-            return None
-        step_start = self.machine.state.step * math.pi
-        touchdown = self.machine.touchdown_theta(self.machine.state.step)
-        if not step_start + self.gait.half_ds <= self.theta <= touchdown:
-            return None
-        return (touchdown - self.theta) / self.gait.config.omega_rad_s
-
-    def _shed(self) -> tuple[float, float]:
-        """How much of the carried offset the swing foot has shed (0 at its lift-off, 1 from its lower start; a
-        smoothstep) and the rate of that (1/s)."""
-        step_start = self.machine.state.step * math.pi
-        span = self.gait.lower_start - self.gait.half_ds
-        u = (self.theta - step_start - self.gait.half_ds) / span
-        if self.machine.done or u <= 0.0:
-            return 0.0, 0.0
-        if u >= 1.0:
-            return 1.0, 0.0
-        value, rate, _ = smoothstep5(np.array([u]))
-        return float(value[0]), float(rate[0]) * self.gait.config.omega_rad_s / span
-
-    def adjust_step(self, dcm_error_m: NDArray[np.float64] | None, dt_s: float) -> None:
-        """Feed the measured DCM error (support frame, x y; None: none in yet) to the step adjuster."""
-        if self.stepping is not None:
-            self.stepping.update(dcm_error_m, self.swing_remaining_s(), other(self.support), dt_s)
+        return self.machine.decide(t_s, self.theta, contacts)
 
     def lead_time_s(self) -> float | None:
         """The dynamic gait's lead-in: its time relative to the gait clock's start (-lead_s during the hold,
@@ -203,9 +166,6 @@ class Walk:
         depth, rate = self.reach_down()
         if depth:
             swing = (swing[0] - [0.0, 0.0, depth], swing[1] - [0.0, 0.0, rate], swing[2])
-        if self.stepping is not None:
-            landing, landing_rate = self.stepping.swing_offset(*self._shed())
-            swing = (swing[0] + [*landing, 0.0], swing[1] + [*landing_rate, 0.0], swing[2])
         tasks = {
             "com": TaskSample("com", com[0] - origin, linear_velocity=com[1], linear_acceleration=com[2]),
             "torso": TaskSample("torso"),
@@ -248,9 +208,6 @@ class Walk:
 
     def statistics(self) -> dict[str, Any]:
         state = self.machine.state
-        stats = {"steps_planned": self.gait.config.steps, "steps_switched": state.step, "switches": state.switches,
-                 "forced_switches": state.forced_switches, "early_switches": state.early_switches,
-                 "touchdown_wait_s": state.waited_s, "final_theta": self.theta, "gait": self.gait.config.to_dict()}
-        if self.stepping is not None:
-            stats["step_adjustment"] = self.stepping.statistics()
-        return stats
+        return {"steps_planned": self.gait.config.steps, "steps_switched": state.step, "switches": state.switches,
+                "forced_switches": state.forced_switches, "touchdown_wait_s": state.waited_s,
+                "final_theta": self.theta, "gait": self.gait.config.to_dict()}
