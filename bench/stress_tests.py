@@ -17,8 +17,27 @@ import sys
 import time
 from datetime import datetime
 from pathlib import Path
+from typing import IO
+
+from nd_common.testing import interrupt_on_sigterm
 
 BURN = "while True: pass"
+SUITE_STOP_TIMEOUT_S = 120.0  # a stopped suite tears its fixtures down within this
+
+
+def run_suite(command: list[str], stream: IO[bytes]) -> int:
+    """One round; interrupted, the suite gets SIGTERM (its conftest stops the runs it waits for) and is
+    waited for, not killed: a SIGKILLed pytest would leave its ``nd run``s running."""
+    suite = subprocess.Popen(command, stdout=stream, stderr=subprocess.STDOUT)
+    try:
+        return suite.wait()
+    except BaseException:
+        suite.terminate()
+        try:
+            suite.wait(timeout=SUITE_STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            suite.kill()
+        raise
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     out = args.out or Path("runs") / f"stress-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
     out.mkdir(parents=True, exist_ok=True)
+    interrupt_on_sigterm()  # stopped by SIGTERM: the finally below still stops the suite and the burners
     burners = [subprocess.Popen([sys.executable, "-c", BURN]) for _ in range(args.burners)]
     rounds = []
     try:
@@ -37,8 +57,8 @@ def main(argv: list[str] | None = None) -> int:
             started = time.monotonic()
             log = out / f"round_{k + 1:02d}.log"
             with log.open("wb") as stream:
-                code = subprocess.call([sys.executable, "-m", "pytest", "-m", "ros", "-q", "-p", "no:randomly",
-                                        *args.pytest_args], stdout=stream, stderr=subprocess.STDOUT)
+                code = run_suite([sys.executable, "-m", "pytest", "-m", "ros", "-q", "-p", "no:randomly",
+                                  *args.pytest_args], stream)
             summary = log.read_text(errors="replace").strip().splitlines()[-1:] or [""]
             failed = sum(int(n) for n in re.findall(r"(\d+) (?:failed|error)", summary[0]))
             rounds.append({"round": k + 1, "exit_code": code, "failed": failed, "summary": summary[0],

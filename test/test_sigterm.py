@@ -9,7 +9,7 @@ import sys
 import textwrap
 import time
 
-from nd_common.testing import scaled
+from nd_common.testing import process_alive, scaled
 
 INNER_TEST = textwrap.dedent("""
     import subprocess, sys
@@ -20,18 +20,6 @@ INNER_TEST = textwrap.dedent("""
 """)
 INNER_CONFTEST = "from nd_common.testing import interrupt_on_sigterm\n\n\ndef pytest_configure(config):\n" \
                  "    interrupt_on_sigterm()\n"
-
-
-def alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    try:  # a zombie (exited, not yet reaped by init) counts as gone
-        with open(f"/proc/{pid}/stat") as stat:
-            return stat.read().split(")")[-1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
 
 
 def test_a_sigtermed_session_leaves_no_child_running(tmp_path):
@@ -50,10 +38,10 @@ def test_a_sigtermed_session_leaves_no_child_running(tmp_path):
     session.send_signal(signal.SIGTERM)
     session.communicate(timeout=scaled(30))
     deadline = time.monotonic() + scaled(10)
-    while alive(child) and time.monotonic() < deadline:
+    while process_alive(child) and time.monotonic() < deadline:
         time.sleep(0.1)
     try:
-        assert not alive(child), "the child outlived the SIGTERMed session"
+        assert not process_alive(child), "the child outlived the SIGTERMed session"
     finally:
-        if alive(child):
+        if process_alive(child):
             os.kill(child, signal.SIGKILL)

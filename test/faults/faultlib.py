@@ -13,6 +13,7 @@ from collections import Counter
 from pathlib import Path
 
 from nd_common.env import DOMAIN_ID_VAR, DomainLease
+from nd_common.testing import process_alive
 from nd_tools.bag_reader import BagReader
 
 #: A short scenario run; tests add `--duration`, `--mode` and their overrides.
@@ -115,7 +116,7 @@ class FaultRun:
             pids = self.pids().values()
         except (OSError, ValueError, KeyError):
             return
-        if not any(_alive(pid) for pid in pids):
+        if not any(process_alive(pid) for pid in pids):
             self.processes_gone_after_s = time.monotonic() - self.fault_wall
 
     @property
@@ -130,14 +131,6 @@ class FaultRun:
 
     def metrics(self) -> dict:
         return json.loads((self.run_dir / "metrics.json").read_text())
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (OSError, IndexError):
-        return False
-    return state != "Z"
 
 
 def report(row: str, run: FaultRun, **extra) -> None:

@@ -5,12 +5,11 @@ import os
 import signal
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from nd_common.liveness import child_argvs
-from nd_common.testing import scaled
+from nd_common.testing import process_alive, scaled
 
 pytestmark = pytest.mark.ros
 
@@ -25,15 +24,6 @@ def children(pid: int) -> dict[int, str]:
     return {child: " ".join(argv) + " " for child, argv in child_argvs(pid).items()}
 
 
-def alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    stat = Path(f"/proc/{pid}/stat")
-    return stat.exists() and stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
-
-
 def test_a_killed_node_stops_the_run_naming_it(tmp_path, wait_for_ticks):
     run_dir = tmp_path / "run"
     process = nd_run("three_link_linear", "--duration", "60", "--no-record", "-o", str(run_dir), "-q")
@@ -45,7 +35,7 @@ def test_a_killed_node_stops_the_run_naming_it(tmp_path, wait_for_ticks):
     output, _ = process.communicate(timeout=scaled(60))
     assert process.returncode != 0
     assert "node nd_ik stopped the run (killed by SIGKILL)" in output
-    assert not any(alive(pid) for pid in nodes), "a graph process outlived the run"
+    assert not any(process_alive(pid) for pid in nodes), "a graph process outlived the run"
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert metrics["exit_code"] == process.returncode
 
@@ -72,7 +62,7 @@ def test_ctrl_c_stops_every_node_cleanly(tmp_path, wait_for_ticks):
     process.send_signal(signal.SIGINT)
     output, _ = process.communicate(timeout=scaled(60))
     assert process.returncode == 130, output
-    assert not any(alive(pid) for pid in nodes)
+    assert not any(process_alive(pid) for pid in nodes)
     for node in ("nd_sim_bridge", "nd_trajectory", "nd_ik", "nd_control"):  # each node wrote its stats on the way out
         assert json.loads((run_dir / "logs" / f"{node}.stats.json").read_text())["exit_code"] == 0
 

@@ -41,6 +41,15 @@ def scaled(seconds: float) -> float:
     return seconds * time_scale()
 
 
+def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, exited but not yet reaped, counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state != "Z"
+
+
 def interrupt_on_sigterm() -> None:
     """Make SIGTERM end a test session as Ctrl-C does (KeyboardInterrupt): pytest tears its fixtures
     down and ``subprocess.run`` kills the ``nd run`` it waits for (whose nodes then go with it), so a
