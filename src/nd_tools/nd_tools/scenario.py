@@ -215,7 +215,7 @@ def extend_section(base: Mapping[str, Any], own: Mapping[str, Any]) -> dict[str,
     return {key: value for key, value in merged.items() if value is not None}
 
 
-#: The longest chain of ``nd_run.extends`` (atlas_push -> atlas_walk_dynamic_ct -> ... -> atlas_com is 6 deep).
+#: The longest chain of ``nd_run.extends`` (atlas_push -> atlas_walk_dynamic_nac_ct -> ... -> atlas_com is 7 deep).
 MAX_EXTENDS_DEPTH = 10
 
 
