@@ -9,7 +9,7 @@ import sys
 import textwrap
 import time
 
-from nd_common.testing import process_alive, scaled
+from nd_common.testing import inner_session, process_alive, scaled, wait_for_pid
 
 INNER_TEST = textwrap.dedent("""
     import subprocess, sys
@@ -18,23 +18,14 @@ INNER_TEST = textwrap.dedent("""
         code = "import os, sys, time; open(sys.argv[1], 'w').write(str(os.getpid())); time.sleep(120)"
         subprocess.run([sys.executable, "-c", code, {pid_file!r}], check=True)
 """)
-INNER_CONFTEST = "from nd_common.testing import interrupt_on_sigterm\n\n\ndef pytest_configure(config):\n" \
-                 "    interrupt_on_sigterm()\n"
 
 
 def test_a_sigtermed_session_leaves_no_child_running(tmp_path):
-    pid_file = tmp_path / "child.pid"
-    inner = tmp_path / "inner"
-    inner.mkdir()
-    (inner / "test_inner.py").write_text(INNER_TEST.format(pid_file=str(pid_file)))
-    (inner / "conftest.py").write_text(INNER_CONFTEST)
+    inner, pid_file = inner_session(tmp_path, INNER_TEST)
     session = subprocess.Popen([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:randomly",
                                 str(inner)], cwd=inner, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    deadline = time.monotonic() + scaled(60)
-    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert pid_file.exists(), "the inner test never started its child"
-    child = int(pid_file.read_text())
+    child = wait_for_pid(pid_file, 60)
+    assert child is not None, "the inner test never started its child"
     session.send_signal(signal.SIGTERM)
     session.communicate(timeout=scaled(30))
     deadline = time.monotonic() + scaled(10)

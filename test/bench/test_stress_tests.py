@@ -9,7 +9,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from nd_common.testing import process_alive, scaled
+from nd_common.testing import inner_session, process_alive, scaled, wait_for_pid
 
 ROOT = Path(__file__).resolve().parents[2]
 INNER_TEST = textwrap.dedent("""
@@ -22,8 +22,6 @@ INNER_TEST = textwrap.dedent("""
         code = "import os, sys, time; open(sys.argv[1], 'w').write(str(os.getpid())); time.sleep(120)"
         subprocess.run([sys.executable, "-c", code, {pid_file!r}], check=True)
 """)
-INNER_CONFTEST = "from nd_common.testing import interrupt_on_sigterm\n\n\ndef pytest_configure(config):\n" \
-                 "    interrupt_on_sigterm()\n"
 
 
 def children(pid: int) -> list[int]:
@@ -31,20 +29,14 @@ def children(pid: int) -> list[int]:
 
 
 def test_a_sigtermed_stress_run_stops_its_burners_and_its_suite(tmp_path):
-    pid_file = tmp_path / "child.pid"
-    inner = tmp_path / "inner"
-    inner.mkdir()
-    (inner / "test_inner.py").write_text(INNER_TEST.format(pid_file=str(pid_file)))
-    (inner / "conftest.py").write_text(INNER_CONFTEST)
+    inner, pid_file = inner_session(tmp_path, INNER_TEST)
     stress = subprocess.Popen([sys.executable, str(ROOT / "bench" / "stress_tests.py"), "--rounds", "1",
                                "--burners", "2", "--out", str(tmp_path / "out"), "--", "-p", "no:cacheprovider",
                                str(inner)], cwd=inner, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    deadline = time.monotonic() + scaled(60)
-    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    spawned = [*children(stress.pid), int(pid_file.read_text())] if pid_file.exists() else []
+    child = wait_for_pid(pid_file, 60)
+    spawned = [*children(stress.pid), child] if child is not None else []
     try:
-        assert pid_file.exists(), "the inner test never started its child"
+        assert child is not None, "the inner test never started its child"
         assert len(spawned) == 4, spawned  # two burners, the suite, the test's child
         stress.send_signal(signal.SIGTERM)
         stress.communicate(timeout=scaled(60))

@@ -50,6 +50,30 @@ def process_alive(pid: int) -> bool:
     return state != "Z"
 
 
+#: The conftest of a pytest session a test starts and then stops by SIGTERM (as the suite's own conftest does).
+SIGTERM_CONFTEST = "from nd_common.testing import interrupt_on_sigterm\n\n\ndef pytest_configure(config):\n" \
+                   "    interrupt_on_sigterm()\n"
+
+
+def inner_session(tmp_path: Path, test_template: str) -> tuple[Path, Path]:
+    """A pytest session folder under ``tmp_path`` (its test: ``test_template`` formatted with ``pid_file``, the
+    path its child process writes its pid to; its conftest: ``SIGTERM_CONFTEST``): (folder, pid file)."""
+    pid_file = tmp_path / "child.pid"
+    inner = tmp_path / "inner"
+    inner.mkdir()
+    (inner / "test_inner.py").write_text(test_template.format(pid_file=str(pid_file)))
+    (inner / "conftest.py").write_text(SIGTERM_CONFTEST)
+    return inner, pid_file
+
+
+def wait_for_pid(pid_file: Path, timeout_s: float) -> int | None:
+    """The pid written to ``pid_file`` within ``timeout_s`` (scaled by the load), None if none was."""
+    deadline = time.monotonic() + scaled(timeout_s)
+    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return int(pid_file.read_text()) if pid_file.exists() and pid_file.read_text() else None
+
+
 def interrupt_on_sigterm() -> None:
     """Make SIGTERM end a test session as Ctrl-C does (KeyboardInterrupt): pytest tears its fixtures
     down and ``subprocess.run`` kills the ``nd run`` it waits for (whose nodes then go with it), so a
