@@ -2,7 +2,7 @@
 on the pelvis at 5.5 s, a coarse bisection over its impulse per direction and controller.
 
 Each probe is one lock-step ``nd run atlas_stand_push --composed`` of 8 s (2.4 s after the push); survived =
-``metrics.json``'s ``push.survived`` (no fall within 2 s after the push) and no fall later in the
+``metrics.json``'s ``pushes[0].survived`` (no fall within 2 s after the push) and no fall later in the
 run either (``walking.falls`` = 0: computed torque collapses slowly, 2.3 s after a 20 N s push). The search starts at
 ``--start`` N s, doubles while the robot stays up and halves the bracket once it falls, ``--probes``
 runs per direction. Usage:

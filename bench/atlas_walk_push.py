@@ -5,8 +5,8 @@ Each probe is one lock-step ``nd run SCENARIO --composed --duration 19`` (4-5 s 
 started by the right foot's contact events (``perturbation.push.p.after``, nd_sim_bridge.pushes), not at a time,
 so a row hits the same phase under every controller: mid-swing = its lift-off after 13 s + 0.5 s (half the 1.0 s
 swing), mid double support = its touchdown after 13 s + 0.25 s (half the 0.5 s double support). Survived =
-``metrics.json``'s ``push.survived`` and no fall later in the run (``walk.fell``); each probe's phase as hit
-(``push.contact_phase``) is in ``results.jsonl``. A row stops at its first fall. Usage:
+``metrics.json``'s ``pushes[0].survived`` and no fall later in the run (``walk.fell``); each probe's phase as hit
+(``pushes[0].contact_phase``) is in ``results.jsonl``. A row stops at its first fall. Usage:
 
     .venv/bin/python bench/atlas_walk_push.py -o runs/walk_push_ct --scenario atlas_walk_dynamic_ct
     .venv/bin/python bench/atlas_walk_push.py -o runs/walk_push_nac_id --scenario atlas_walk_dynamic_nac \\
