@@ -7,9 +7,8 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 
-from nd_common.testing import inner_session, process_alive, scaled, wait_for_pid
+from nd_common.testing import inner_session, process_alive, scaled, survivors, wait_for_pid
 
 INNER_TEST = textwrap.dedent("""
     import subprocess, sys
@@ -28,11 +27,8 @@ def test_a_sigtermed_session_leaves_no_child_running(tmp_path):
     assert child is not None, "the inner test never started its child"
     session.send_signal(signal.SIGTERM)
     session.communicate(timeout=scaled(30))
-    deadline = time.monotonic() + scaled(10)
-    while process_alive(child) and time.monotonic() < deadline:
-        time.sleep(0.1)
     try:
-        assert not process_alive(child), "the child outlived the SIGTERMed session"
+        assert not survivors([child], 10), "the child outlived the SIGTERMed session"
     finally:
         if process_alive(child):
             os.kill(child, signal.SIGKILL)

@@ -6,10 +6,10 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
-from nd_common.testing import inner_session, process_alive, scaled, wait_for_pid
+from nd_common.liveness import child_argvs
+from nd_common.testing import inner_session, process_alive, scaled, survivors, wait_for_pid
 
 ROOT = Path(__file__).resolve().parents[2]
 INNER_TEST = textwrap.dedent("""
@@ -24,26 +24,19 @@ INNER_TEST = textwrap.dedent("""
 """)
 
 
-def children(pid: int) -> list[int]:
-    return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
-
-
 def test_a_sigtermed_stress_run_stops_its_burners_and_its_suite(tmp_path):
     inner, pid_file = inner_session(tmp_path, INNER_TEST)
     stress = subprocess.Popen([sys.executable, str(ROOT / "bench" / "stress_tests.py"), "--rounds", "1",
                                "--burners", "2", "--out", str(tmp_path / "out"), "--", "-p", "no:cacheprovider",
                                str(inner)], cwd=inner, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     child = wait_for_pid(pid_file, 60)
-    spawned = [*children(stress.pid), child] if child is not None else []
+    spawned = [*child_argvs(stress.pid), child] if child is not None else []
     try:
         assert child is not None, "the inner test never started its child"
         assert len(spawned) == 4, spawned  # two burners, the suite, the test's child
         stress.send_signal(signal.SIGTERM)
         stress.communicate(timeout=scaled(60))
-        deadline = time.monotonic() + scaled(10)
-        while any(process_alive(pid) for pid in spawned) and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert not [pid for pid in spawned if process_alive(pid)], "a process outlived the SIGTERMed stress run"
+        assert not survivors(spawned, 10), "a process outlived the SIGTERMed stress run"
     finally:
         for pid in [stress.pid, *spawned]:
             if process_alive(pid):

@@ -12,7 +12,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -69,9 +69,20 @@ def inner_session(tmp_path: Path, test_template: str) -> tuple[Path, Path]:
 def wait_for_pid(pid_file: Path, timeout_s: float) -> int | None:
     """The pid written to ``pid_file`` within ``timeout_s`` (scaled by the load), None if none was."""
     deadline = time.monotonic() + scaled(timeout_s)
-    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
+    while True:
+        text = pid_file.read_text() if pid_file.exists() else ""
+        if text or time.monotonic() >= deadline:
+            return int(text) if text else None
         time.sleep(0.1)
-    return int(pid_file.read_text()) if pid_file.exists() and pid_file.read_text() else None
+
+
+def survivors(pids: Iterable[int], timeout_s: float) -> list[int]:
+    """The processes of ``pids`` still running after waiting up to ``timeout_s`` (scaled) for them to go."""
+    pids = list(pids)
+    deadline = time.monotonic() + scaled(timeout_s)
+    while any(process_alive(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return [pid for pid in pids if process_alive(pid)]
 
 
 def interrupt_on_sigterm() -> None:
